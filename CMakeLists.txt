@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.20)
+project(loopfield VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "Seamlessly looping 3D velocity fields, baked by the staggered flow-line method")
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(LOOPFIELD_BUILD_TESTS "Build the tests" ON)
+option(LOOPFIELD_BUILD_SAMPLES "Build the command-line tool and samples" ON)
+option(LOOPFIELD_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(LOOPFIELD_BUILD_PYTHON "Build the Python module" OFF)
+option(LOOPFIELD_WITH_OPENVDB "Read and write OpenVDB caches (on when OpenVDB is found)" ON)
+
+find_package(glm REQUIRED)
+find_package(Threads REQUIRED)
+
+include(GNUInstallDirs)
+
+add_subdirectory(core)
+add_subdirectory(io)
+if(LOOPFIELD_BUILD_SAMPLES)
+  add_subdirectory(samples)
+endif()
+if(LOOPFIELD_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(LOOPFIELD_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

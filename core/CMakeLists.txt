@@ -1,0 +1,11 @@
+add_library(loopfield_core
+  src/grid.cpp
+)
+add_library(loopfield::core ALIAS loopfield_core)
+target_include_directories(loopfield_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(loopfield_core PUBLIC glm::glm PRIVATE Threads::Threads)
+target_compile_options(loopfield_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+set_target_properties(loopfield_core PROPERTIES OUTPUT_NAME loopfield_core
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})

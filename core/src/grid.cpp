@@ -1,0 +1,70 @@
+#include "loopfield/grid.hpp"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "loopfield/error.hpp"
+
+namespace loopfield {
+
+std::string describe(const Grid& g) {
+    std::ostringstream s;
+    s << g.dims.x << " x " << g.dims.y << " x " << g.dims.z << " voxels, origin (" << g.origin.x << ", "
+      << g.origin.y << ", " << g.origin.z << "), voxel size " << g.voxel_size;
+    return s.str();
+}
+
+void Grid::validate() const {
+    const char* axis[3] = {"x", "y", "z"};
+    for (int a = 0; a < 3; ++a) {
+        if (dims[a] < 1)
+            throw Error("grid: dimension " + std::string(axis[a]) + " is " + std::to_string(dims[a]) +
+                        ", must be at least 1");
+        if (!std::isfinite(origin[a]))
+            throw Error("grid: origin." + std::string(axis[a]) + " is not finite");
+    }
+    if (!(std::isfinite(voxel_size) && voxel_size > 0.0)) {
+        std::ostringstream s;
+        s << "grid: voxel size is " << voxel_size << ", must be finite and > 0";
+        throw Error(s.str());
+    }
+    // Three floats per voxel must be addressable; refuse grids whose byte size overflows.
+    const double voxels = double(dims.x) * double(dims.y) * double(dims.z);
+    if (voxels * 3.0 * sizeof(float) > double(std::numeric_limits<std::ptrdiff_t>::max()))
+        throw Error("grid: " + describe(*this) + " is too large to address");
+}
+
+void validate_frame(const Grid& grid, const Frame& frame, const std::string& what) {
+    if (frame.size() != grid.voxel_count())
+        throw Error(what + ": has " + std::to_string(frame.size()) + " voxels, the grid has " +
+                    std::to_string(grid.voxel_count()) + " (" + describe(grid) + ")");
+    for (std::size_t i = 0; i < frame.size(); ++i) {
+        const glm::vec3& v = frame[i];
+        if (std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z)) continue;
+        const std::size_t nx = std::size_t(grid.dims.x), ny = std::size_t(grid.dims.y);
+        const int c = !std::isfinite(v.x) ? 0 : !std::isfinite(v.y) ? 1 : 2;
+        const char* comp[3] = {"vx", "vy", "vz"};
+        std::ostringstream s;
+        s << what << ": voxel (" << i % nx << ", " << (i / nx) % ny << ", " << i / (nx * ny) << ") has "
+          << comp[c] << " = " << v[c] << "; velocities must be finite";
+        throw Error(s.str());
+    }
+}
+
+void Sequence::validate() const {
+    grid.validate();
+    if (!(std::isfinite(fps) && fps > 0.0))
+        throw Error("sequence: frame rate is " + std::to_string(fps) + ", must be finite and > 0");
+    for (std::size_t f = 0; f < frames.size(); ++f) validate_frame(grid, frames[f], "frame " + std::to_string(f));
+}
+
+std::shared_ptr<const Frame> SequenceSource::load(int index) {
+    if (index < 0 || index >= frame_count())
+        throw Error("input frame " + std::to_string(index) + " requested, the sequence has " +
+                    std::to_string(frame_count()) + " frames");
+    // Non-owning: the sequence outlives the source by contract.
+    return std::shared_ptr<const Frame>(std::shared_ptr<const Frame>{}, &sequence_.frames[std::size_t(index)]);
+}
+
+}  // namespace loopfield
