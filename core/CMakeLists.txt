@@ -9,3 +9,6 @@ target_link_libraries(loopfield_core PUBLIC glm::glm PRIVATE Threads::Threads)
 target_compile_options(loopfield_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 set_target_properties(loopfield_core PROPERTIES OUTPUT_NAME loopfield_core
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+
+# The compressed field: codecs, the field and its sampler, the .lfld asset.
+include(${CMAKE_CURRENT_SOURCE_DIR}/field.cmake OPTIONAL)

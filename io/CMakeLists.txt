@@ -1,0 +1,15 @@
+# loopfield::io — file formats at the edges. The algorithm in core/ never sees a file.
+add_library(loopfield_io
+  src/npy.cpp
+)
+add_library(loopfield::io ALIAS loopfield_io)
+target_include_directories(loopfield_io PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(loopfield_io PUBLIC loopfield::core)
+target_compile_options(loopfield_io PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+
+# OpenVDB caches: an optional part with its own switch (LOOPFIELD_WITH_OPENVDB).
+if(LOOPFIELD_WITH_OPENVDB AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/vdb/CMakeLists.txt)
+  add_subdirectory(vdb)
+endif()
