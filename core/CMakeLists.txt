@@ -1,4 +1,5 @@
 add_library(loopfield_core
+  src/atomic_file.cpp
   src/grid.cpp
 )
 add_library(loopfield::core ALIAS loopfield_core)
