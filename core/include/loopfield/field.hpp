@@ -1,0 +1,197 @@
+// loopfield — the compressed looped field and its sampler.
+//
+// A Field is a baked loop of K frames held compressed per unit (codec.hpp): it
+// is always backed by one validated .lfld asset image (asset.hpp), either its
+// own bytes (from encoding, or a copy of a caller's buffer), a read-only memory
+// map of a file, or a caller's buffer borrowed in place. Creating a Field never
+// decodes it. A Field is immutable: every const member may be called from any
+// number of threads at once. Share it as std::shared_ptr<const Field>.
+//
+// Time is measured in frames: t = seconds * fps. Sampling follows DESIGN.md:
+// trilinear in space at the continuous index u = (p - origin) / h - 1/2; linear
+// in time between frames floor(tau) and floor(tau) + 1 mod K, tau = t mod K
+// (non-negative for any real t), so sample(t) == sample(t + K).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "loopfield/codec.hpp"
+#include "loopfield/grid.hpp"
+
+namespace loopfield {
+
+/// How Field::from_memory treats the caller's buffer.
+enum class BufferMode {
+    copy,    ///< the Field copies the bytes; the buffer may be freed at once.
+    borrow,  ///< the Field reads the buffer in place; it must stay valid and unchanged
+             ///< for as long as the Field (or any Sampler on it) lives.
+};
+
+class Field {
+public:
+    /// Opens an .lfld file by memory-mapping it. Validates the header, the section
+    /// table, the unit table and the provenance (checksums, sizes, offsets) before
+    /// trusting anything; unit payloads are checked when first decoded (or by
+    /// verify()). Opening does not decode. Throws Error naming the file and section.
+    static std::shared_ptr<const Field> open(const std::string& path);
+    /// The same from an asset image in memory (see BufferMode). `data` must be
+    /// 8-byte aligned when borrowed.
+    static std::shared_ptr<const Field> from_memory(const void* data, std::size_t size,
+                                                    BufferMode mode = BufferMode::copy);
+
+    ~Field();
+    Field(const Field&) = delete;
+    Field& operator=(const Field&) = delete;
+
+    const Grid& grid() const;
+    int frame_count() const;  ///< K, the loop period in frames.
+    double fps() const;
+    double duration_seconds() const { return frame_count() / fps(); }
+    glm::dvec3 bounds_min() const { return grid().bounds_min(); }
+    glm::dvec3 bounds_max() const { return grid().bounds_max(); }
+
+    Codec codec() const;
+    double tolerance() const;      ///< the bound E requested at encoding (0 for raw and half).
+    double max_speed() const;      ///< largest |v| over the loop (of the original frames).
+    double max_rel_error() const;  ///< largest |decoded - original| / max_speed reached.
+    double rms_rel_error() const;  ///< RMS over voxels and frames of |decoded - original| / max_speed.
+    int brick() const;
+    int frames_per_group() const;
+    glm::ivec3 brick_counts() const;  ///< bricks along x, y, z.
+    int group_count() const;
+    std::size_t unit_count() const;   ///< bricks * groups.
+    /// How many units are stored as a constant vector, as exact float32 (fallback), coded.
+    struct UnitCounts {
+        std::size_t constant = 0, exact = 0, coded = 0;
+    };
+    UnitCounts unit_counts() const;
+
+    /// The bake's provenance as a JSON object (input, flow line, blocks, schedule, fill, tool version).
+    const std::string& provenance_json() const;
+
+    std::size_t byte_size() const;     ///< the asset's bytes, headers and tables included.
+    std::size_t dense_bytes() const;   ///< K * voxels * 3 * sizeof(float).
+    double compression_ratio() const { return double(dense_bytes()) / double(byte_size()); }
+    const std::uint8_t* data() const;  ///< the asset image, byte_size() bytes.
+
+    /// Decodes frame k in [0, K) into `out`: 3 floats per voxel, x fastest (vx, vy, vz),
+    /// 3 * voxel_count floats. `threads` > 1 decodes bricks in parallel (0 = hardware).
+    /// Throws Error on a bad k, a null out, or a unit whose checksum fails.
+    void decode_frame(int k, float* out, int threads = 1) const;
+    /// The same as IEEE float16 bits (round to nearest even), e.g. for an RGB16F 3D texture.
+    void decode_frame_half(int k, std::uint16_t* out, int threads = 1) const;
+    /// All K frames, as a Frame each (for tools and tests; allocates K dense frames).
+    std::vector<Frame> decode_all(int threads = 0) const;
+
+    /// Checks every unit's checksum and decodes it once. Throws Error naming the unit.
+    void verify() const;
+
+    /// Writes the asset to `path` through a temporary file in the same directory,
+    /// renamed over `path` only when complete.
+    void save(const std::string& path) const;
+
+    /// Decodes unit (brick b, group g) into `out`: frames_in_group(g) frames of
+    /// brick^3 voxels, 3 floats each, x fastest, with the full brick stride even where
+    /// the brick is clipped at the grid's far faces (voxels outside the grid are 0).
+    /// For samplers and tools; checks the unit's checksum.
+    void decode_unit(std::size_t brick_index, int group, float* out) const;
+    int frames_in_group(int group) const;
+
+    struct Impl;
+    explicit Field(std::unique_ptr<Impl> impl);  ///< internal; use open, from_memory or encoding.
+    const Impl& impl() const { return *impl_; }
+
+private:
+    std::unique_ptr<Impl> impl_;
+};
+
+/// Encodes a loop streamed one frame at a time (frames 0 .. K-1 in order). Memory is
+/// bounded by one frame group of dense frames plus the compressed output. Not
+/// thread-safe (one thread drives it; it encodes with options.threads internally).
+///
+/// The tolerance is relative to the loop's largest speed, which a stream knows only at
+/// its end: each group is encoded against the largest speed seen so far, which is never
+/// above the final one, so the bound holds (encode_field knows the maximum up front).
+class FieldEncoder {
+public:
+    /// Throws Error on an invalid grid, K < 1, fps not finite and > 0, invalid options,
+    /// or provenance that is not a JSON object.
+    FieldEncoder(const Grid& grid, int frame_count, double fps, const EncodeOptions& options,
+                 const std::string& provenance_json = "{}");
+    ~FieldEncoder();
+    FieldEncoder(const FieldEncoder&) = delete;
+    FieldEncoder& operator=(const FieldEncoder&) = delete;
+
+    /// Adds the next frame. Throws Error on a size mismatch, NaN or Inf (naming the
+    /// frame and voxel), or more than K frames.
+    void add_frame(const Frame& frame);
+    void add_frame(const glm::vec3* voxels, std::size_t voxel_count);
+    int frames_added() const;
+    /// Throws Error unless exactly K frames were added. The encoder is spent afterwards.
+    std::shared_ptr<const Field> finish();
+
+    struct Impl;
+
+private:
+    std::unique_ptr<Impl> impl_;
+};
+
+/// Encodes frames held in memory (K = frames.size()).
+std::shared_ptr<const Field> encode_field(const Grid& grid, double fps, const std::vector<Frame>& frames,
+                                          const EncodeOptions& options,
+                                          const std::string& provenance_json = "{}");
+
+/// Outside the domain box [origin, origin + dims * h]:
+enum class Border {
+    clamp,  ///< the value at the nearest point of the voxel-centre box (u clamped to [0, n-1]).
+    zero,   ///< zero velocity. Inside the box the two modes agree.
+};
+
+struct SamplerOptions {
+    Border border = Border::clamp;
+    /// Memory for decoded units (float32, brick^3 voxels x frames_per_group each; 384 KiB
+    /// for the default 16^3 x 8). At least 16 units are always kept. The default holds
+    /// 170 such units, every brick of one frame group of a 64 x 64 x 160 grid, so that
+    /// steady-state sampling decodes each unit about once per frame group.
+    std::size_t cache_bytes = std::size_t(64) << 20;
+};
+
+/// Samples a Field with a small cache of decoded units. Cheap to create; NOT
+/// thread-safe: use one Sampler per thread (many Samplers may share one Field).
+/// After warm-up, sample and sample_batch do not allocate.
+class Sampler {
+public:
+    /// Throws Error on a null field.
+    explicit Sampler(std::shared_ptr<const Field> field, const SamplerOptions& options = {});
+    ~Sampler();
+    Sampler(Sampler&&) noexcept;
+    Sampler& operator=(Sampler&&) noexcept;
+
+    /// Velocity at time t (frames; any finite real) and world point p. Throws Error on a
+    /// non-finite t or p.
+    glm::vec3 sample(double t, const glm::dvec3& p);
+    /// `count` points xyz[3 i .. 3 i + 2] (world) at one time t, into out[3 i .. 3 i + 2].
+    /// Caller-owned arrays; a non-finite point gives NaN output (no throw per point).
+    /// Throws Error on a non-finite t, or a null pointer with count > 0.
+    void sample_batch(double t, const float* xyz, std::size_t count, float* out);
+
+    const Field& field() const;
+    const std::shared_ptr<const Field>& field_ptr() const;
+    Border border() const;
+    std::size_t cache_capacity_units() const;
+    std::size_t cache_bytes() const;  ///< memory the cache holds when full.
+    std::uint64_t unit_decodes() const;  ///< units decoded so far (cache misses).
+
+    struct Impl;
+
+private:
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace loopfield
