@@ -1,6 +1,10 @@
 add_library(loopfield_core
   src/atomic_file.cpp
+  src/bake.cpp
+  src/flowline.cpp
   src/grid.cpp
+  src/metrics.cpp
+  src/schedule.cpp
 )
 add_library(loopfield::core ALIAS loopfield_core)
 target_include_directories(loopfield_core PUBLIC

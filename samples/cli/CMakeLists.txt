@@ -2,6 +2,7 @@ find_package(CLI11 REQUIRED)
 
 add_executable(loopfield_cli
   main.cpp
+  cmd_bake.cpp
   input.cpp
 )
 set_target_properties(loopfield_cli PROPERTIES OUTPUT_NAME loopfield)

@@ -1,0 +1,101 @@
+// loopfield — bake a looping field: plan (blocks, schedule, coverage), then stream output frames.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "loopfield/error.hpp"
+#include "loopfield/flowline.hpp"
+#include "loopfield/grid.hpp"
+#include "loopfield/schedule.hpp"
+
+namespace loopfield {
+
+/// What voxels that no block covers read (staggered only).
+enum class Fill {
+    zero,     // zero velocity, as the paper literally leaves them
+    simple,   // the simple loop: the whole uncovered region jumps at K-1 -> 0
+    nearest,  // the schedule of the block whose centre is nearest (ties: lower index) — the default:
+              // uncovered voxels keep the flow and loop in step with the blocks next to them, so the
+              // field has no holes and no second, global seam
+};
+const char* to_string(Fill fill);
+Fill parse_fill(const std::string& name);
+
+struct BakeOptions {
+    ScheduleOptions schedule;
+    FlowLine flowline;      // staggered only
+    int blocks = 50;        // n, points along the flow line (staggered only)
+    int block_size = 16;    // b, block side in voxels (staggered only)
+    Fill fill = Fill::nearest;
+    int threads = 0;        // 0: all hardware threads; results are bit-identical for any count
+};
+
+/// Everything the bake decides before reading a frame. Blocks overlap, so each voxel
+/// belongs to a cover group — the voxels covered by exactly the same set of blocks —
+/// and a group's recipe at frame t is the average over its blocks' input frames.
+class BakePlan {
+public:
+    /// Validates the grid and options; throws Error naming the bad value.
+    BakePlan(const Grid& grid, const BakeOptions& options);
+
+    const Grid& grid() const { return grid_; }
+    const BakeOptions& options() const { return options_; }
+    const Schedule& schedule() const { return schedule_; }
+    const std::vector<Block>& blocks() const { return blocks_; }
+    int loop() const { return schedule_.loop(); }
+    /// Frames the input sequence must have (start + span).
+    int required_frames() const { return schedule_.required_frames(); }
+
+    /// Voxels no block covers (0 for simple and crossfade, which need no blocks).
+    std::size_t uncovered_voxels() const { return uncovered_; }
+    std::size_t group_count() const { return group_blocks_.size(); }
+    /// Cover group of each voxel (x fastest).
+    const std::vector<std::uint32_t>& voxel_groups() const { return voxel_group_; }
+    /// The input frames and weights group g reads at output frame t, ascending by frame;
+    /// blocks reading the same frame merge into one term, so a voxel whose blocks agree
+    /// is an exact copy of its input.
+    std::vector<FrameWeight> recipe(std::size_t group, long long t) const;
+
+    /// "staggered, K = 60, start 0, 50 blocks of 16 voxels, fill nearest; needs 109 input frames; ..."
+    std::string summary() const;
+
+private:
+    Grid grid_;
+    BakeOptions options_;
+    Schedule schedule_;
+    std::vector<Block> blocks_;
+    std::vector<std::uint32_t> voxel_group_;
+    // Per group: its blocks; empty means the group follows the global recipe (all voxels
+    // of simple/crossfade, or the `simple` fill), unless it is the `zero` fill group.
+    std::vector<std::vector<int>> group_blocks_;
+    std::vector<bool> group_zero_;
+    std::size_t uncovered_ = 0;
+};
+
+/// Receives each output frame t in 0..K-1, in order. The frame is valid only during the call.
+using FrameSink = std::function<void(int t, const Frame& frame)>;
+
+struct BakeControl {
+    std::function<void(int done, int total)> progress;  // after each output frame
+    const std::atomic<bool>* cancel = nullptr;           // set to true to stop; bake() then throws Cancelled
+};
+
+class Cancelled : public Error {
+public:
+    Cancelled() : Error("bake cancelled") {}
+};
+
+/// Bakes the loop, one output frame at a time: memory is one output frame plus the
+/// input frames that frame reads. Checks that the input's grid matches the plan and
+/// that it has required_frames() frames (naming both numbers), and validates every
+/// input frame it reads (no NaN or Inf).
+void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const BakeControl& control = {});
+
+/// Convenience: bake a sequence in memory into K frames (grid and fps of the input).
+Sequence bake_sequence(const Sequence& input, const BakeOptions& options, const BakeControl& control = {});
+
+}  // namespace loopfield

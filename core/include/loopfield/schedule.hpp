@@ -1,0 +1,72 @@
+// loopfield — which input frame each block reads at each output frame (DESIGN.md steps 5-6).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace loopfield {
+
+enum class ScheduleKind {
+    simple,     // every voxel reads start + (t mod K): the whole field jumps at K-1 -> 0
+    crossfade,  // simple, with the first B output frames blended towards frames K..K+B-1
+    staggered,  // the paper: block i loops at its own phase, one seam travels along the flow line
+};
+
+const char* to_string(ScheduleKind kind);
+/// "simple", "crossfade" or "staggered"; throws Error naming the value otherwise.
+ScheduleKind parse_schedule_kind(const std::string& name);
+
+struct ScheduleOptions {
+    ScheduleKind kind = ScheduleKind::staggered;
+    int loop = 60;      // K, output frames per period, >= 2
+    int start = 0;      // first input frame used
+    int blend = 0;      // crossfade length B in [1, K]; 0 picks K / 2
+    double step = 1.0;  // staggered phase step: phase_i = round(i * step), >= 0
+};
+
+/// One term of an output voxel: weight * input frame.
+struct FrameWeight {
+    int frame;
+    float weight;
+    bool operator==(const FrameWeight& o) const { return frame == o.frame && weight == o.weight; }
+};
+
+/// The block x time table of input frame indices. Immutable; cheap to copy.
+class Schedule {
+public:
+    /// `block_count` is the number of flow-line blocks (used by `staggered`; 0 is
+    /// allowed for the others). Throws Error naming the bad option.
+    Schedule(const ScheduleOptions& options, int block_count);
+
+    const ScheduleOptions& options() const { return options_; }
+    int loop() const { return options_.loop; }
+    int block_count() const { return int(phases_.size()); }
+
+    /// phase_i = round(i * step), rounding halves away from zero.
+    int phase(int block) const;
+    /// Input frame block `block` reads at output frame t (any integer; periodic in K):
+    /// start + phase_i + ((t - phase_i) mod K), the mod taken non-negative.
+    int block_frame(int block, long long t) const;
+    /// The whole-field recipe of `simple` and `crossfade` at output frame t: the input
+    /// frames and weights (summing to 1), ascending by frame. For `staggered` this is
+    /// the simple loop's recipe (used by the `simple` fill of uncovered voxels).
+    std::vector<FrameWeight> global_recipe(long long t) const;
+
+    /// Input frames the plan reads, counted from `start`: max phase + K for
+    /// staggered (n + K - 1 for the paper's step 1), K + B for crossfade, K for simple.
+    int span() const;
+    /// Frames the input sequence must have: start + span().
+    int required_frames() const { return options_.start + span(); }
+
+private:
+    ScheduleOptions options_;
+    std::vector<int> phases_;
+};
+
+/// Non-negative remainder: mod(-1, K) = K - 1.
+inline long long positive_mod(long long a, long long k) {
+    const long long r = a % k;
+    return r < 0 ? r + k : r;
+}
+
+}  // namespace loopfield

@@ -1,0 +1,122 @@
+// `loopfield bake INPUT --out OUTPUT ...` and `loopfield metrics LOOPED --input INPUT`.
+#include <cstdio>
+#include <sstream>
+
+#include "commands.hpp"
+#include "input.hpp"
+#include "loopfield/bake.hpp"
+#include "loopfield/error.hpp"
+#include "loopfield/io/npy.hpp"
+#include "loopfield/metrics.hpp"
+#include "metrics_table.hpp"
+
+namespace loopfield::cli {
+namespace {
+
+// "x,y,z x,y,z ..." in world coordinates.
+FlowLine parse_flowline(const std::string& text) {
+    FlowLine line;
+    std::istringstream points(text);
+    for (std::string point; points >> point;) {
+        glm::dvec3 p;
+        char c1 = 0, c2 = 0;
+        std::istringstream s(point);
+        if (!(s >> p.x >> c1 >> p.y >> c2 >> p.z) || c1 != ',' || c2 != ',' || !s.eof())
+            throw Error("--flowline: point '" + point + "' is not x,y,z");
+        line.points.push_back(p);
+    }
+    return line;
+}
+
+struct BakeArgs {
+    InputOptions input;
+    std::string out;
+    std::string schedule = "staggered";
+    std::string fill = "nearest";
+    std::string flowline;
+    BakeOptions options;
+};
+
+void run_bake(const BakeArgs& a) {
+    BakeOptions options = a.options;
+    options.schedule.kind = parse_schedule_kind(a.schedule);
+    options.fill = parse_fill(a.fill);
+    if (options.schedule.kind == ScheduleKind::staggered) {
+        if (a.flowline.empty()) throw Error("bake: the staggered schedule needs --flowline \"x,y,z x,y,z ...\"");
+        options.flowline = parse_flowline(a.flowline);
+    }
+    const Sequence input = load_input(a.input);
+    const BakePlan plan(input.grid, options);
+    std::printf("input   %s: %d frames, %s\n", a.input.path.c_str(), input.frame_count(), describe(input.grid).c_str());
+    std::printf("plan    %s\n", plan.summary().c_str());
+
+    Sequence looped;
+    looped.grid = input.grid;
+    looped.fps = input.fps;
+    SequenceSource source(input);
+    Progress progress("bake");
+    bake(source, plan, [&](int, const Frame& f) { looped.frames.push_back(f); },
+         {[&](int done, int total) { progress.update(done, total); }, nullptr});
+    io::write_npy(a.out, looped);
+    std::printf("wrote   %s (%d frames)\n", a.out.c_str(), looped.frame_count());
+}
+
+void add_bake_command(CLI::App& app) {
+    auto args = std::make_shared<BakeArgs>();
+    CLI::App* cmd = app.add_subcommand("bake", "Bake a seamlessly looping field from input frames");
+    add_input_options(*cmd, args->input);
+    cmd->add_option("--out", args->out, "Output file (.npy)")->required();
+    ScheduleOptions& s = args->options.schedule;
+    cmd->add_option("--loop", s.loop, "Loop length K in frames")->capture_default_str();
+    cmd->add_option("--start", s.start, "First input frame used")->capture_default_str();
+    cmd->add_option("--schedule", args->schedule, "simple | crossfade | staggered")->capture_default_str();
+    cmd->add_option("--blend", s.blend, "Crossfade length B in frames (default K/2)");
+    cmd->add_option("--step", s.step, "Staggered phase step per block")->capture_default_str();
+    cmd->add_option("--blocks", args->options.blocks, "Number of blocks n along the flow line")->capture_default_str();
+    cmd->add_option("--block-size", args->options.block_size, "Block side b in voxels")->capture_default_str();
+    cmd->add_option("--fill", args->fill, "Voxels no block covers: zero | simple | nearest")->capture_default_str();
+    cmd->add_option("--flowline", args->flowline, "Flow line, world coordinates: \"x,y,z x,y,z ...\"");
+    cmd->add_option("--threads", args->options.threads, "Worker threads (0: all cores)")->capture_default_str();
+    cmd->callback([args] { run_bake(*args); });
+}
+
+struct MetricsArgs {
+    InputOptions looped;
+    std::string input;
+    int start = 0;
+    int used = 0;
+};
+
+void add_metrics_command(CLI::App& app) {
+    auto args = std::make_shared<MetricsArgs>();
+    CLI::App* cmd = app.add_subcommand("metrics", "Measure how smooth a looped field is against its input");
+    add_input_options(*cmd, args->looped);
+    cmd->add_option("--input", args->input, "The input frames the loop was baked from (.npy)")->required();
+    cmd->add_option("--start", args->start, "The bake's start frame")->capture_default_str();
+    cmd->add_option("--used", args->used, "Input frames the bake read from --start (its plan says; 0: all)");
+    cmd->callback([args] {
+        const Sequence looped = load_input(args->looped);
+        InputOptions in = args->looped;
+        in.path = args->input;
+        const Sequence input = load_input(in);
+        if (input.grid.dims != looped.grid.dims)
+            throw Error("metrics: " + args->input + " has a different grid than " + args->looped.path);
+        const int available = input.frame_count() - args->start;
+        const int count = args->used > 0 ? args->used : available;
+        if (args->start < 0 || count < 2 || count > available)
+            throw Error("metrics: --start " + std::to_string(args->start) + " and --used " + std::to_string(args->used) +
+                        " do not select at least 2 of the " + std::to_string(input.frame_count()) + " frames of " +
+                        args->input);
+        const std::vector<const Frame*> used = frame_pointers(input, args->start, count);
+        MetricsTable table;
+        table.add("input", measure_loop(input.grid, used, used, false));
+        table.add(args->looped.path, measure_loop(looped.grid, frame_pointers(looped), used));
+        table.print();
+    });
+}
+
+const CommandRegistrar bake_registrar{"bake", add_bake_command};
+const CommandRegistrar metrics_registrar{"metrics", add_metrics_command};
+
+}  // namespace
+}  // namespace loopfield::cli
