@@ -1,0 +1,214 @@
+#include <atomic>
+#include <cmath>
+#include <cstring>
+
+#include "loopfield/bake.hpp"
+#include "test_util.hpp"
+
+using namespace loopfield;
+
+namespace {
+
+// Input frame f has velocity (f, 10 * f + x, 100 * f + z) at voxel (x, y, z): every value tells
+// which frame and voxel it came from.
+Sequence tagged_sequence(glm::ivec3 dims, int frames) {
+    Sequence s;
+    s.grid.dims = dims;
+    for (int f = 0; f < frames; ++f) {
+        Frame frame(s.grid.voxel_count());
+        for (int z = 0; z < dims.z; ++z)
+            for (int y = 0; y < dims.y; ++y)
+                for (int x = 0; x < dims.x; ++x)
+                    frame[s.grid.index(x, y, z)] = glm::vec3(float(f), float(10 * f + x), float(100 * f + z));
+        s.frames.push_back(frame);
+    }
+    return s;
+}
+
+BakeOptions staggered_options(int K, int blocks, int block_size, FlowLine line) {
+    BakeOptions o;
+    o.schedule.kind = ScheduleKind::staggered;
+    o.schedule.loop = K;
+    o.blocks = blocks;
+    o.block_size = block_size;
+    o.flowline = std::move(line);
+    return o;
+}
+
+}  // namespace
+
+TEST(Bake, SimpleCopiesFramesStartPlusT) {
+    const Sequence in = tagged_sequence({3, 2, 2}, 12);
+    BakeOptions o;
+    o.schedule.kind = ScheduleKind::simple;
+    o.schedule.loop = 5;
+    o.schedule.start = 4;
+    const Sequence out = bake_sequence(in, o);
+    ASSERT_EQ(out.frame_count(), 5);
+    for (int t = 0; t < 5; ++t) EXPECT_EQ(out.frames[t], in.frames[4 + t]) << t;
+}
+
+TEST(Bake, AveragingIsExactOnATwoBlockOverlap) {
+    // A 6 x 1 x 1 row, two blocks of 4 voxels centred at x = 1.5 and x = 3.5 (world):
+    // block 0 covers voxels 0..3, block 1 covers 2..5; voxels 2 and 3 are shared.
+    const Sequence in = tagged_sequence({6, 1, 1}, 8);
+    BakeOptions o = staggered_options(4, 2, 4, FlowLine{{{1.5, 0.5, 0.5}, {3.5, 0.5, 0.5}}});
+    const BakePlan plan(in.grid, o);
+    EXPECT_EQ(plan.blocks()[0].begin.x, 0);
+    EXPECT_EQ(plan.blocks()[0].end.x, 4);
+    EXPECT_EQ(plan.blocks()[1].begin.x, 2);
+    EXPECT_EQ(plan.blocks()[1].end.x, 6);
+    EXPECT_EQ(plan.uncovered_voxels(), 0u);
+    const Sequence out = bake_sequence(in, o);
+    // Output frame 0: block 0 reads frame 0, block 1 (phase 1) reads 1 + (-1 mod 4) = 4.
+    for (int x = 0; x < 6; ++x) {
+        const glm::vec3 v = out.frames[0][std::size_t(x)];
+        if (x < 2) EXPECT_EQ(v, in.frames[0][std::size_t(x)]) << x;
+        else if (x >= 4) EXPECT_EQ(v, in.frames[4][std::size_t(x)]) << x;
+        else EXPECT_EQ(v, 0.5f * in.frames[0][std::size_t(x)] + 0.5f * in.frames[4][std::size_t(x)]) << x;
+    }
+    // Output frame 1: both read frame 1, so the shared voxels are exact copies, not averages of copies.
+    for (int x = 0; x < 6; ++x) EXPECT_EQ(out.frames[1][std::size_t(x)], in.frames[1][std::size_t(x)]) << x;
+}
+
+TEST(Bake, FillModesOnAHandMadeGrid) {
+    // 10 x 1 x 1; one block of 2 voxels at x in [0, 2) (centre 1.0) and one at [6, 8) (centre 7.0).
+    const Sequence in = tagged_sequence({10, 1, 1}, 8);
+    BakeOptions o = staggered_options(3, 2, 2, FlowLine{{{1.0, 0.5, 0.5}, {7.0, 0.5, 0.5}}});
+    o.schedule.step = 2.0;  // phases 0 and 2
+    o.schedule.start = 1;
+    for (Fill fill : {Fill::zero, Fill::simple, Fill::nearest}) {
+        o.fill = fill;
+        const BakePlan plan(in.grid, o);
+        EXPECT_EQ(plan.uncovered_voxels(), 6u);
+        const Sequence out = bake_sequence(in, o);
+        for (int t = 0; t < 3; ++t) {
+            const int f0 = 1 + t;                      // block 0, phase 0
+            const int f1 = 1 + 2 + (t + 1) % 3;        // block 1, phase 2: 2 + ((t - 2) mod 3)
+            for (int x = 0; x < 10; ++x) {
+                const glm::vec3 got = out.frames[t][std::size_t(x)];
+                if (x < 2) { EXPECT_EQ(got, in.frames[f0][std::size_t(x)]); continue; }
+                if (x >= 6 && x < 8) { EXPECT_EQ(got, in.frames[f1][std::size_t(x)]); continue; }
+                glm::vec3 want(0.0f);
+                if (fill == Fill::simple) want = in.frames[1 + t][std::size_t(x)];
+                // Voxel centre x + 0.5 is nearer to block 0's centre 1.0 than to block 1's 7.0 for x <= 3.
+                if (fill == Fill::nearest) want = in.frames[x <= 3 ? f0 : f1][std::size_t(x)];
+                EXPECT_EQ(got, want) << to_string(fill) << " t " << t << " x " << x;
+            }
+        }
+    }
+}
+
+TEST(Bake, NearestFillBreaksTiesToTheLowerIndex) {
+    // Block centres at 1.0 and 6.0: voxel 3 (centre 3.5) is 2.5 from both.
+    const Sequence in = tagged_sequence({8, 1, 1}, 8);
+    BakeOptions o = staggered_options(3, 2, 2, FlowLine{{{1.0, 0.5, 0.5}, {6.0, 0.5, 0.5}}});
+    const Sequence out = bake_sequence(in, o);
+    // Output frame 0: block 0 reads frame 0, block 1 reads 1 + (-1 mod 3) = 3.
+    EXPECT_EQ(out.frames[0][3], in.frames[0][3]);
+    EXPECT_EQ(out.frames[0][4], in.frames[3][4]);
+}
+
+TEST(Bake, StaggeredCopiesInputsAlongTheStaircase) {
+    // Every voxel of the output equals the input frame its cover set reads (one block each here).
+    const Sequence in = tagged_sequence({4, 4, 16}, 30);
+    BakeOptions o = staggered_options(6, 4, 4, FlowLine{{{2, 2, 2}, {2, 2, 14}}});
+    const BakePlan plan(in.grid, o);
+    EXPECT_EQ(plan.required_frames(), 4 + 6 - 1);
+    const Sequence out = bake_sequence(in, o);
+    for (int t = 0; t < 6; ++t)
+        for (int i = 0; i < 4; ++i) {
+            const Block& b = plan.blocks()[std::size_t(i)];
+            const std::size_t v = in.grid.index(b.begin.x, b.begin.y, b.begin.z);
+            EXPECT_EQ(out.frames[t][v].x, float(plan.schedule().block_frame(i, t))) << "t " << t << " block " << i;
+        }
+}
+
+TEST(Bake, BitIdenticalForAnyThreadCount) {
+    Sequence in = tagged_sequence({13, 11, 17}, 25);
+    for (auto& frame : in.frames)
+        for (std::size_t v = 0; v < frame.size(); ++v) frame[v] *= glm::vec3(0.37f + 0.001f * float(v % 97));
+    BakeOptions o = staggered_options(8, 9, 5, FlowLine{{{1, 1, 1}, {12, 10, 16}}});
+    o.threads = 1;
+    const Sequence one = bake_sequence(in, o);
+    for (int threads : {2, 8}) {
+        o.threads = threads;
+        const Sequence many = bake_sequence(in, o);
+        for (int t = 0; t < 8; ++t)
+            ASSERT_EQ(0, std::memcmp(one.frames[t].data(), many.frames[t].data(), one.frames[t].size() * 12))
+                << threads << " threads, frame " << t;
+    }
+}
+
+TEST(Bake, StreamsReadingOnlyTheFramesEachOutputFrameNeeds) {
+    // A source that counts how many frames it holds out at once.
+    struct CountingSource : FrameSource {
+        Sequence seq;
+        int live_max = 0;
+        std::shared_ptr<int> live = std::make_shared<int>(0);
+        const Grid& grid() const override { return seq.grid; }
+        double fps() const override { return seq.fps; }
+        int frame_count() const override { return seq.frame_count(); }
+        std::shared_ptr<const Frame> load(int index) override {
+            auto counter = live;
+            ++*counter;
+            live_max = std::max(live_max, *counter);
+            auto frame = std::make_shared<Frame>(seq.frames[std::size_t(index)]);
+            return std::shared_ptr<const Frame>(frame.get(), [frame, counter](const Frame*) { --*counter; });
+        }
+    } source;
+    source.seq = tagged_sequence({4, 4, 32}, 60);
+    const BakePlan plan(source.grid(), staggered_options(20, 16, 4, FlowLine{{{2, 2, 1}, {2, 2, 31}}}));
+    int frames = 0;
+    bake(source, plan, [&](int t, const Frame&) { EXPECT_EQ(t, frames++); });
+    EXPECT_EQ(frames, 20);
+    EXPECT_LE(source.live_max, 2);  // frames start + t and start + t + K only
+}
+
+TEST(Bake, RefusesShortInputsNaNAndMismatchedGrids) {
+    Sequence in = tagged_sequence({4, 4, 8}, 10);
+    BakeOptions o = staggered_options(6, 8, 2, FlowLine{{{2, 2, 0}, {2, 2, 8}}});
+    EXPECT_ERROR_WITH(bake_sequence(in, o), "the plan needs 13 input frames (start 0 + span 13), the input has 10");
+    o.blocks = 2;
+    in.frames[6][in.grid.index(1, 2, 3)].x = std::nanf("");
+    EXPECT_ERROR_WITH(bake_sequence(in, o), "input frame 6: voxel (1, 2, 3) has vx = nan");
+    in.frames[6][in.grid.index(1, 2, 3)].x = 0.0f;
+    const BakePlan plan(in.grid, o);
+    Sequence other = tagged_sequence({4, 4, 9}, 10);
+    SequenceSource src(other);
+    EXPECT_ERROR_WITH(bake(src, plan, [](int, const Frame&) {}), "input grid (4 x 4 x 9 voxels");
+    o.blocks = 0;
+    EXPECT_ERROR_WITH(BakePlan(in.grid, o), "count is 0");
+    o.blocks = 2;
+    o.threads = -1;
+    EXPECT_ERROR_WITH(BakePlan(in.grid, o), "thread count");
+    EXPECT_ERROR_WITH(parse_fill("mirror"), "'mirror' is not one of zero, simple, nearest");
+}
+
+TEST(Bake, SimpleAndCrossfadeNeedNoFlowLine) {
+    const Sequence in = tagged_sequence({2, 2, 2}, 20);
+    BakeOptions o;
+    o.schedule.kind = ScheduleKind::crossfade;
+    o.schedule.loop = 6;
+    o.schedule.blend = 3;
+    o.blocks = 0;  // ignored
+    const Sequence out = bake_sequence(in, o);
+    EXPECT_EQ(out.frames[0], in.frames[6]);
+    EXPECT_EQ(out.frames[5], in.frames[5]);
+    EXPECT_EQ(out.frames[1][0], (1.0f / 3.0f) * in.frames[1][0] + (1.0f - 1.0f / 3.0f) * in.frames[7][0]);
+}
+
+TEST(Bake, CancelStopsWithCancelled) {
+    const Sequence in = tagged_sequence({2, 2, 2}, 20);
+    BakeOptions o;
+    o.schedule.kind = ScheduleKind::simple;
+    o.schedule.loop = 10;
+    std::atomic<bool> cancel{false};
+    int seen = 0;
+    const BakePlan plan(in.grid, o);
+    SequenceSource src(in);
+    EXPECT_THROW(bake(src, plan, [&](int, const Frame&) { if (++seen == 3) cancel = true; },
+                      {[](int, int) {}, &cancel}),
+                 Cancelled);
+    EXPECT_EQ(seen, 3);
+}

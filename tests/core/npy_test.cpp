@@ -1,0 +1,106 @@
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "loopfield/io/npy.hpp"
+#include "test_util.hpp"
+
+using namespace loopfield;
+
+namespace {
+std::string tmp(const std::string& name) { return std::string(LOOPFIELD_TEST_TMP) + "/" + name; }
+
+void write_raw_npy(const std::string& path, const std::string& dict, std::size_t data_bytes, int major = 1) {
+    std::string header = dict;
+    const std::size_t prefix = major == 1 ? 10 : 12;
+    header.append((64 - (prefix + header.size() + 1) % 64) % 64, ' ');
+    header += '\n';
+    std::ofstream out(path, std::ios::binary);
+    out.write("\x93NUMPY", 6);
+    out.put(char(major));
+    out.put(0);
+    const std::size_t n = header.size();
+    out.put(char(n & 0xff));
+    out.put(char(n >> 8));
+    if (major != 1) {
+        out.put(0);
+        out.put(0);
+    }
+    out << header;
+    out << std::string(data_bytes, '\0');
+}
+}  // namespace
+
+TEST(Npy, RoundTripIsExact) {
+    Sequence s;
+    s.grid.dims = {3, 4, 5};
+    s.fps = 30;
+    for (int f = 0; f < 3; ++f) {
+        Frame frame(s.grid.voxel_count());
+        for (std::size_t v = 0; v < frame.size(); ++v) frame[v] = glm::vec3(float(v) * 0.5f, -float(f), 1e-30f * float(v));
+        s.frames.push_back(frame);
+    }
+    io::write_npy(tmp("round.npy"), s);
+    Grid placement;
+    placement.voxel_size = 0.25;
+    placement.origin = {1, 2, 3};
+    const Sequence r = io::read_npy(tmp("round.npy"), placement, 30);
+    EXPECT_EQ(r.grid.dims, s.grid.dims);
+    EXPECT_EQ(r.grid.voxel_size, 0.25);
+    EXPECT_EQ(r.grid.origin, glm::dvec3(1, 2, 3));
+    ASSERT_EQ(r.frame_count(), 3);
+    for (int f = 0; f < 3; ++f) EXPECT_EQ(r.frames[f], s.frames[f]);
+    // Data starts on a 64-byte boundary: file size = header + payload.
+    std::ifstream in(tmp("round.npy"), std::ios::binary | std::ios::ate);
+    EXPECT_EQ(std::size_t(in.tellg()) % 64, (3u * 60u * 12u) % 64);
+}
+
+TEST(Npy, ReadsVersion2Headers) {
+    write_raw_npy(tmp("v2.npy"), "{'descr': '<f4', 'fortran_order': False, 'shape': (2, 1, 1, 2, 3), }", 2 * 2 * 12, 2);
+    EXPECT_EQ(io::read_npy(tmp("v2.npy")).frame_count(), 2);
+}
+
+TEST(Npy, RefusesWhatItDoesNotSupport) {
+    const std::string p = tmp("bad.npy");
+    write_raw_npy(p, "{'descr': '<f8', 'fortran_order': False, 'shape': (1, 1, 1, 1, 3), }", 24);
+    EXPECT_ERROR_WITH(io::read_npy(p), "dtype '<f8' is not supported");
+    write_raw_npy(p, "{'descr': '>f4', 'fortran_order': False, 'shape': (1, 1, 1, 1, 3), }", 12);
+    EXPECT_ERROR_WITH(io::read_npy(p), "dtype '>f4' is not supported");
+    write_raw_npy(p, "{'descr': '<f4', 'fortran_order': True, 'shape': (1, 1, 1, 1, 3), }", 12);
+    EXPECT_ERROR_WITH(io::read_npy(p), "Fortran-order arrays are not supported");
+    write_raw_npy(p, "{'descr': '<f4', 'fortran_order': False, 'shape': (4, 4, 3), }", 4 * 4 * 12);
+    EXPECT_ERROR_WITH(io::read_npy(p), "array shape (4, 4, 3) is not (frames, nz, ny, nx, 3)");
+    write_raw_npy(p, "{'descr': '<f4', 'fortran_order': False, 'shape': (1, 1, 1, 2, 4), }", 32);
+    EXPECT_ERROR_WITH(io::read_npy(p), "is not (frames, nz, ny, nx, 3)");
+    write_raw_npy(p, "{'descr': '<f4', 'fortran_order': False, 'shape': (2, 1, 1, 2, 3), }", 30);
+    EXPECT_ERROR_WITH(io::read_npy(p), "holds 30 data bytes, shape needs 48");
+    write_raw_npy(p, "{'descr': '<f4', 'fortran_order': False, 'shape': (0, 1, 1, 2, 3), }", 0);
+    EXPECT_ERROR_WITH(io::read_npy(p), "array shape has an axis of 0");
+    {
+        std::ofstream out(p, std::ios::binary);
+        out << "PK\x03\x04 not an npy";
+    }
+    EXPECT_ERROR_WITH(io::read_npy(p), "bad magic");
+    EXPECT_ERROR_WITH(io::read_npy(tmp("missing.npy")), "missing.npy: cannot open");
+}
+
+TEST(Npy, RefusesNaNNamingTheFrame) {
+    Sequence s;
+    s.grid.dims = {2, 1, 1};
+    s.frames = {Frame(2, glm::vec3(0)), Frame(2, glm::vec3(0))};
+    s.frames[1][1].x = std::nanf("");
+    io::write_npy(tmp("nan.npy"), s);
+    EXPECT_ERROR_WITH(io::read_npy(tmp("nan.npy")), "nan.npy: frame 1: voxel (1, 0, 0) has vx = nan");
+}
+
+TEST(Npy, FailedWriteLeavesTheOldFile) {
+    Sequence s;
+    s.grid.dims = {2, 1, 1};
+    s.frames = {Frame(2, glm::vec3(1))};
+    io::write_npy(tmp("keep.npy"), s);
+    Sequence bad = s;
+    bad.frames[0].pop_back();
+    EXPECT_ERROR_WITH(io::write_npy(tmp("keep.npy"), bad), "frame 0 does not match the grid");
+    EXPECT_EQ(io::read_npy(tmp("keep.npy")).frames[0], s.frames[0]);
+    EXPECT_ERROR_WITH(io::write_npy("/nonexistent-dir/x.npy", s), "/nonexistent-dir/x.npy: cannot create temporary file");
+}
