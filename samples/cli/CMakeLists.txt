@@ -1,11 +1,20 @@
 find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+# stb from Debian's libstb-dev: the PNG writer is compiled into libstb, stb_easy_font is header-only.
+find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
+find_library(STB_LIBRARY stb REQUIRED)
 
 add_executable(loopfield_cli
   main.cpp
   cmd_bake.cpp
+  cmd_demo.cpp
+  demo_flowline.cpp
   input.cpp
+  plot.cpp
 )
 set_target_properties(loopfield_cli PROPERTIES OUTPUT_NAME loopfield)
-target_link_libraries(loopfield_cli PRIVATE loopfield::core loopfield::io CLI11::CLI11)
+target_include_directories(loopfield_cli SYSTEM PRIVATE ${STB_INCLUDE_DIR})
+target_link_libraries(loopfield_cli PRIVATE loopfield::core loopfield::io loopfield::plume CLI11::CLI11
+  nlohmann_json::nlohmann_json ${STB_LIBRARY})
 target_compile_options(loopfield_cli PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 install(TARGETS loopfield_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

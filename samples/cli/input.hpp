@@ -14,12 +14,24 @@ struct InputOptions {
     std::string format;  // empty: by extension
     Grid placement;      // origin and voxel size for formats that carry none
     double fps = 24.0;
+    int tiles_x = 0;     // plain EXR atlas: tiles per row
+    int slices = 0;      // plain EXR atlas: slice count (nz)
 };
 
-/// Adds INPUT and the options that describe it (--input-format, --voxel-size, --origin, --fps).
+/// The formats load_input reads, for messages: "npy, exr, vf, fga".
+std::string input_formats();
+
+/// Adds INPUT and the options that describe it (--input-format, --voxel-size,
+/// --origin, --fps, --tiles-x, --slices).
 void add_input_options(CLI::App& command, InputOptions& options);
 
+/// The format of an input: --input-format, else the extension (of the file,
+/// or of the pattern), else for a directory the one known extension in it.
+std::string input_format(const InputOptions& options);
+
 /// Reads the whole input sequence; throws Error naming the file and problem.
+/// EXR, .vf and .fga inputs are one file, a frame pattern (frame.%04d.exr,
+/// frame.####.exr) or a directory of numbered files.
 Sequence load_input(const InputOptions& options);
 
 }  // namespace loopfield::cli

@@ -1,0 +1,250 @@
+// `loopfield demo`: simulate a plume, loop it three ways, show which loop is seamless.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <glm/geometric.hpp>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "demo_flowline.hpp"
+#include "loopfield/atomic_file.hpp"
+#include "loopfield/bake.hpp"
+#include "loopfield/error.hpp"
+#include "loopfield/io/npy.hpp"
+#include "loopfield/metrics.hpp"
+#include "loopfield/plume.hpp"
+#include "metrics_table.hpp"
+#include "plot.hpp"
+
+namespace loopfield::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+struct DemoArgs {
+    std::string out = "loopfield-demo";
+    std::vector<int> size{50, 50, 100};
+    int frames = 200;
+    std::uint64_t seed = 1;
+    int loop = 60;
+    int blocks = 50;
+    int threads = 0;
+    bool no_cache = false;
+};
+
+// The demo's input window: the quasi-stationary frames a staggered loop reads, with the simulation's
+// parameters. Cached in the output directory, keyed by the parameters and the loop's span.
+struct DemoInput {
+    Sequence frames;   // the window, frames [start, start + span) of the run
+    int start = 0;     // its first frame in the run
+    int quasi_stationary = 0;
+};
+
+DemoInput simulate_or_reuse(const DemoArgs& a, int span) {
+    plume::PlumeParams params;
+    params.dims = {a.size[0], a.size[1], a.size[2]};
+    params.frames = a.frames;
+    params.seed = a.seed;
+    params.threads = a.threads;
+    plume::validate(params);
+    const json key = {{"plume", json::parse(plume::to_json(params))}, {"span", span}};
+    const fs::path cache_json = fs::path(a.out) / "input.json", cache_npy = fs::path(a.out) / "input.npy";
+
+    if (!a.no_cache && fs::exists(cache_json) && fs::exists(cache_npy)) {
+        std::ifstream in(cache_json);
+        const json cached = json::parse(in, nullptr, false);
+        if (!cached.is_discarded() && cached.value("key", json()) == key) {
+            DemoInput d;
+            d.frames = io::read_npy(cache_npy.string(), Grid{{1, 1, 1}, {0, 0, 0}, params.voxel_size}, params.fps);
+            d.start = cached.at("start").get<int>();
+            d.quasi_stationary = cached.at("quasi_stationary").get<int>();
+            if (d.frames.frame_count() == span) {
+                std::printf("simulate  reusing the cached run in %s (same parameters and seed %llu)\n",
+                            cache_npy.string().c_str(), static_cast<unsigned long long>(a.seed));
+                return d;
+            }
+        }
+    }
+
+    std::printf("simulate  plume %d x %d x %d voxels, %d frames, seed %llu\n", a.size[0], a.size[1], a.size[2],
+                a.frames, static_cast<unsigned long long>(a.seed));
+    const auto t0 = std::chrono::steady_clock::now();
+    Progress progress("simulate");
+    plume::PlumeResult run = plume::simulate(params, [&](int done, int total, const plume::FrameStats& s) {
+        char detail[96];
+        std::snprintf(detail, sizeof detail, "mean speed %.3f, PCG %d it, residual %.1e", s.mean_speed,
+                      s.pcg_iterations, s.pcg_residual);
+        progress.update(done, total, detail);
+    });
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+    DemoInput d;
+    d.quasi_stationary = plume::quasi_stationary_start(run.stats);
+    d.start = d.quasi_stationary;
+    if (d.start + span > a.frames) {
+        if (span > a.frames)
+            throw Error("demo: the loops need " + std::to_string(span) + " frames, the run has " + std::to_string(a.frames) +
+                        "; raise --frames");
+        d.start = a.frames - span;
+        std::printf("simulate  note: quasi-stationary from frame %d, but %d frames are needed; using frames %d-%d\n",
+                    d.quasi_stationary, span, d.start, a.frames - 1);
+    }
+    std::printf("simulate  %.2f s per frame; quasi-stationary from frame %d (mean speed settles)\n",
+                seconds / a.frames, d.quasi_stationary);
+    d.frames.grid = run.sequence.grid;
+    d.frames.fps = run.sequence.fps;
+    d.frames.frames.assign(std::make_move_iterator(run.sequence.frames.begin() + d.start),
+                           std::make_move_iterator(run.sequence.frames.begin() + d.start + span));
+
+    io::write_npy(cache_npy.string(), d.frames);
+    json stats = json::parse(plume::to_json(run.stats));
+    const json record = {{"key", key},
+                         {"start", d.start},
+                         {"quasi_stationary", d.quasi_stationary},
+                         {"seconds_per_frame", seconds / a.frames},
+                         {"stats", stats}};
+    write_file_atomically(cache_json.string(), [&](std::ostream& out) { out << record.dump(1) << "\n"; });
+    return d;
+}
+
+std::string flowline_text(const FlowLine& line) {
+    std::ostringstream s;
+    s.precision(4);
+    for (std::size_t i = 0; i < line.points.size(); ++i)
+        s << (i ? " " : "") << line.points[i].x << "," << line.points[i].y << "," << line.points[i].z;
+    return s.str();
+}
+
+json metrics_json(const LoopMetrics& m) {
+    return {{"seam_ratio", m.seam_ratio},
+            {"worst_step", m.worst_step},
+            {"voxel_peak_ratio", m.voxel_peak_ratio},
+            {"energy_retention", m.energy_retention},
+            {"fluctuation_retention", m.fluctuation_retention},
+            {"fluctuation_retention_worst", m.fluctuation_retention_worst},
+            {"divergence_ratio", m.divergence_ratio}};
+}
+
+void run_demo(const DemoArgs& a) {
+    if (a.size.size() != 3) throw Error("demo: --size takes nx,ny,nz");
+    fs::create_directories(a.out);
+    const int K = a.loop, n = a.blocks;
+    if (K < 2) throw Error("demo: --loop is " + std::to_string(K) + ", must be at least 2");
+    if (n < 1) throw Error("demo: --blocks is " + std::to_string(n) + ", must be at least 1");
+    const int span = n + K - 1;  // the staggered loop's; simple and crossfade read fewer
+    const DemoInput input = simulate_or_reuse(a, span);
+    const Grid& grid = input.frames.grid;
+
+    const DemoFlowLine auto_line = pick_plume_flowline(input.frames, n);
+    std::printf("flowline  %s (plume centre per layer; blocks of %d voxels cover %.0f%% of its kinetic energy)\n",
+                flowline_text(auto_line.line).c_str(), auto_line.block_size, 100.0 * auto_line.energy_covered);
+
+    struct Loop {
+        const char* name;
+        ScheduleKind kind;
+        std::array<unsigned char, 3> rgb;
+        Sequence looped;
+        LoopMetrics metrics;
+    };
+    std::vector<Loop> loops = {{"simple", ScheduleKind::simple, {214, 39, 40}, {}, {}},
+                               {"crossfade", ScheduleKind::crossfade, {255, 127, 14}, {}, {}},
+                               {"staggered", ScheduleKind::staggered, {31, 119, 180}, {}, {}}};
+    SequenceSource source(input.frames);
+    const std::vector<const Frame*> window = frame_pointers(input.frames);
+    MetricsTable table;
+    table.add("input", measure_loop(grid, window, window, false));
+    json report = {{"grid", {grid.dims.x, grid.dims.y, grid.dims.z}},
+                   {"loop", K},
+                   {"blocks", n},
+                   {"block_size", auto_line.block_size},
+                   {"start", input.start},
+                   {"flowline", flowline_text(auto_line.line)}};
+    for (Loop& l : loops) {
+        BakeOptions o;
+        o.schedule.kind = l.kind;
+        o.schedule.loop = K;
+        o.blocks = n;
+        o.block_size = auto_line.block_size;
+        o.flowline = auto_line.line;
+        o.threads = a.threads;
+        const BakePlan plan(grid, o);
+        std::printf("bake      %s\n", plan.summary().c_str());
+        l.looped.grid = grid;
+        l.looped.fps = input.frames.fps;
+        Progress progress(l.name);
+        bake(source, plan, [&](int, const Frame& f) { l.looped.frames.push_back(f); },
+             {[&](int done, int total) { progress.update(done, total); }, nullptr});
+        // Each loop against the input frames its own bake read.
+        l.metrics = measure_loop(grid, frame_pointers(l.looped), frame_pointers(input.frames, 0, plan.required_frames()));
+        table.add(l.name, l.metrics);
+        report["loops"][l.name] = metrics_json(l.metrics);
+    }
+    std::printf("\n");
+    table.print();
+    std::printf("\n");
+
+    std::vector<std::string> written = {(fs::path(a.out) / "input.npy").string()};
+    for (const Loop& l : loops) {
+        const std::string path = (fs::path(a.out) / (std::string(l.name) + ".npy")).string();
+        io::write_npy(path, l.looped);
+        written.push_back(path);
+    }
+
+    // The picture: per-frame jump RMS over two periods, in units of the input's median step.
+    const double unit = measure_loop(grid, window, window, false).input_step_rms_median;
+    std::vector<PlotSeries> series;
+    for (const Loop& l : loops) {
+        std::vector<double> steps = step_rms(grid, frame_pointers(l.looped), true);
+        PlotSeries s{l.name, {}, l.rgb};
+        for (int t = 0; t < 2 * K; ++t) s.values.push_back(steps[std::size_t(t % K)] / unit);
+        series.push_back(std::move(s));
+    }
+    PlotSeries in{"input", {}, {90, 90, 90}};
+    for (double v : step_rms(grid, window, false)) in.values.push_back(v / unit);
+    in.values.resize(std::min<std::size_t>(in.values.size(), std::size_t(2 * K)));
+    series.insert(series.begin(), std::move(in));
+    PlotOptions po;
+    po.title = "Jump between consecutive frames, two loop periods (K = " + std::to_string(K) + ")";
+    po.x_label = "output frame t (step t -> t+1)";
+    po.y_label = "RMS |out(t+1) - out(t)| / input median";
+    po.x_markers = {double(K - 1), double(2 * K - 1)};
+    const std::string plot = (fs::path(a.out) / "jumps.png").string();
+    write_line_plot(plot, series, po);
+    written.push_back(plot);
+
+    const std::string metrics_path = (fs::path(a.out) / "metrics.json").string();
+    write_file_atomically(metrics_path, [&](std::ostream& out) { out << report.dump(2) << "\n"; });
+    written.push_back(metrics_path);
+
+    std::printf("wrote\n");
+    for (const std::string& p : written) std::printf("  %s\n", p.c_str());
+    std::printf("\nbake your own frames (float32 .npy of shape (frames, nz, ny, nx, 3)) the same way:\n");
+    std::printf("  loopfield bake frames.npy --out loop.npy --voxel-size %g --loop %d --blocks %d --block-size %d "
+                "--flowline \"%s\"\n",
+                grid.voxel_size, K, n, auto_line.block_size, flowline_text(auto_line.line).c_str());
+}
+
+void add_demo_command(CLI::App& app) {
+    auto args = std::make_shared<DemoArgs>();
+    CLI::App* cmd = app.add_subcommand("demo", "Simulate a smoke plume, loop it three ways, compare the loops");
+    cmd->add_option("--out", args->out, "Output directory")->capture_default_str();
+    cmd->add_option("--size", args->size, "Plume grid nx,ny,nz")->delimiter(',')->expected(3)->capture_default_str();
+    cmd->add_option("--frames", args->frames, "Frames to simulate")->capture_default_str();
+    cmd->add_option("--seed", args->seed, "Simulation seed")->capture_default_str();
+    cmd->add_option("--loop", args->loop, "Loop length K")->capture_default_str();
+    cmd->add_option("--blocks", args->blocks, "Blocks n along the flow line")->capture_default_str();
+    cmd->add_option("--threads", args->threads, "Worker threads (0: all cores)")->capture_default_str();
+    cmd->add_flag("--no-cache", args->no_cache, "Simulate again even if a cached run matches");
+    cmd->callback([args] { run_demo(*args); });
+}
+
+const CommandRegistrar demo_registrar{"demo", add_demo_command};
+
+}  // namespace
+}  // namespace loopfield::cli

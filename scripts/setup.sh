@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# loopfield set-up: installs what is missing (Debian packages, a Python virtual
+# environment), then configures and builds. Safe to run again: it only does what is left.
+#
+#   scripts/setup.sh            packages + build
+#   scripts/setup.sh --python   also the Python venv (.venv) with the test tools
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+DEBIAN_PACKAGES=(
+  build-essential cmake ninja-build pkg-config binutils
+  libglm-dev libopenexr-dev openexr libtinygltf-dev nlohmann-json3-dev libstb-dev
+  libzfp-dev libzstd-dev libopenvdb-dev libtbb-dev
+  libcli11-dev libgtest-dev pybind11-dev
+)
+BUILD_DIR=${LOOPFIELD_BUILD_DIR:-build}
+JOBS=${LOOPFIELD_JOBS:-$(nproc)}
+
+missing=()
+for p in "${DEBIAN_PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  if [[ $(id -u) -eq 0 ]] && command -v apt-get >/dev/null; then
+    echo "setup: installing ${missing[*]}"
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get update -q >/dev/null
+    apt-get install -y -q --no-install-recommends "${missing[@]}" >/dev/null
+  else
+    echo "setup: missing Debian packages. Install them with:" >&2
+    echo "  sudo apt-get install -y ${missing[*]}" >&2
+    exit 1
+  fi
+fi
+
+if [[ "${1:-}" == "--python" ]]; then
+  if [[ ! -x .venv/bin/python ]]; then
+    echo "setup: creating the Python virtual environment .venv"
+    python3 -m venv .venv 2>/dev/null || {
+      [[ $(id -u) -eq 0 ]] && apt-get install -y -q python3-venv >/dev/null && python3 -m venv .venv
+    }
+  fi
+  .venv/bin/python -m pip install -q --disable-pip-version-check -r scripts/requirements-test.txt
+fi
+
+cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release >"$BUILD_DIR.configure.log" 2>&1 || {
+  cat "$BUILD_DIR.configure.log" >&2
+  exit 1
+}
+cmake --build "$BUILD_DIR" -j "$JOBS"
