@@ -9,6 +9,7 @@ function(loopfield_add_gtest name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE GTest::gtest_main ${T_LIBS})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_FUNCTION_LIST_DIR})
   target_compile_definitions(${name} PRIVATE
     LOOPFIELD_SHARED_DATA="${LOOPFIELD_SHARED_DATA}"
     LOOPFIELD_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
@@ -17,7 +18,7 @@ function(loopfield_add_gtest name)
 endfunction()
 
 # One folder per area, each with its own CMakeLists.txt.
-foreach(area core field io vdb plume capi python)
+foreach(area core cli field io vdb plume capi python)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

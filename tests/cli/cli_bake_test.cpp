@@ -1,32 +1,14 @@
 // The command-line tool end to end: bake a small .npy and check the values by hand.
-#include <cstdlib>
-#include <fstream>
-#include <sstream>
-
 #include "loopfield/io/npy.hpp"
+#include "cli_util.hpp"
 #include "test_util.hpp"
 
 using namespace loopfield;
 
 namespace {
-std::string tmp(const std::string& name) { return std::string(LOOPFIELD_TEST_TMP) + "/" + name; }
-
-// Runs the CLI, returns its exit code; stdout and stderr go to `log`.
-int run_cli(const std::string& args, std::string* log = nullptr) {
-    const std::string out = tmp("cli.log");
-    const int rc = std::system((std::string(LOOPFIELD_CLI) + " " + args + " > " + out + " 2>&1").c_str());
-    if (log) {
-        std::ifstream in(out);
-        std::stringstream s;
-        s << in.rdbuf();
-        *log = s.str();
-    }
-    return WEXITSTATUS(rc);
-}
-}  // namespace
-
-TEST(CliBake, StaggeredBakeMatchesHandComputedFrames) {
-    // 2 x 2 x 8 voxels, voxel size 0.5; frame f holds (f, z, 0) at every voxel of layer z.
+// 12 frames of 2 x 2 x 8 voxels; frame f holds (f, z, 0) at every voxel of layer z. Each test
+// writes its own copy: ctest runs the tests in parallel, in any order.
+std::string write_tagged_input(const std::string& name) {
     Sequence in;
     in.grid.dims = {2, 2, 8};
     for (int f = 0; f < 12; ++f) {
@@ -35,16 +17,23 @@ TEST(CliBake, StaggeredBakeMatchesHandComputedFrames) {
             for (int i = 0; i < 4; ++i) frame[std::size_t(z * 4 + i)] = glm::vec3(float(f), float(z), 0.0f);
         in.frames.push_back(frame);
     }
-    io::write_npy(tmp("cli_in.npy"), in);
+    const std::string path = test_tmp(name);
+    io::write_npy(path, in);
+    return path;
+}
+}  // namespace
+
+TEST(CliBake, StaggeredBakeMatchesHandComputedFrames) {
+    const std::string input = write_tagged_input("cli_staggered_in.npy");
     // A line up the middle from z = 0.5 to 3.5 (world): 4 blocks at z = 0.5, 1.5, 2.5, 3.5, i.e. u_z = 0.5, 2.5, 4.5, 6.5.
     std::string log;
-    ASSERT_EQ(0, run_cli("bake " + tmp("cli_in.npy") + " --out " + tmp("cli_out.npy") +
-                             " --voxel-size 0.5 --loop 3 --blocks 4 --block-size 2 --fill zero"
+    ASSERT_EQ(0, run_cli("bake " + input + " --voxel-size 0.5 --out " + test_tmp("cli_out.npy") +
+                             " --loop 3 --blocks 4 --block-size 2 --fill zero"
                              " --flowline \"0.5,0.5,0.5 0.5,0.5,3.5\"",
                          &log))
         << log;
     EXPECT_NE(log.find("needs 6 input frames"), std::string::npos) << log;
-    const Sequence out = io::read_npy(tmp("cli_out.npy"));
+    const Sequence out = io::read_npy(test_tmp("cli_out.npy"));
     ASSERT_EQ(out.frame_count(), 3);
     // Block i, centre u_z = 2i + 0.5, b = 2: first voxel floor(2i + 0.5 - 0.5 + 0.5) = 2i, so it covers layers 2i and 2i+1.
     // It reads frame i + ((t - i) mod 3) — the paper's Fig. 3 table: t = 0 -> 0 3 3 3, t = 1 -> 1 1 4 4, t = 2 -> 2 2 2 5.
@@ -57,23 +46,25 @@ TEST(CliBake, StaggeredBakeMatchesHandComputedFrames) {
 }
 
 TEST(CliBake, ErrorsNameTheProblem) {
+    const std::string input = write_tagged_input("cli_errors_in.npy");
     std::string log;
-    EXPECT_EQ(1, run_cli("bake " + tmp("nope.npy") + " --out " + tmp("x.npy") + " --schedule simple", &log));
+    EXPECT_EQ(1, run_cli("bake " + test_tmp("nope.npy") + " --out " + test_tmp("x.npy") + " --schedule simple", &log));
     EXPECT_NE(log.find("nope.npy: cannot open for reading"), std::string::npos) << log;
-    EXPECT_EQ(1, run_cli("bake " + tmp("cli_in.npy") + " --out " + tmp("x.npy") + " --loop 3", &log));
+    EXPECT_EQ(1, run_cli("bake " + input + " --out " + test_tmp("x.npy") + " --loop 3", &log));
     EXPECT_NE(log.find("needs --flowline"), std::string::npos) << log;
-    EXPECT_EQ(1, run_cli("bake " + tmp("cli_in.npy") + " --out " + tmp("x.npy") + " --loop 30 --schedule simple", &log));
+    EXPECT_EQ(1, run_cli("bake " + input + " --out " + test_tmp("x.npy") + " --loop 30 --schedule simple", &log));
     EXPECT_NE(log.find("the plan needs 30 input frames"), std::string::npos) << log;
-    EXPECT_EQ(1, run_cli("bake " + tmp("cli_in.npy") + " --out " + tmp("x.npy") + " --flowline \"1,2 3,4,5\"", &log));
+    EXPECT_EQ(1, run_cli("bake " + input + " --out " + test_tmp("x.npy") + " --flowline \"1,2 3,4,5\"", &log));
     EXPECT_NE(log.find("point '1,2' is not x,y,z"), std::string::npos) << log;
-    EXPECT_NE(0, run_cli("bake " + tmp("cli_in.npy") + " --out " + tmp("x.npy") + " --schedule bounce", &log));
+    EXPECT_NE(0, run_cli("bake " + input + " --out " + test_tmp("x.npy") + " --schedule bounce", &log));
     EXPECT_NE(log.find("bounce"), std::string::npos) << log;
 }
 
 TEST(CliBake, MetricsRanksTheSimpleLoopWorst) {
-    ASSERT_EQ(0, run_cli("bake " + tmp("cli_in.npy") + " --out " + tmp("cli_simple.npy") + " --loop 4 --schedule simple"));
+    const std::string input = write_tagged_input("cli_metrics_in.npy");
+    ASSERT_EQ(0, run_cli("bake " + input + " --out " + test_tmp("cli_simple.npy") + " --loop 4 --schedule simple"));
     std::string log;
-    ASSERT_EQ(0, run_cli("metrics " + tmp("cli_simple.npy") + " --input " + tmp("cli_in.npy") + " --used 4", &log)) << log;
+    ASSERT_EQ(0, run_cli("metrics " + test_tmp("cli_simple.npy") + " --input " + input + " --used 4", &log)) << log;
     // The simple loop of a ramp jumps by 3 frames at once: seam ratio 3.
     EXPECT_NE(log.find("3.000"), std::string::npos) << log;
 }

@@ -1,0 +1,8 @@
+# The command-line tool end to end (bake, metrics, demo), run as a user would.
+if(TARGET loopfield_cli)
+  find_package(nlohmann_json REQUIRED)
+  loopfield_add_gtest(loopfield_cli_tests SOURCES cli_bake_test.cpp demo_test.cpp
+    LIBS loopfield::io nlohmann_json::nlohmann_json)
+  target_compile_definitions(loopfield_cli_tests PRIVATE LOOPFIELD_CLI="$<TARGET_FILE:loopfield_cli>")
+  add_dependencies(loopfield_cli_tests loopfield_cli)
+endif()

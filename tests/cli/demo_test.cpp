@@ -1,0 +1,59 @@
+// `loopfield demo` on a small grid, end to end: files, cache, and the metrics that make the point.
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_util.hpp"
+#include "loopfield/io/npy.hpp"
+#include "test_util.hpp"
+
+namespace {
+nlohmann::json read_json(const std::string& path) {
+    std::ifstream in(path);
+    return nlohmann::json::parse(in);
+}
+}  // namespace
+
+TEST(Demo, SmallPlumeStaggeredLoopIsFarSmootherThanSimple) {
+    const std::string dir = test_tmp("demo-small");
+    std::filesystem::remove_all(dir);
+    const std::string args = "demo --size 16,16,32 --frames 80 --loop 12 --blocks 10 --seed 3 --out " + dir;
+    std::string log;
+    ASSERT_EQ(0, run_cli(args, &log)) << log;
+
+    for (const char* f : {"input.npy", "simple.npy", "crossfade.npy", "staggered.npy", "jumps.png", "metrics.json"})
+        EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f << "\n" << log;
+    std::ifstream png(dir + "/jumps.png", std::ios::binary);
+    char sig[8] = {};
+    png.read(sig, 8);
+    EXPECT_EQ(std::string(sig, 8), "\x89PNG\r\n\x1a\n");
+    EXPECT_NE(log.find("loopfield bake frames.npy"), std::string::npos) << log;
+
+    const loopfield::Sequence input = loopfield::io::read_npy(dir + "/input.npy");
+    EXPECT_EQ(input.frame_count(), 10 + 12 - 1);  // the staggered loop's n + K - 1 frames
+    EXPECT_EQ(loopfield::io::read_npy(dir + "/staggered.npy").frame_count(), 12);
+
+    const nlohmann::json m = read_json(dir + "/metrics.json");
+    const double simple = m["loops"]["simple"]["seam_ratio"], staggered = m["loops"]["staggered"]["seam_ratio"];
+    // Measured on 16 x 16 x 32 plumes, seeds 1-5: simple / staggered seam ratio 2.9-3.5, staggered 1.17-1.36.
+    EXPECT_GT(simple, 2.0 * staggered) << "simple " << simple << ", staggered " << staggered;
+    EXPECT_LT(staggered, 1.8);
+    // The simple loop's seam is its wrap step K-1 -> 0.
+    EXPECT_EQ(m["loops"]["simple"]["worst_step"], 11);
+    // Crossfading hides the seam by blending, and loses more of the turbulence than staggering
+    // (measured: staggered keeps 0.65-0.81 of the fluctuation energy, crossfade 0.56-0.63).
+    EXPECT_GT(m["loops"]["staggered"]["fluctuation_retention"].get<double>(),
+              m["loops"]["crossfade"]["fluctuation_retention"].get<double>());
+
+    // A second run with the same parameters and seed reuses the simulation.
+    ASSERT_EQ(0, run_cli(args, &log)) << log;
+    EXPECT_NE(log.find("reusing the cached run"), std::string::npos) << log;
+    EXPECT_EQ(read_json(dir + "/metrics.json")["loops"], m["loops"]);
+}
+
+TEST(Demo, RefusesTooFewFrames) {
+    std::string log;
+    EXPECT_EQ(1, run_cli("demo --size 16,16,32 --frames 20 --loop 12 --blocks 10 --out " + test_tmp("demo-short"), &log));
+    EXPECT_NE(log.find("the loops need 21 frames, the run has 20"), std::string::npos) << log;
+}
