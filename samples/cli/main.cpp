@@ -38,6 +38,7 @@ void Progress::update(int done, int total, const std::string& detail) {
 
 int main(int argc, char** argv) {
     using namespace loopfield::cli;
+    std::setvbuf(stdout, nullptr, _IOLBF, 0);  // log lines appear as they happen, also in a pipe
     CLI::App app{"loopfield — bake seamlessly looping 3D velocity fields (staggered flow-line loops)"};
     app.require_subcommand(1);
     auto& commands = registered_commands();
