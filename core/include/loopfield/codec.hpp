@@ -50,7 +50,7 @@ struct EncodeOptions {
     Codec codec = best_lossy_codec;
     /// Relative error bound E for lossy codecs (see above), in (0, 1). Ignored by raw and half.
     double tolerance = 0.005;
-    /// Brick edge in voxels, in [4, 64]. 16 by default: large enough that the per-unit
+    /// Brick edge in voxels, a power of two in [4, 64]. 16 by default: large enough that the per-unit
     /// overhead and the coarse prediction levels cost little, small enough that a
     /// sample decodes a few hundred kilobytes at most.
     int brick = 16;

@@ -40,8 +40,7 @@ public:
     /// trusting anything; unit payloads are checked when first decoded (or by
     /// verify()). Opening does not decode. Throws Error naming the file and section.
     static std::shared_ptr<const Field> open(const std::string& path);
-    /// The same from an asset image in memory (see BufferMode). `data` must be
-    /// 8-byte aligned when borrowed.
+    /// The same from an asset image in memory (see BufferMode); no alignment is required.
     static std::shared_ptr<const Field> from_memory(const void* data, std::size_t size,
                                                     BufferMode mode = BufferMode::copy);
 
@@ -139,6 +138,8 @@ public:
     struct Impl;
 
 private:
+    friend std::shared_ptr<const Field> encode_field(const Grid&, double, const std::vector<Frame>&,
+                                                     const EncodeOptions&, const std::string&);
     std::unique_ptr<Impl> impl_;
 };
 

@@ -1,0 +1,62 @@
+// Encoding and decoding of one unit (one brick x one frame group), every codec.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "loopfield/codec.hpp"
+
+namespace loopfield::detail {
+
+/// How a unit is stored; recorded per unit in the asset's unit table.
+enum class UnitMode : std::uint32_t {
+    coded = 0,     ///< by the field's codec.
+    constant = 1,  ///< one vector (3 float32) for every voxel and frame: quiet regions.
+    exact = 2,     ///< float32 per value: the fallback when a codec cannot meet the bound.
+};
+inline constexpr std::uint32_t unit_mode_count = 3;
+
+/// The unit's actual extent: the brick clipped to the grid, and its group's frame count.
+struct UnitShape {
+    int nx = 1, ny = 1, nz = 1, nt = 1;
+    std::size_t voxels() const { return std::size_t(nx) * std::size_t(ny) * std::size_t(nz); }
+    std::size_t values() const { return voxels() * std::size_t(nt) * 3; }
+};
+
+/// Where decoded values go, in floats: value (x, y, z, t, c) is written at
+/// out[c + x * 3 + y * row + z * slice + t * frame].
+struct OutLayout {
+    std::size_t row = 0, slice = 0, frame = 0;
+};
+
+/// Encodes `in` (contiguous float32, order [t][z][y][x][component], the unit's extent)
+/// by `codec`, each component within `abs_bound` (ignored by raw and half). Appends the
+/// payload to `out` and returns its mode. A lossy codec may return `constant` when every
+/// value lies within the bound of one vector. The caller verifies by decoding.
+UnitMode encode_unit(Codec codec, const float* in, const UnitShape& shape, float abs_bound, int zstd_level,
+                     std::vector<std::uint8_t>& out);
+
+/// The exact fallback (and raw) payload of `in`.
+void encode_exact(const float* in, const UnitShape& shape, std::vector<std::uint8_t>& out);
+
+/// Decodes a payload into `out` (see OutLayout). `only_frame` >= 0 asks for that frame
+/// alone (other frames of `out` are left unspecified and may be written); -1 for all.
+/// Throws Error (naming `what`) on a payload inconsistent with the shape.
+void decode_unit(Codec codec, UnitMode mode, const std::uint8_t* payload, std::size_t size, const UnitShape& shape,
+                 float abs_bound, float* out, const OutLayout& layout, int only_frame, const char* what);
+
+/// Largest payload any codec can produce for a unit of `shape` (for validating a table).
+std::size_t max_payload_bytes(const UnitShape& shape);
+
+// Codec entry points (one file each).
+void pred_encode(const float* in, const UnitShape& shape, float abs_bound, int zstd_level,
+                 std::vector<std::uint8_t>& out);
+void pred_decode(const std::uint8_t* payload, std::size_t size, const UnitShape& shape, float abs_bound, float* out,
+                 const OutLayout& layout, int only_frame, const char* what);
+void zfp_encode(bool four_d, const float* in, const UnitShape& shape, double accuracy,
+                std::vector<std::uint8_t>& out);
+void zfp_decode(bool four_d, const std::uint8_t* payload, std::size_t size, const UnitShape& shape, float* out,
+                const OutLayout& layout, int only_frame, const char* what);
+
+}  // namespace loopfield::detail

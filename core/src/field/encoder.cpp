@@ -1,0 +1,217 @@
+#include <algorithm>
+#include <cmath>
+
+#include <nlohmann/json.hpp>
+
+#include "field_impl.hpp"
+#include "loopfield/error.hpp"
+#include "parallel.hpp"
+
+namespace loopfield {
+
+namespace {
+
+/// What encoding one unit produced, kept until the group's units are appended in order.
+struct EncodedUnit {
+    std::vector<std::uint8_t> bytes;
+    detail::UnitMode mode = detail::UnitMode::coded;
+    float abs_bound = 0.0f;
+    double max_error = 0.0, sum_sq_error = 0.0;  // absolute, vector length
+};
+
+/// Largest float per-component bound whose vector length sqrt(3) * e stays within `vector_bound`.
+float component_bound(double vector_bound) {
+    float e = float(vector_bound / std::sqrt(3.0));
+    while (e > 0.0f && double(e) * std::sqrt(3.0) > vector_bound) e = std::nextafter(e, 0.0f);
+    return e;
+}
+
+/// Vector errors of `decoded` against `original` (both contiguous AoS of the unit's extent).
+void measure(const float* original, const float* decoded, std::size_t values, double& max_error, double& sum_sq) {
+    max_error = 0.0;
+    sum_sq = 0.0;
+    for (std::size_t i = 0; i < values; i += 3) {
+        const double dx = double(decoded[i]) - original[i], dy = double(decoded[i + 1]) - original[i + 1],
+                     dz = double(decoded[i + 2]) - original[i + 2];
+        const double sq = dx * dx + dy * dy + dz * dz;
+        sum_sq += sq;
+        max_error = std::max(max_error, std::sqrt(sq));
+    }
+}
+
+}  // namespace
+
+struct FieldEncoder::Impl {
+    Grid grid;
+    int frame_count = 0;
+    double fps = 0.0;
+    EncodeOptions options;
+    std::string provenance;
+    detail::UnitLayout layout;
+    std::vector<Frame> group;
+    int added = 0;
+    double running_max_speed = 0.0;
+    double known_max_speed = -1.0;  // >= 0 when the whole loop's maximum is known up front
+    std::vector<detail::UnitEntry> units;
+    std::vector<std::uint8_t> payload;
+    double max_error = 0.0, sum_sq_error = 0.0;
+    bool finished = false;
+
+    void encode_group();
+    EncodedUnit encode_unit(std::size_t brick, int group_index, double vector_bound) const;
+};
+
+EncodedUnit FieldEncoder::Impl::encode_unit(std::size_t brick, int group_index, double vector_bound) const {
+    const detail::UnitShape shape = layout.shape(brick, group_index);
+    const glm::ivec3 origin = layout.brick_coords(brick) * layout.brick;
+    thread_local std::vector<float> in, decoded;
+    in.resize(shape.values());
+    decoded.resize(shape.values());
+    float* dst = in.data();
+    for (int t = 0; t < shape.nt; ++t)
+        for (int z = 0; z < shape.nz; ++z)
+            for (int y = 0; y < shape.ny; ++y) {
+                const glm::vec3* row = &group[std::size_t(t)][grid.index(origin.x, origin.y + y, origin.z + z)];
+                std::copy(&row[0].x, &row[0].x + 3 * std::size_t(shape.nx), dst);
+                dst += 3 * std::size_t(shape.nx);
+            }
+    const detail::OutLayout contiguous{3 * std::size_t(shape.nx), 3 * shape.voxels() / std::size_t(shape.nz),
+                                       3 * shape.voxels()};
+    const bool lossy = codec_is_lossy(options.codec);
+    EncodedUnit r;
+    r.abs_bound = lossy ? component_bound(vector_bound) : 0.0f;
+    const std::size_t exact_bytes = shape.values() * sizeof(float);
+    // zfp's accuracy mode bounds the error closely but not strictly: retry tighter, then fall back.
+    for (int attempt = 0; attempt < 4; ++attempt) {
+        const float bound = r.abs_bound / float(1 << attempt);
+        r.bytes.clear();
+        r.mode = detail::encode_unit(options.codec, in.data(), shape, bound, options.zstd_level, r.bytes);
+        if (r.mode == detail::UnitMode::exact || r.bytes.size() >= exact_bytes) break;
+        detail::decode_unit(options.codec, r.mode, r.bytes.data(), r.bytes.size(), shape, r.abs_bound, decoded.data(),
+                            contiguous, -1, "encoder verification");
+        measure(in.data(), decoded.data(), shape.values(), r.max_error, r.sum_sq_error);
+        if (!lossy || r.max_error <= vector_bound) return r;
+        if (options.codec != Codec::zfp3d && options.codec != Codec::zfp4d) break;
+    }
+    r.bytes.clear();
+    detail::encode_exact(in.data(), shape, r.bytes);
+    r.mode = options.codec == Codec::raw ? detail::UnitMode::coded : detail::UnitMode::exact;
+    r.max_error = r.sum_sq_error = 0.0;
+    return r;
+}
+
+void FieldEncoder::Impl::encode_group() {
+    const int group_index = int(units.size() / layout.brick_count());
+    const double reference = known_max_speed >= 0.0 ? known_max_speed : running_max_speed;
+    const double vector_bound = codec_is_lossy(options.codec) ? options.tolerance * reference : 0.0;
+    std::vector<EncodedUnit> encoded(layout.brick_count());
+    detail::parallel_for(encoded.size(), detail::resolve_threads(options.threads), [&](std::size_t b) {
+        encoded[b] = encode_unit(b, group_index, vector_bound);
+    });
+    for (const EncodedUnit& e : encoded) {
+        if (payload.size() + e.bytes.size() < payload.size()) throw Error("encoder: payload size overflows");
+        detail::UnitEntry entry;
+        entry.offset = payload.size();
+        entry.size = std::uint32_t(e.bytes.size());
+        entry.checksum = detail::checksum(e.bytes.data(), e.bytes.size());
+        entry.mode = e.mode;
+        entry.abs_bound = e.abs_bound;
+        units.push_back(entry);
+        payload.insert(payload.end(), e.bytes.begin(), e.bytes.end());
+        max_error = std::max(max_error, e.max_error);
+        sum_sq_error += e.sum_sq_error;
+    }
+    group.clear();
+}
+
+FieldEncoder::FieldEncoder(const Grid& grid, int frame_count, double fps, const EncodeOptions& options,
+                           const std::string& provenance_json)
+    : impl_(std::make_unique<Impl>()) {
+    grid.validate();
+    if (frame_count < 1 || frame_count > 1000000)
+        throw Error("encoder: K (frame count) is " + std::to_string(frame_count) + ", must be in [1, 1000000]");
+    if (!(std::isfinite(fps) && fps > 0.0)) throw Error("encoder: frame rate is " + std::to_string(fps) + ", must be > 0");
+    options.validate();
+    const nlohmann::json j = nlohmann::json::parse(provenance_json, nullptr, false);
+    if (j.is_discarded() || !j.is_object())
+        throw Error("encoder: provenance is not a JSON object: '" + provenance_json.substr(0, 60) + "'");
+    Impl& m = *impl_;
+    m.grid = grid;
+    m.frame_count = frame_count;
+    m.fps = fps;
+    m.options = options;
+    m.provenance = j.dump();
+    m.layout = detail::make_layout(grid, frame_count, options.brick, options.frames_per_group);
+}
+
+FieldEncoder::~FieldEncoder() = default;
+
+void FieldEncoder::add_frame(const Frame& frame) {
+    Impl& m = *impl_;
+    if (m.finished) throw Error("encoder: add_frame after finish");
+    if (m.added >= m.frame_count)
+        throw Error("encoder: frame " + std::to_string(m.added) + " is one more than K = " + std::to_string(m.frame_count));
+    validate_frame(m.grid, frame, "encoder: frame " + std::to_string(m.added));
+    for (const glm::vec3& v : frame)
+        m.running_max_speed = std::max(m.running_max_speed, std::sqrt(double(v.x) * v.x + double(v.y) * v.y + double(v.z) * v.z));
+    m.group.push_back(frame);
+    ++m.added;
+    const int group_index = int(m.units.size() / m.layout.brick_count());
+    const int group_frames = std::min(m.options.frames_per_group, m.frame_count - group_index * m.options.frames_per_group);
+    if (int(m.group.size()) == group_frames) m.encode_group();
+}
+
+void FieldEncoder::add_frame(const glm::vec3* voxels, std::size_t voxel_count) {
+    if (voxels == nullptr && voxel_count > 0) throw Error("encoder: null frame data");
+    add_frame(Frame(voxels, voxels + voxel_count));
+}
+
+int FieldEncoder::frames_added() const { return impl_->added; }
+
+std::shared_ptr<const Field> FieldEncoder::finish() {
+    Impl& m = *impl_;
+    if (m.finished) throw Error("encoder: finish called twice");
+    if (m.added != m.frame_count)
+        throw Error("encoder: " + std::to_string(m.added) + " frames added, K = " + std::to_string(m.frame_count));
+    m.finished = true;
+    const double max_speed = m.known_max_speed >= 0.0 ? std::max(m.known_max_speed, m.running_max_speed) : m.running_max_speed;
+    const double values = double(m.frame_count) * double(m.grid.voxel_count());
+    detail::AssetHeader h;
+    h.grid = m.grid;
+    h.frame_count = m.frame_count;
+    h.fps = m.fps;
+    h.codec = m.options.codec;
+    h.brick = m.options.brick;
+    h.frames_per_group = m.options.frames_per_group;
+    h.tolerance = codec_is_lossy(m.options.codec) ? m.options.tolerance : 0.0;
+    h.max_speed = max_speed;
+    h.max_rel_error = max_speed > 0.0 ? m.max_error / max_speed : 0.0;
+    h.rms_rel_error = max_speed > 0.0 ? std::sqrt(m.sum_sq_error / values) / max_speed : 0.0;
+    auto impl = std::make_unique<Field::Impl>();
+    impl->source = "encoded field";
+    impl->owned = detail::build_asset(h, m.units, m.provenance, m.payload);
+    m.payload = {};
+    m.units = {};
+    impl->data = impl->owned.data();
+    impl->size = impl->owned.size();
+    impl->attach(false);
+    return std::make_shared<const Field>(std::move(impl));
+}
+
+std::shared_ptr<const Field> encode_field(const Grid& grid, double fps, const std::vector<Frame>& frames,
+                                          const EncodeOptions& options, const std::string& provenance_json) {
+    grid.validate();
+    if (frames.empty()) throw Error("encode_field: no frames (K must be >= 1)");
+    FieldEncoder encoder(grid, int(frames.size()), fps, options, provenance_json);
+    double max_speed = 0.0;
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+        validate_frame(grid, frames[k], "encode_field: frame " + std::to_string(k));
+        for (const glm::vec3& v : frames[k])
+            max_speed = std::max(max_speed, std::sqrt(double(v.x) * v.x + double(v.y) * v.y + double(v.z) * v.z));
+    }
+    encoder.impl_->known_max_speed = max_speed;
+    for (const Frame& f : frames) encoder.add_frame(f);
+    return encoder.finish();
+}
+
+}  // namespace loopfield

@@ -1,0 +1,223 @@
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+
+#include "../codec/half.hpp"
+#include "field_impl.hpp"
+#include "loopfield/asset.hpp"
+#include "loopfield/error.hpp"
+#include "parallel.hpp"
+
+namespace loopfield {
+
+Field::Impl::~Impl() {
+    if (mapping) munmap(mapping, mapping_size);
+}
+
+void Field::Impl::attach(bool check_units) {
+    header = detail::parse_asset(data, size, check_units, source);
+    layout = detail::make_layout(header.grid, header.frame_count, header.brick, header.frames_per_group);
+    table = data + header.sections[detail::section_units].offset;
+    payload = data + header.sections[detail::section_payload].offset;
+    const detail::SectionEntry& p = header.sections[detail::section_provenance];
+    provenance.assign(reinterpret_cast<const char*>(data + p.offset), std::size_t(p.size));
+    while (!provenance.empty() && provenance.back() == '\0') provenance.pop_back();
+}
+
+void Field::Impl::decode(std::size_t u, float* out, const detail::OutLayout& out_layout, int only_frame) const {
+    const detail::UnitEntry e = unit(u);
+    const std::uint8_t* bytes = payload + e.offset;
+    const std::size_t brick = u % layout.brick_count();
+    const int group = int(u / layout.brick_count());
+    if (detail::checksum(bytes, e.size) != e.checksum)
+        throw Error(source + ": payload: unit " + std::to_string(u) + " (brick " + std::to_string(brick) + ", group " +
+                    std::to_string(group) + "): checksum mismatch (corrupt data)");
+    const std::string what = source + ": unit " + std::to_string(u);
+    detail::decode_unit(header.codec, e.mode, bytes, e.size, layout.shape(brick, group), e.abs_bound, out, out_layout,
+                        only_frame, what.c_str());
+}
+
+Field::Field(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Field::~Field() = default;
+
+std::shared_ptr<const Field> Field::open(const std::string& path) {
+    auto impl = std::make_unique<Impl>();
+    impl->source = path;
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) throw Error(path + ": cannot open: " + std::strerror(errno));
+    struct stat st {};
+    if (fstat(fd, &st) != 0) {
+        const int err = errno;
+        ::close(fd);
+        throw Error(path + ": cannot stat: " + std::strerror(err));
+    }
+    impl->size = std::size_t(st.st_size);
+    if (impl->size > 0) {
+        void* m = mmap(nullptr, impl->size, PROT_READ, MAP_PRIVATE, fd, 0);
+        if (m == MAP_FAILED) {
+            const int err = errno;
+            ::close(fd);
+            throw Error(path + ": cannot map: " + std::strerror(err));
+        }
+        impl->mapping = m;
+        impl->mapping_size = impl->size;
+        impl->data = static_cast<const std::uint8_t*>(m);
+    } else {
+        static const std::uint8_t empty = 0;
+        impl->data = &empty;
+    }
+    ::close(fd);  // the mapping keeps the file's pages
+    impl->attach(false);
+    return std::make_shared<const Field>(std::move(impl));
+}
+
+std::shared_ptr<const Field> Field::from_memory(const void* data, std::size_t size, BufferMode mode) {
+    if (data == nullptr && size > 0) throw Error("buffer: null data with size " + std::to_string(size));
+    auto impl = std::make_unique<Impl>();
+    impl->source = "buffer";
+    if (mode == BufferMode::copy) {
+        // Validate in place first, so a corrupt buffer never causes a large copy.
+        detail::parse_asset(static_cast<const std::uint8_t*>(data), size, false, impl->source);
+        const auto* b = static_cast<const std::uint8_t*>(data);
+        impl->owned.assign(b, b + size);
+        impl->data = impl->owned.data();
+    } else {
+        impl->data = static_cast<const std::uint8_t*>(data);
+    }
+    impl->size = size;
+    impl->attach(false);
+    return std::make_shared<const Field>(std::move(impl));
+}
+
+const Grid& Field::grid() const { return impl_->header.grid; }
+int Field::frame_count() const { return impl_->header.frame_count; }
+double Field::fps() const { return impl_->header.fps; }
+Codec Field::codec() const { return impl_->header.codec; }
+double Field::tolerance() const { return impl_->header.tolerance; }
+double Field::max_speed() const { return impl_->header.max_speed; }
+double Field::max_rel_error() const { return impl_->header.max_rel_error; }
+double Field::rms_rel_error() const { return impl_->header.rms_rel_error; }
+int Field::brick() const { return impl_->header.brick; }
+int Field::frames_per_group() const { return impl_->header.frames_per_group; }
+glm::ivec3 Field::brick_counts() const { return impl_->layout.bricks; }
+int Field::group_count() const { return impl_->layout.groups; }
+std::size_t Field::unit_count() const { return impl_->layout.unit_count(); }
+int Field::frames_in_group(int group) const {
+    if (group < 0 || group >= group_count())
+        throw Error("field: group " + std::to_string(group) + " out of range [0, " + std::to_string(group_count()) + ")");
+    return std::min(frames_per_group(), frame_count() - group * frames_per_group());
+}
+const std::string& Field::provenance_json() const { return impl_->provenance; }
+std::size_t Field::byte_size() const { return impl_->size; }
+std::size_t Field::dense_bytes() const { return std::size_t(frame_count()) * grid().voxel_count() * 3 * sizeof(float); }
+const std::uint8_t* Field::data() const { return impl_->data; }
+
+Field::UnitCounts Field::unit_counts() const {
+    UnitCounts c;
+    for (std::size_t u = 0; u < unit_count(); ++u) switch (impl_->unit(u).mode) {
+            case detail::UnitMode::constant: ++c.constant; break;
+            case detail::UnitMode::exact: ++c.exact; break;
+            case detail::UnitMode::coded: ++(codec() == Codec::raw ? c.exact : c.coded); break;
+        }
+    return c;
+}
+
+void Field::decode_frame(int k, float* out, int threads) const {
+    if (k < 0 || k >= frame_count())
+        throw Error("decode_frame: frame " + std::to_string(k) + " out of range [0, " + std::to_string(frame_count()) + ")");
+    if (out == nullptr) throw Error("decode_frame: null output buffer");
+    if (threads < 0) throw Error("decode_frame: threads is " + std::to_string(threads) + ", must be >= 0");
+    const Impl& m = *impl_;
+    const int group = k / frames_per_group(), j = k % frames_per_group();
+    const glm::ivec3 dims = grid().dims;
+    const int b = brick();
+    // Frame stride 0: the one decoded frame lands at the brick's place in `out`.
+    const detail::OutLayout frame_layout{3 * std::size_t(dims.x), 3 * std::size_t(dims.x) * std::size_t(dims.y), 0};
+    const detail::OutLayout unit_layout{3 * std::size_t(b), 3 * std::size_t(b) * b, 3 * std::size_t(b) * b * b};
+    const std::size_t bricks = m.layout.brick_count();
+    detail::parallel_for(bricks, threads == 0 ? detail::resolve_threads(0) : threads, [&](std::size_t brick) {
+        const std::size_t u = std::size_t(group) * bricks + brick;
+        const glm::ivec3 origin = m.layout.brick_coords(brick) * b;
+        float* base = out + 3 * grid().index(origin.x, origin.y, origin.z);
+        const bool whole_unit = m.unit(u).mode == detail::UnitMode::coded && codec() == Codec::zfp4d;
+        if (!whole_unit) {
+            m.decode(u, base, frame_layout, j);
+            return;
+        }
+        // zfp-4D decodes every frame of the unit at once: go through a unit buffer.
+        thread_local std::vector<float> unit;
+        unit.resize(std::size_t(b) * b * b * 3 * std::size_t(frames_per_group()));
+        m.decode(u, unit.data(), unit_layout, -1);
+        const detail::UnitShape s = m.layout.shape(brick, group);
+        for (int z = 0; z < s.nz; ++z)
+            for (int y = 0; y < s.ny; ++y)
+                std::memcpy(base + std::size_t(z) * frame_layout.slice + std::size_t(y) * frame_layout.row,
+                            unit.data() + std::size_t(j) * unit_layout.frame + std::size_t(z) * unit_layout.slice +
+                                std::size_t(y) * unit_layout.row,
+                            std::size_t(s.nx) * 3 * sizeof(float));
+    });
+}
+
+void Field::decode_frame_half(int k, std::uint16_t* out, int threads) const {
+    if (out == nullptr) throw Error("decode_frame_half: null output buffer");
+    thread_local std::vector<float> frame;
+    frame.resize(grid().voxel_count() * 3);
+    decode_frame(k, frame.data(), threads);
+    for (std::size_t i = 0; i < frame.size(); ++i) out[i] = detail::float_to_half(frame[i]);
+}
+
+std::vector<Frame> Field::decode_all(int threads) const {
+    std::vector<Frame> frames(std::size_t(frame_count()), Frame(grid().voxel_count()));
+    for (int k = 0; k < frame_count(); ++k) decode_frame(k, &frames[std::size_t(k)][0].x, threads);
+    return frames;
+}
+
+void Field::decode_unit(std::size_t brick_index, int group, float* out) const {
+    const Impl& m = *impl_;
+    if (brick_index >= m.layout.brick_count())
+        throw Error("decode_unit: brick " + std::to_string(brick_index) + " out of range [0, " +
+                    std::to_string(m.layout.brick_count()) + ")");
+    const int nt = frames_in_group(group);
+    if (out == nullptr) throw Error("decode_unit: null output buffer");
+    const std::size_t b = std::size_t(brick());
+    const detail::UnitShape s = m.layout.shape(brick_index, group);
+    if (std::size_t(s.nx) < b || std::size_t(s.ny) < b || std::size_t(s.nz) < b)
+        std::fill(out, out + b * b * b * 3 * std::size_t(nt), 0.0f);
+    m.decode(std::size_t(group) * m.layout.brick_count() + brick_index, out, {3 * b, 3 * b * b, 3 * b * b * b}, -1);
+}
+
+void Field::verify() const {
+    asset::validate(impl_->data, impl_->size, true, impl_->source.c_str());
+    const std::size_t b = std::size_t(brick());
+    std::vector<float> unit(b * b * b * 3 * std::size_t(frames_per_group()));
+    for (int g = 0; g < group_count(); ++g)
+        for (std::size_t brick_index = 0; brick_index < impl_->layout.brick_count(); ++brick_index)
+            decode_unit(brick_index, g, unit.data());
+}
+
+void Field::save(const std::string& path) const {
+    static std::atomic<unsigned> counter{0};
+    const std::string temp = path + ".tmp." + std::to_string(getpid()) + "." + std::to_string(counter++);
+    FILE* f = std::fopen(temp.c_str(), "wb");
+    if (!f) throw Error(path + ": cannot create temporary file " + temp + ": " + std::strerror(errno));
+    const bool written = std::fwrite(impl_->data, 1, impl_->size, f) == impl_->size && std::fflush(f) == 0 &&
+                         fsync(fileno(f)) == 0;
+    const int err = errno;
+    if (std::fclose(f) != 0 || !written) {
+        std::remove(temp.c_str());
+        throw Error(path + ": cannot write: " + std::strerror(err));
+    }
+    if (std::rename(temp.c_str(), path.c_str()) != 0) {
+        const int rename_err = errno;
+        std::remove(temp.c_str());
+        throw Error(path + ": cannot rename the temporary file into place: " + std::strerror(rename_err));
+    }
+}
+
+}  // namespace loopfield

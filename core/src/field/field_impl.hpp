@@ -1,0 +1,37 @@
+// Field's private state: a validated asset image and the layout derived from it.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "../asset/format.hpp"
+#include "loopfield/field.hpp"
+
+namespace loopfield {
+
+struct Field::Impl {
+    std::vector<std::uint8_t> owned;  // the image, when the Field owns it
+    void* mapping = nullptr;          // the image, when memory-mapped
+    std::size_t mapping_size = 0;
+    const std::uint8_t* data = nullptr;
+    std::size_t size = 0;
+    std::string source;  // names the asset in messages
+
+    detail::AssetHeader header;
+    detail::UnitLayout layout;
+    std::string provenance;
+    const std::uint8_t* table = nullptr;
+    const std::uint8_t* payload = nullptr;
+
+    ~Impl();
+    /// Parses and validates `data`/`size` (already set) and fills the rest.
+    void attach(bool check_units);
+    detail::UnitEntry unit(std::size_t u) const {
+        return detail::read_unit_entry(table + u * detail::unit_entry_bytes);
+    }
+    /// Decodes unit u into out with `layout`; checks the unit's checksum first.
+    void decode(std::size_t u, float* out, const detail::OutLayout& layout, int only_frame) const;
+};
+
+}  // namespace loopfield

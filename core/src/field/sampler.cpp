@@ -1,0 +1,196 @@
+// The Sampler: trilinear in space, linear in time, over a direct-mapped cache of
+// decoded units (brick x frame group, float32, full brick stride).
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "field_impl.hpp"
+#include "loopfield/error.hpp"
+
+namespace loopfield {
+
+namespace {
+
+struct TimeSample {
+    int group0, frame0, group1, frame1;  // frame index within the group
+    float weight;                        // of the later frame
+};
+
+inline glm::vec3 lerp3(const glm::vec3& a, const glm::vec3& b, float w) { return a + (b - a) * w; }
+
+inline glm::vec3 load(const float* p) { return {p[0], p[1], p[2]}; }
+
+}  // namespace
+
+struct Sampler::Impl {
+    std::shared_ptr<const Field> field;
+    Border border = Border::clamp;
+    glm::ivec3 dims;
+    glm::dvec3 origin, bounds_max;
+    double inv_h = 1.0;
+    int frame_count = 1, frames_per_group = 1, brick = 16, brick_shift = 4;
+    glm::ivec3 bricks;
+    std::size_t brick_count = 1;
+    std::size_t unit_floats = 0, frame_floats = 0;
+    std::size_t slot_mask = 0;
+    std::vector<std::uint64_t> tags;  // unit id + 1; 0 = empty
+    std::vector<std::unique_ptr<float[]>> slots;
+    std::uint64_t decodes = 0;
+
+    const float* unit(std::size_t brick_index, int group) {
+        const std::uint64_t id = std::uint64_t(group) * brick_count + brick_index;
+        const std::size_t s = std::size_t(id) & slot_mask;
+        if (tags[s] == id + 1) return slots[s].get();
+        return fill(s, id);
+    }
+    const float* fill(std::size_t s, std::uint64_t id) {
+        if (!slots[s]) slots[s].reset(new float[unit_floats]);
+        tags[s] = 0;  // stays empty if decoding throws
+        field->decode_unit(std::size_t(id % brick_count), int(id / brick_count), slots[s].get());
+        tags[s] = id + 1;
+        ++decodes;
+        return slots[s].get();
+    }
+
+    TimeSample time_sample(double t) const {
+        if (!std::isfinite(t)) throw Error("sampler: time " + std::to_string(t) + " is not finite");
+        const double k = double(frame_count);
+        double tau = std::fmod(t, k);
+        if (tau < 0.0) tau += k;
+        if (!(tau < k)) tau = 0.0;  // -tiny + K rounds to K, which is frame 0 of the next loop
+        int f0 = int(tau);
+        if (f0 >= frame_count) f0 = frame_count - 1;
+        const int f1 = f0 + 1 == frame_count ? 0 : f0 + 1;
+        return {f0 / frames_per_group, f0 % frames_per_group, f1 / frames_per_group, f1 % frames_per_group,
+                float(tau - double(f0))};
+    }
+
+    /// Continuous index on one axis, clamped to the voxel-centre range: base voxel, next voxel, fraction.
+    static inline void axis(double u, int n, int& i0, int& i1, float& f) {
+        u = u < 0.0 ? 0.0 : u;
+        const double top = double(n - 1);
+        u = u > top ? top : u;
+        i0 = int(u);
+        if (i0 > n - 2) i0 = n > 1 ? n - 2 : 0;
+        i1 = n > 1 ? i0 + 1 : 0;
+        f = float(u - double(i0));
+    }
+
+    glm::vec3 sample_point(const TimeSample& ts, double px, double py, double pz) {
+        if (border == Border::zero &&
+            !(px >= origin.x && px <= bounds_max.x && py >= origin.y && py <= bounds_max.y && pz >= origin.z &&
+              pz <= bounds_max.z))
+            return glm::vec3(0.0f);
+        int x0, x1, y0, y1, z0, z1;
+        float fx, fy, fz;
+        axis((px - origin.x) * inv_h - 0.5, dims.x, x0, x1, fx);
+        axis((py - origin.y) * inv_h - 0.5, dims.y, y0, y1, fy);
+        axis((pz - origin.z) * inv_h - 0.5, dims.z, z0, z1, fz);
+        const int mask = brick - 1;
+        const int lx = x0 & mask, ly = y0 & mask, lz = z0 & mask;
+        glm::vec3 v[2];
+        if (lx + (x1 - x0) <= mask && ly + (y1 - y0) <= mask && lz + (z1 - z0) <= mask) {
+            // The whole stencil lies in one brick.
+            const std::size_t b = std::size_t(x0 >> brick_shift) +
+                                  std::size_t(bricks.x) * (std::size_t(y0 >> brick_shift) +
+                                                           std::size_t(bricks.y) * std::size_t(z0 >> brick_shift));
+            const std::size_t local = 3 * (std::size_t(lx) + std::size_t(brick) * (std::size_t(ly) + std::size_t(brick) * std::size_t(lz)));
+            const std::size_t dx = 3 * std::size_t(x1 - x0), dy = 3 * std::size_t(brick) * std::size_t(y1 - y0),
+                              dz = 3 * std::size_t(brick) * std::size_t(brick) * std::size_t(z1 - z0);
+            for (int k = 0; k < 2; ++k) {
+                const float* p = unit(b, k ? ts.group1 : ts.group0) + std::size_t(k ? ts.frame1 : ts.frame0) * frame_floats + local;
+                const glm::vec3 c00 = lerp3(load(p), load(p + dx), fx);
+                const glm::vec3 c10 = lerp3(load(p + dy), load(p + dy + dx), fx);
+                const glm::vec3 c01 = lerp3(load(p + dz), load(p + dz + dx), fx);
+                const glm::vec3 c11 = lerp3(load(p + dz + dy), load(p + dz + dy + dx), fx);
+                v[k] = lerp3(lerp3(c00, c10, fy), lerp3(c01, c11, fy), fz);
+            }
+        } else {
+            // The stencil straddles bricks: fetch each corner from its own unit.
+            const int xs[2] = {x0, x1}, ys[2] = {y0, y1}, zs[2] = {z0, z1};
+            for (int k = 0; k < 2; ++k) {
+                const int group = k ? ts.group1 : ts.group0;
+                const std::size_t frame_offset = std::size_t(k ? ts.frame1 : ts.frame0) * frame_floats;
+                glm::vec3 c[8];
+                for (int corner = 0; corner < 8; ++corner) {
+                    const int x = xs[corner & 1], y = ys[(corner >> 1) & 1], z = zs[corner >> 2];
+                    const std::size_t b = std::size_t(x >> brick_shift) +
+                                          std::size_t(bricks.x) * (std::size_t(y >> brick_shift) +
+                                                                   std::size_t(bricks.y) * std::size_t(z >> brick_shift));
+                    const std::size_t local = 3 * (std::size_t(x & mask) +
+                                                   std::size_t(brick) * (std::size_t(y & mask) + std::size_t(brick) * std::size_t(z & mask)));
+                    c[corner] = load(unit(b, group) + frame_offset + local);
+                }
+                v[k] = lerp3(lerp3(lerp3(c[0], c[1], fx), lerp3(c[2], c[3], fx), fy),
+                             lerp3(lerp3(c[4], c[5], fx), lerp3(c[6], c[7], fx), fy), fz);
+            }
+        }
+        return lerp3(v[0], v[1], ts.weight);
+    }
+};
+
+Sampler::Sampler(std::shared_ptr<const Field> field, const SamplerOptions& options) : impl_(std::make_unique<Impl>()) {
+    if (!field) throw Error("sampler: null field");
+    if (options.border != Border::clamp && options.border != Border::zero)
+        throw Error("sampler: unknown border mode " + std::to_string(int(options.border)));
+    Impl& m = *impl_;
+    m.field = std::move(field);
+    m.border = options.border;
+    const Grid& g = m.field->grid();
+    m.dims = g.dims;
+    m.origin = g.origin;
+    m.bounds_max = g.bounds_max();
+    m.inv_h = 1.0 / g.voxel_size;
+    m.frame_count = m.field->frame_count();
+    m.frames_per_group = m.field->frames_per_group();
+    m.brick = m.field->brick();
+    m.brick_shift = 0;
+    while ((1 << m.brick_shift) < m.brick) ++m.brick_shift;
+    m.bricks = m.field->brick_counts();
+    m.brick_count = std::size_t(m.bricks.x) * std::size_t(m.bricks.y) * std::size_t(m.bricks.z);
+    m.frame_floats = std::size_t(m.brick) * std::size_t(m.brick) * std::size_t(m.brick) * 3;
+    m.unit_floats = m.frame_floats * std::size_t(m.frames_per_group);
+    // A power of two of slots (a mask, not a division, per lookup), at least 16, within the budget.
+    const std::size_t budget_units = options.cache_bytes / (m.unit_floats * sizeof(float));
+    std::size_t slots = 16;
+    while (slots * 2 <= budget_units) slots *= 2;
+    m.slot_mask = slots - 1;
+    m.tags.assign(slots, 0);
+    m.slots.resize(slots);
+}
+
+Sampler::~Sampler() = default;
+Sampler::Sampler(Sampler&&) noexcept = default;
+Sampler& Sampler::operator=(Sampler&&) noexcept = default;
+
+glm::vec3 Sampler::sample(double t, const glm::dvec3& p) {
+    if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)))
+        throw Error("sampler: point (" + std::to_string(p.x) + ", " + std::to_string(p.y) + ", " + std::to_string(p.z) +
+                    ") is not finite");
+    return impl_->sample_point(impl_->time_sample(t), p.x, p.y, p.z);
+}
+
+void Sampler::sample_batch(double t, const float* xyz, std::size_t count, float* out) {
+    if (count > 0 && (xyz == nullptr || out == nullptr)) throw Error("sampler: null points or output with count > 0");
+    Impl& m = *impl_;
+    const TimeSample ts = m.time_sample(t);
+    for (std::size_t i = 0; i < count; ++i) {
+        const float* p = xyz + 3 * i;
+        float* o = out + 3 * i;
+        if (!(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]))) {
+            o[0] = o[1] = o[2] = std::numeric_limits<float>::quiet_NaN();
+            continue;
+        }
+        const glm::vec3 v = m.sample_point(ts, p[0], p[1], p[2]);
+        o[0] = v.x, o[1] = v.y, o[2] = v.z;
+    }
+}
+
+const Field& Sampler::field() const { return *impl_->field; }
+const std::shared_ptr<const Field>& Sampler::field_ptr() const { return impl_->field; }
+Border Sampler::border() const { return impl_->border; }
+std::size_t Sampler::cache_capacity_units() const { return impl_->tags.size(); }
+std::size_t Sampler::cache_bytes() const { return impl_->tags.size() * impl_->unit_floats * sizeof(float); }
+std::uint64_t Sampler::unit_decodes() const { return impl_->decodes; }
+
+}  // namespace loopfield

@@ -1,0 +1,202 @@
+// The .lfld asset: round trips for every codec, and every refusal naming its section.
+#include <zlib.h>
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "loopfield/asset.hpp"
+#include "loopfield/field.hpp"
+#include "synthetic_fields.hpp"
+#include "test_util.hpp"
+
+namespace loopfield {
+namespace {
+
+using test::expect_error;
+namespace fs = std::filesystem;
+
+std::string tmp(const std::string& name) {
+    fs::create_directories(LOOPFIELD_TEST_TMP);
+    return std::string(LOOPFIELD_TEST_TMP) + "/" + name;
+}
+
+std::shared_ptr<const Field> small_field(Codec codec = Codec::pred) {
+    const Grid g = test::small_grid(10, 7, 5);
+    EncodeOptions o;
+    o.codec = codec;
+    o.tolerance = 0.01;
+    o.brick = 4;
+    o.frames_per_group = 3;
+    return encode_field(g, 30.0, synthetic::turbulent(g, 7), o, R"({"input": "turbulent", "K": 7})");
+}
+
+std::vector<std::uint8_t> bytes_of(const Field& f) { return {f.data(), f.data() + f.byte_size()}; }
+
+void expect_same(const Field& a, const Field& b) {
+    EXPECT_EQ(a.grid(), b.grid());
+    EXPECT_EQ(a.frame_count(), b.frame_count());
+    EXPECT_EQ(a.fps(), b.fps());
+    EXPECT_EQ(a.codec(), b.codec());
+    EXPECT_EQ(a.max_rel_error(), b.max_rel_error());
+    EXPECT_EQ(a.provenance_json(), b.provenance_json());
+    const auto fa = a.decode_all(1), fb = b.decode_all(2);
+    EXPECT_EQ(fa, fb);
+}
+
+TEST(Asset, RoundTripEveryCodec) {
+    for (Codec c : all_codecs()) {
+        SCOPED_TRACE(codec_name(c));
+        const auto f = small_field(c);
+        const std::string path = tmp(std::string("round_trip_") + codec_name(c) + ".lfld");
+        f->save(path);
+        EXPECT_EQ(fs::file_size(path), f->byte_size());
+        const auto opened = Field::open(path);
+        expect_same(*f, *opened);
+        EXPECT_NO_THROW(opened->verify());
+        const std::vector<std::uint8_t> image = bytes_of(*f);
+        expect_same(*f, *Field::from_memory(image.data(), image.size(), BufferMode::copy));
+        expect_same(*f, *Field::from_memory(image.data(), image.size(), BufferMode::borrow));
+        EXPECT_NO_THROW(asset::validate(image.data(), image.size()));
+        EXPECT_NE(opened->provenance_json().find("turbulent"), std::string::npos);
+    }
+}
+
+TEST(Asset, SaveReplacesAtomicallyAndLeavesNoTemporaryFile) {
+    const std::string dir = tmp("atomic");
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const std::string path = dir + "/loop.lfld";
+    { std::ofstream(path) << "old contents"; }
+    small_field()->save(path);
+    EXPECT_NO_THROW(Field::open(path));
+    int entries = 0;
+    for (const auto& e : fs::directory_iterator(dir)) {
+        ++entries;
+        EXPECT_EQ(e.path().filename(), "loop.lfld");
+    }
+    EXPECT_EQ(entries, 1);
+    expect_error([&] { small_field()->save(dir + "/missing/loop.lfld"); }, {"missing/loop.lfld"});
+    expect_error([&] { Field::open(dir + "/absent.lfld"); }, {"absent.lfld", "cannot open"});
+}
+
+/// Re-seals the header checksum after a deliberate edit, so the edit itself is what is refused.
+void reseal_header(std::vector<std::uint8_t>& image) {
+    const uLong crc = crc32(crc32(0L, Z_NULL, 0), image.data(), 252);
+    const std::uint32_t c = std::uint32_t(crc);
+    std::memcpy(&image[252], &c, 4);
+}
+
+template <class T>
+void poke(std::vector<std::uint8_t>& image, std::size_t offset, T value) {
+    std::memcpy(&image[offset], &value, sizeof(T));
+    reseal_header(image);
+}
+
+std::uint64_t section_offset(const std::vector<std::uint8_t>& image, int s) {
+    std::uint64_t v;
+    std::memcpy(&v, &image[136 + 24 * std::size_t(s)], 8);
+    return v;
+}
+
+void expect_refused(const std::vector<std::uint8_t>& image, std::initializer_list<const char*> parts) {
+    expect_error([&] { Field::from_memory(image.data(), image.size(), BufferMode::copy)->verify(); }, parts);
+}
+
+TEST(Asset, RefusesWrongMagicAndNewerVersion) {
+    std::vector<std::uint8_t> image = bytes_of(*small_field());
+    auto bad = image;
+    bad[1] = 'X';
+    expect_refused(bad, {"header", "magic"});
+    bad = image;
+    poke<std::uint16_t>(bad, 8, 2);
+    expect_refused(bad, {"header", "version 2.0", "newer"});
+    bad = image;
+    poke<std::uint16_t>(bad, 10, 7);  // a newer minor version of the same major is read
+    EXPECT_NO_THROW(Field::from_memory(bad.data(), bad.size())->verify());
+    expect_refused({}, {"header", "truncated"});
+}
+
+TEST(Asset, RefusesTruncationAtEveryOffset) {
+    const std::vector<std::uint8_t> image = bytes_of(*small_field());
+    for (std::size_t n = 0; n < image.size(); n += (n < 300 ? 1 : 7)) {
+        const std::vector<std::uint8_t> cut(image.begin(), image.begin() + std::ptrdiff_t(n));
+        expect_refused(cut, {"truncated"});
+    }
+    // The same through a file.
+    const std::string path = tmp("truncated.lfld");
+    { std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(image.data()), 1000); }
+    expect_error([&] { Field::open(path); }, {"truncated.lfld", "truncated"});
+}
+
+TEST(Asset, RefusesAFlippedBitInEverySection) {
+    const std::vector<std::uint8_t> image = bytes_of(*small_field());
+    const std::size_t sections[4] = {0, section_offset(image, 0), section_offset(image, 1), section_offset(image, 2)};
+    const char* names[4] = {"header", "unit table", "provenance", "payload"};
+    for (std::size_t pos = 0; pos < image.size(); ++pos) {
+        int s = 0;
+        while (s < 3 && pos >= sections[s + 1]) ++s;
+        std::vector<std::uint8_t> bad = image;
+        bad[pos] ^= std::uint8_t(1u << (pos % 8));
+        expect_refused(bad, {names[s]});
+        if (HasFailure()) {
+            ADD_FAILURE() << "at byte " << pos;
+            return;
+        }
+    }
+}
+
+TEST(Asset, RefusesOffsetsSizesAndCountsThatDisagree) {
+    const std::vector<std::uint8_t> image = bytes_of(*small_field());
+    auto bad = image;
+    poke<std::uint64_t>(bad, 136 + 24 * 2, std::uint64_t(1) << 62);  // payload offset far away
+    expect_refused(bad, {"payload", "out of range"});
+    bad = image;
+    poke<std::uint64_t>(bad, 136 + 24 * 2 + 8, ~std::uint64_t(0) - 3);  // payload size overflowing
+    expect_refused(bad, {"payload", "runs past"});
+    bad = image;
+    poke<std::uint64_t>(bad, 136 + 24 * 1, 3);  // provenance misaligned
+    expect_refused(bad, {"provenance", "aligned"});
+    bad = image;
+    poke<std::int32_t>(bad, 24, 11);  // nx 10 -> 11: 3 bricks along x either way... so also K:
+    poke<std::int32_t>(bad, 24, 13);  // nx 10 -> 13: 4 bricks, the table has 3
+    expect_refused(bad, {"unit table", "need"});
+    bad = image;
+    poke<std::int32_t>(bad, 36, 12);  // K 7 -> 12: 4 groups, the table has 3
+    expect_refused(bad, {"unit table", "K = 12"});
+    bad = image;
+    poke<std::int32_t>(bad, 36, 0);
+    expect_refused(bad, {"header", "K"});
+    bad = image;
+    poke<std::uint64_t>(bad, 128, std::uint64_t(1) << 61);  // unit count overflowing the table size
+    expect_refused(bad, {"unit table"});
+    bad = image;
+    poke<std::uint32_t>(bad, 80, 77);
+    expect_refused(bad, {"header", "codec", "77"});
+    bad = image;
+    poke<std::int32_t>(bad, 84, 5);
+    expect_refused(bad, {"header", "brick", "5"});
+    bad = image;
+    bad.push_back(0);
+    expect_refused(bad, {"trailing"});
+}
+
+TEST(Asset, OpensWithoutDecoding) {
+    // A corrupt unit payload is found when the unit is decoded (or by verify), not at open.
+    std::vector<std::uint8_t> image = bytes_of(*small_field());
+    image[image.size() - 3] ^= 0x10;
+    const auto f = Field::from_memory(image.data(), image.size());
+    EXPECT_EQ(f->frame_count(), 7);
+    expect_error([&] { f->verify(); }, {"payload", "checksum"});
+    std::vector<float> frame(f->grid().voxel_count() * 3);
+    expect_error([&] { f->decode_frame(6, frame.data()); }, {"unit", "checksum"});
+    expect_error([&] { f->decode_frame(7, frame.data()); }, {"frame 7", "[0, 7)"});
+    expect_error([&] { f->decode_frame(0, nullptr); }, {"null"});
+    expect_error([&] { Field::from_memory(nullptr, 10); }, {"null"});
+}
+
+}  // namespace
+}  // namespace loopfield

@@ -1,0 +1,150 @@
+// Synthetic looped velocity fields for the field tests and benchmarks. Every
+// field is periodic in time with period K (frame K equals frame 0), like a baked loop.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "loopfield/error.hpp"
+#include "loopfield/grid.hpp"
+
+namespace loopfield::synthetic {
+
+inline constexpr double two_pi = 6.283185307179586;
+
+/// Low-frequency travelling waves: smooth in space and time.
+inline std::vector<Frame> smooth(const Grid& g, int K) {
+    std::vector<Frame> frames(std::size_t(K), Frame(g.voxel_count()));
+    for (int k = 0; k < K; ++k)
+        for (int z = 0; z < g.dims.z; ++z)
+            for (int y = 0; y < g.dims.y; ++y)
+                for (int x = 0; x < g.dims.x; ++x) {
+                    const double ph = two_pi * double(k) / K;
+                    const double u = double(x) / g.dims.x, v = double(y) / g.dims.y, w = double(z) / g.dims.z;
+                    frames[std::size_t(k)][g.index(x, y, z)] =
+                        glm::vec3(float(std::sin(two_pi * (u + 0.5 * w) + ph)), float(std::cos(two_pi * v + ph) * 0.7),
+                                  float(0.5 + 0.3 * std::sin(two_pi * (u + v + w) - ph)));
+                }
+    return frames;
+}
+
+/// A sum of random Fourier modes with a Kolmogorov-like spectrum (amplitude ~ k^-5/6
+/// per mode, i.e. energy ~ k^-5/3), each turning its phase an integer number of
+/// times per loop: turbulent in space, periodic in time.
+inline std::vector<Frame> turbulent(const Grid& g, int K, int modes = 48, std::uint32_t seed = 7) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    struct Mode {
+        double kx, ky, kz, phase, amp[3];
+        int speed;
+    };
+    std::vector<Mode> ms;
+    for (int m = 0; m < modes; ++m) {
+        Mode md;
+        const double kmag = 1.0 + 11.0 * uni(rng);
+        const double th = std::acos(2.0 * uni(rng) - 1.0), ph = two_pi * uni(rng);
+        md.kx = kmag * std::sin(th) * std::cos(ph);
+        md.ky = kmag * std::sin(th) * std::sin(ph);
+        md.kz = kmag * std::cos(th);
+        md.phase = two_pi * uni(rng);
+        for (double& a : md.amp) a = (2.0 * uni(rng) - 1.0) * std::pow(kmag, -5.0 / 6.0);
+        md.speed = 1 + int(kmag / 4.0);
+        ms.push_back(md);
+    }
+    std::vector<Frame> frames(std::size_t(K), Frame(g.voxel_count()));
+    const double L = double(std::max({g.dims.x, g.dims.y, g.dims.z}));
+    for (int k = 0; k < K; ++k)
+        for (int z = 0; z < g.dims.z; ++z)
+            for (int y = 0; y < g.dims.y; ++y)
+                for (int x = 0; x < g.dims.x; ++x) {
+                    double v[3] = {0, 0, 0};
+                    for (const Mode& md : ms) {
+                        const double s = std::sin(two_pi * (md.kx * x + md.ky * y + md.kz * z) / L + md.phase +
+                                                  two_pi * md.speed * double(k) / K);
+                        for (int c = 0; c < 3; ++c) v[c] += md.amp[c] * s;
+                    }
+                    frames[std::size_t(k)][g.index(x, y, z)] = glm::vec3(float(v[0]), float(v[1]), float(v[2]));
+                }
+    return frames;
+}
+
+/// A smoke-plume-like loop: a rising, swirling column with puffs travelling up once
+/// per loop, zero velocity in the quiet air around it.
+inline std::vector<Frame> plume(const Grid& g, int K) {
+    std::vector<Frame> frames(std::size_t(K), Frame(g.voxel_count()));
+    const double cx = 0.5 * g.dims.x, cy = 0.5 * g.dims.y, r0 = 0.1 * std::min(g.dims.x, g.dims.y);
+    for (int k = 0; k < K; ++k)
+        for (int z = 0; z < g.dims.z; ++z)
+            for (int y = 0; y < g.dims.y; ++y)
+                for (int x = 0; x < g.dims.x; ++x) {
+                    const double h = double(z) / g.dims.z;
+                    const double r = r0 * (1.0 + 1.5 * h);
+                    const double dx = x + 0.5 - cx - 2.0 * std::sin(two_pi * (h * 1.5 + double(k) / K)),
+                                 dy = y + 0.5 - cy;
+                    const double d2 = (dx * dx + dy * dy) / (r * r);
+                    glm::vec3 v(0.0f);
+                    if (d2 < 6.0) {
+                        const double env = std::exp(-d2);
+                        const double puff = 1.0 + 0.35 * std::sin(two_pi * (3.0 * h - double(k) / K));
+                        const double up = 2.0 * env * puff;
+                        const double swirl = 0.6 * env * std::sqrt(d2);
+                        const double rr = std::sqrt(dx * dx + dy * dy) + 1e-9;
+                        v = glm::vec3(float(-swirl * dy / rr + 0.2 * env * dx / r), float(swirl * dx / rr + 0.2 * env * dy / r),
+                                      float(up));
+                    }
+                    frames[std::size_t(k)][g.index(x, y, z)] = v;
+                }
+    return frames;
+}
+
+/// Piecewise constant with jumps in space and in time.
+inline std::vector<Frame> discontinuous(const Grid& g, int K) {
+    std::vector<Frame> frames(std::size_t(K), Frame(g.voxel_count()));
+    for (int k = 0; k < K; ++k)
+        for (int z = 0; z < g.dims.z; ++z)
+            for (int y = 0; y < g.dims.y; ++y)
+                for (int x = 0; x < g.dims.x; ++x) {
+                    const bool a = (x + k) % 7 < 3, b = (y / 3 + z / 2) % 2 == 0;
+                    frames[std::size_t(k)][g.index(x, y, z)] =
+                        glm::vec3(a ? 1.0f : -1.0f, b ? 0.25f : 2.0f, a != b ? 0.0f : -3.0f);
+                }
+    return frames;
+}
+
+inline std::vector<Frame> constant(const Grid& g, int K, glm::vec3 v = {0.3f, -1.2f, 2.5f}) {
+    return std::vector<Frame>(std::size_t(K), Frame(g.voxel_count(), v));
+}
+
+/// One non-zero voxel in one frame, everything else zero.
+inline std::vector<Frame> single_voxel(const Grid& g, int K) {
+    std::vector<Frame> frames = constant(g, K, glm::vec3(0.0f));
+    frames[std::size_t(K / 2)][g.index(g.dims.x / 2, g.dims.y / 3, g.dims.z - 1)] = glm::vec3(0.5f, -4.0f, 1.0f);
+    return frames;
+}
+
+/// The smooth field scaled by `scale` (very large and very small magnitudes).
+inline std::vector<Frame> scaled(const Grid& g, int K, float scale) {
+    std::vector<Frame> frames = turbulent(g, K, 16, 3);
+    for (Frame& f : frames)
+        for (glm::vec3& v : f) v *= scale;
+    return frames;
+}
+
+/// By name: smooth, turbulent, plume, discontinuous, constant, single, large, small.
+inline std::vector<Frame> make(const std::string& name, const Grid& g, int K) {
+    if (name == "smooth") return smooth(g, K);
+    if (name == "turbulent") return turbulent(g, K);
+    if (name == "plume") return plume(g, K);
+    if (name == "discontinuous") return discontinuous(g, K);
+    if (name == "constant") return constant(g, K);
+    if (name == "single") return single_voxel(g, K);
+    if (name == "large") return scaled(g, K, 1e30f);
+    if (name == "small") return scaled(g, K, 1e-30f);
+    throw Error("synthetic field: unknown name '" + name +
+                "' (smooth, turbulent, plume, discontinuous, constant, single, large, small)");
+}
+
+}  // namespace loopfield::synthetic
