@@ -1,0 +1,53 @@
+# The C ABI (capi/include/loopfield.h): a shared library `loopfield` that engines load.
+find_package(nlohmann_json REQUIRED)
+
+# What the C ABI and the Python module share, so both bake the same bytes from the same input.
+add_library(loopfield_bridge STATIC
+  src/sources.cpp
+  src/pipeline.cpp
+  src/sampler_pool.cpp
+)
+target_include_directories(loopfield_bridge PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)
+target_link_libraries(loopfield_bridge PUBLIC loopfield::core PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(loopfield_bridge PRIVATE LOOPFIELD_VERSION_STRING="${PROJECT_VERSION}")
+target_compile_options(loopfield_bridge PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+set_target_properties(loopfield_bridge PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+add_library(loopfield_capi SHARED
+  src/errors.cpp
+  src/options.cpp
+  src/api_sequence.cpp
+  src/api_bake.cpp
+  src/api_field.cpp
+)
+add_library(loopfield::capi ALIAS loopfield_capi)
+target_include_directories(loopfield_capi PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(loopfield_capi PRIVATE loopfield_bridge loopfield::core loopfield::io)
+target_compile_definitions(loopfield_capi PRIVATE LOOPFIELD_CAPI_BUILD)
+target_compile_options(loopfield_capi PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+set_target_properties(loopfield_capi PROPERTIES
+  OUTPUT_NAME loopfield
+  C_VISIBILITY_PRESET hidden CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+if(NOT SKBUILD)  # a wheel holds one plain libloopfield.so, no version symlinks
+  set_target_properties(loopfield_capi PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+endif()
+if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  # Only lf_* stay global (tests/capi checks it with nm); --no-undefined catches a missing symbol at link time.
+  set(LOOPFIELD_CAPI_VERSION_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/src/loopfield.map)
+  target_link_options(loopfield_capi PRIVATE "LINKER:--version-script=${LOOPFIELD_CAPI_VERSION_SCRIPT}"
+                      "LINKER:--no-undefined")
+  set_target_properties(loopfield_capi PROPERTIES LINK_DEPENDS ${LOOPFIELD_CAPI_VERSION_SCRIPT})
+endif()
+
+if(SKBUILD)
+  # In the Python wheel, beside the module, so ctypes users find the C ABI too.
+  install(TARGETS loopfield_capi LIBRARY DESTINATION loopfield)
+else()
+  install(TARGETS loopfield_capi
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(FILES include/loopfield.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endif()

@@ -1,0 +1,138 @@
+// loopfield C ABI — bake, encode and measure.
+#include <string>
+
+#include "errors.hpp"
+#include "handles.hpp"
+#include "loopfield/error.hpp"
+#include "options.hpp"
+#include "pipeline.hpp"
+#include "sources.hpp"
+
+using namespace loopfield;
+using namespace loopfield::capi;
+
+namespace {
+
+lf_sequence_t& deref(lf_sequence sequence, const char* what) {
+    require(sequence, what);
+    return *sequence;
+}
+
+// Option errors are the caller's arguments; errors after this point are the input's.
+BakePlan make_plan(const lf_sequence_t& input, const lf_bake_options& options) {
+    try {
+        return BakePlan(input.source->grid(), to_bake_options(options));
+    } catch (const Failure&) {
+        throw;
+    } catch (const Error& e) {
+        throw Failure(LF_ERROR_INVALID_ARGUMENT, e.what());
+    }
+}
+
+EncodeOptions make_encode_options(const lf_encode_options* encode) {
+    EncodeOptions e = to_encode_options(read_struct(encode, default_encode_options(), "lf_encode_options"));
+    try {
+        e.validate();
+    } catch (const Error& error) {
+        throw Failure(LF_ERROR_INVALID_ARGUMENT, error.what());
+    }
+    return e;
+}
+
+}  // namespace
+
+extern "C" {
+
+LF_API lf_result LF_CALL lf_bake_options_default(lf_bake_options* options) {
+    LF_ENTRY_BEGIN
+    require(options, "options");
+    *options = default_bake_options();
+    LF_ENTRY_END(LF_ERROR_INVALID_ARGUMENT)
+}
+
+LF_API lf_result LF_CALL lf_encode_options_default(lf_encode_options* options) {
+    LF_ENTRY_BEGIN
+    require(options, "options");
+    *options = default_encode_options();
+    LF_ENTRY_END(LF_ERROR_INVALID_ARGUMENT)
+}
+
+LF_API lf_result LF_CALL lf_bake_plan(lf_sequence input, const lf_bake_options* options, lf_bake_plan_info* out) {
+    LF_ENTRY_BEGIN
+    lf_sequence_t& in = deref(input, "input");
+    require(out, "out");
+    const BakePlan plan = make_plan(in, read_struct(options, default_bake_options(), "lf_bake_options"));
+    lf_bake_plan_info info{};
+    info.loop = plan.loop();
+    info.required_frames = plan.required_frames();
+    info.block_count = std::int32_t(plan.blocks().size());
+    info.uncovered_voxels = plan.uncovered_voxels();
+    info.cover_groups = plan.group_count();
+    write_struct(out, info, "out");
+    LF_ENTRY_END(LF_ERROR_INVALID_ARGUMENT)
+}
+
+LF_API lf_result LF_CALL lf_bake(lf_sequence input, const lf_bake_options* options, const lf_encode_options* encode,
+                                 lf_field* out) {
+    LF_ENTRY_BEGIN
+    require(out, "out");
+    *out = nullptr;
+    lf_sequence_t& in = deref(input, "input");
+    const lf_bake_options c = read_struct(options, default_bake_options(), "lf_bake_options");
+    const BakePlan plan = make_plan(in, c);
+    const EncodeOptions e = make_encode_options(encode);
+    BakeProgress progress(c);
+    std::lock_guard<std::mutex> lock(in.mutex);
+    std::shared_ptr<const Field> field = bridge::bake_field(*in.source, plan, e, progress.control());
+    if (progress.cancelled()) throw Cancelled();
+    *out = new_field_handle(std::move(field), to_sampler_options(default_field_options()));
+    LF_ENTRY_END(LF_ERROR_INVALID_INPUT)
+}
+
+LF_API lf_result LF_CALL lf_bake_to_sequence(lf_sequence input, const lf_bake_options* options, lf_sequence* out) {
+    LF_ENTRY_BEGIN
+    require(out, "out");
+    *out = nullptr;
+    lf_sequence_t& in = deref(input, "input");
+    const lf_bake_options c = read_struct(options, default_bake_options(), "lf_bake_options");
+    const BakePlan plan = make_plan(in, c);
+    BakeProgress progress(c);
+    std::lock_guard<std::mutex> lock(in.mutex);
+    Sequence looped = bridge::bake_dense(*in.source, plan, progress.control());
+    if (progress.cancelled()) throw Cancelled();
+    auto handle = std::make_unique<lf_sequence_t>();
+    handle->source = std::make_unique<bridge::OwnedSource>(std::move(looped));
+    *out = handle.release();
+    LF_ENTRY_END(LF_ERROR_INVALID_INPUT)
+}
+
+LF_API lf_result LF_CALL lf_encode(lf_sequence frames, const lf_encode_options* encode, lf_field* out) {
+    LF_ENTRY_BEGIN
+    require(out, "out");
+    *out = nullptr;
+    lf_sequence_t& in = deref(frames, "frames");
+    const EncodeOptions e = make_encode_options(encode);
+    std::lock_guard<std::mutex> lock(in.mutex);
+    *out = new_field_handle(bridge::encode_source(*in.source, e), to_sampler_options(default_field_options()));
+    LF_ENTRY_END(LF_ERROR_INVALID_INPUT)
+}
+
+LF_API lf_result LF_CALL lf_measure_loop(lf_sequence loop, lf_sequence input, int32_t start, int32_t count,
+                                         int32_t periodic, lf_metrics* out) {
+    LF_ENTRY_BEGIN
+    lf_sequence_t& l = deref(loop, "loop");
+    lf_sequence_t& in = deref(input, "input");
+    require(out, "out");
+    LoopMetrics m;
+    if (&l == &in) {
+        std::lock_guard<std::mutex> lock(l.mutex);
+        m = bridge::measure_sources(*l.source, *in.source, start, count, periodic != 0);
+    } else {
+        std::scoped_lock lock(l.mutex, in.mutex);
+        m = bridge::measure_sources(*l.source, *in.source, start, count, periodic != 0);
+    }
+    write_struct(out, from_metrics(m), "out");
+    LF_ENTRY_END(LF_ERROR_INVALID_ARGUMENT)
+}
+
+}  // extern "C"

@@ -1,0 +1,193 @@
+// loopfield C ABI — baked fields: open, save, query, sample, decode.
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "errors.hpp"
+#include "handles.hpp"
+#include "loopfield/error.hpp"
+#include "options.hpp"
+
+using namespace loopfield;
+using namespace loopfield::capi;
+
+namespace {
+
+lf_field_t& deref(lf_field field) {
+    require(field, "field");
+    return *field;
+}
+
+void require_readable(const char* path) {
+    std::FILE* f = std::fopen(path, "rb");
+    if (!f) throw Failure(LF_ERROR_IO, std::string(path) + ": cannot be opened for reading");
+    std::fclose(f);
+}
+
+void require_finite_time(double t) {
+    if (!std::isfinite(t)) throw Failure(LF_ERROR_INVALID_ARGUMENT, "t is " + std::to_string(t) + ", not finite");
+}
+
+// Frame k and a caller buffer of `count` elements for 3 * voxels values.
+void check_decode(const Field& f, int32_t k, const void* out, uint64_t count) {
+    require(out, "out");
+    if (k < 0 || k >= f.frame_count())
+        throw Failure(LF_ERROR_OUT_OF_RANGE,
+                      "frame " + std::to_string(k) + " is outside [0, " + std::to_string(f.frame_count()) + ")");
+    const std::uint64_t needed = std::uint64_t(f.grid().voxel_count()) * 3;
+    if (count < needed)
+        throw Failure(LF_ERROR_BUFFER_TOO_SMALL,
+                      "the buffer holds " + std::to_string(count) + " values, a frame needs " + std::to_string(needed));
+}
+
+}  // namespace
+
+extern "C" {
+
+LF_API lf_result LF_CALL lf_field_options_default(lf_field_options* options) {
+    LF_ENTRY_BEGIN
+    require(options, "options");
+    *options = default_field_options();
+    LF_ENTRY_END(LF_ERROR_INVALID_ARGUMENT)
+}
+
+LF_API lf_result LF_CALL lf_field_open(uint32_t header_version, const char* path, const lf_field_options* options,
+                                       lf_field* out) {
+    LF_ENTRY_BEGIN
+    require(out, "out");
+    *out = nullptr;
+    check_header_version(header_version);
+    require(path, "path");
+    const SamplerOptions s = to_sampler_options(read_struct(options, default_field_options(), "lf_field_options"));
+    require_readable(path);
+    *out = new_field_handle(Field::open(path), s);
+    LF_ENTRY_END(LF_ERROR_INVALID_ASSET)
+}
+
+LF_API lf_result LF_CALL lf_field_open_memory(uint32_t header_version, const void* data, uint64_t bytes,
+                                              int32_t buffer_mode, const lf_field_options* options, lf_field* out) {
+    LF_ENTRY_BEGIN
+    require(out, "out");
+    *out = nullptr;
+    check_header_version(header_version);
+    require(data, "data");
+    const SamplerOptions s = to_sampler_options(read_struct(options, default_field_options(), "lf_field_options"));
+    BufferMode mode;
+    if (buffer_mode == LF_BUFFER_COPY)
+        mode = BufferMode::copy;
+    else if (buffer_mode == LF_BUFFER_BORROW)
+        mode = BufferMode::borrow;
+    else
+        throw Failure(LF_ERROR_INVALID_ARGUMENT, "buffer_mode is " + std::to_string(buffer_mode) +
+                                                     ", not LF_BUFFER_COPY (0) or LF_BUFFER_BORROW (1)");
+    if (mode == BufferMode::borrow && reinterpret_cast<std::uintptr_t>(data) % 8 != 0)
+        throw Failure(LF_ERROR_INVALID_ARGUMENT, "a borrowed asset must be 8-byte aligned");
+    *out = new_field_handle(Field::from_memory(data, std::size_t(bytes), mode), s);
+    LF_ENTRY_END(LF_ERROR_INVALID_ASSET)
+}
+
+LF_API lf_result LF_CALL lf_field_save(lf_field field, const char* path) {
+    LF_ENTRY_BEGIN
+    lf_field_t& f = deref(field);
+    require(path, "path");
+    f.field->save(path);
+    LF_ENTRY_END(LF_ERROR_IO)
+}
+
+LF_API lf_result LF_CALL lf_field_get_asset(lf_field field, const void** data, uint64_t* bytes) {
+    LF_ENTRY_BEGIN
+    lf_field_t& f = deref(field);
+    require(data, "data");
+    require(bytes, "bytes");
+    *data = f.field->data();
+    *bytes = f.field->byte_size();
+    LF_ENTRY_END(LF_ERROR_INVALID_ARGUMENT)
+}
+
+LF_API lf_result LF_CALL lf_field_get_info(lf_field field, lf_field_info* out) {
+    LF_ENTRY_BEGIN
+    lf_field_t& f = deref(field);
+    const Field& x = *f.field;
+    lf_field_info info{};
+    info.frame_count = x.frame_count();
+    info.fps = x.fps();
+    info.grid = from_grid(x.grid());
+    for (int i = 0; i < 3; ++i) {
+        info.bounds_min[i] = x.bounds_min()[i];
+        info.bounds_max[i] = x.bounds_max()[i];
+    }
+    info.codec = std::int32_t(x.codec());
+    info.tolerance = x.tolerance();
+    info.max_speed = x.max_speed();
+    info.max_rel_error = x.max_rel_error();
+    info.asset_bytes = x.byte_size();
+    info.dense_bytes = x.dense_bytes();
+    info.border = std::int32_t(f.samplers.options().border);
+    write_struct(out, info, "out");
+    LF_ENTRY_END(LF_ERROR_INVALID_ARGUMENT)
+}
+
+LF_API lf_result LF_CALL lf_field_get_provenance(lf_field field, const char** json) {
+    LF_ENTRY_BEGIN
+    lf_field_t& f = deref(field);
+    require(json, "json");
+    *json = f.field->provenance_json().c_str();
+    LF_ENTRY_END(LF_ERROR_INVALID_ARGUMENT)
+}
+
+LF_API lf_result LF_CALL lf_sample(lf_field field, double t, const float* xyz, float* out) {
+    LF_ENTRY_BEGIN
+    lf_field_t& f = deref(field);
+    require(xyz, "xyz");
+    require(out, "out");
+    require_finite_time(t);
+    bridge::SamplerPool::Lease sampler(f.samplers);
+    const glm::vec3 v = sampler->sample(t, glm::dvec3(xyz[0], xyz[1], xyz[2]));
+    out[0] = v.x;
+    out[1] = v.y;
+    out[2] = v.z;
+    LF_ENTRY_END(LF_ERROR_INVALID_ASSET)
+}
+
+LF_API lf_result LF_CALL lf_sample_batch(lf_field field, double t, const float* xyz, uint64_t count, float* out) {
+    LF_ENTRY_BEGIN
+    lf_field_t& f = deref(field);
+    if (count > 0) {
+        require(xyz, "xyz");
+        require(out, "out");
+    }
+    require_finite_time(t);
+    bridge::SamplerPool::Lease sampler(f.samplers);
+    sampler->sample_batch(t, xyz, std::size_t(count), out);
+    LF_ENTRY_END(LF_ERROR_INVALID_ASSET)
+}
+
+LF_API lf_result LF_CALL lf_field_decode_frame(lf_field field, int32_t k, float* out, uint64_t float_count) {
+    LF_ENTRY_BEGIN
+    lf_field_t& f = deref(field);
+    check_decode(*f.field, k, out, float_count);
+    f.field->decode_frame(k, out);
+    LF_ENTRY_END(LF_ERROR_INVALID_ASSET)
+}
+
+LF_API lf_result LF_CALL lf_field_decode_frame_half(lf_field field, int32_t k, uint16_t* out, uint64_t half_count) {
+    LF_ENTRY_BEGIN
+    lf_field_t& f = deref(field);
+    check_decode(*f.field, k, out, half_count);
+    f.field->decode_frame_half(k, out);
+    LF_ENTRY_END(LF_ERROR_INVALID_ASSET)
+}
+
+LF_API lf_result LF_CALL lf_field_retain(lf_field field) {
+    LF_ENTRY_BEGIN
+    deref(field).references.fetch_add(1, std::memory_order_relaxed);
+    LF_ENTRY_END(LF_ERROR_INTERNAL)
+}
+
+LF_API lf_result LF_CALL lf_field_release(lf_field field) {
+    LF_ENTRY_BEGIN
+    if (field && field->references.fetch_sub(1, std::memory_order_acq_rel) == 1) delete field;
+    LF_ENTRY_END(LF_ERROR_INTERNAL)
+}
+
+}  // extern "C"

@@ -1,0 +1,206 @@
+// loopfield C ABI — input sequences: files, caller memory, callbacks, fields.
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "errors.hpp"
+#include "handles.hpp"
+#include "loopfield/error.hpp"
+#include "loopfield/io/npy.hpp"
+#include "options.hpp"
+#include "sources.hpp"
+
+using namespace loopfield;
+using namespace loopfield::capi;
+
+namespace {
+
+lf_sequence new_sequence(std::unique_ptr<FrameSource> source) {
+    auto handle = std::make_unique<lf_sequence_t>();
+    handle->source = std::move(source);
+    return handle.release();
+}
+
+lf_sequence_t& deref(lf_sequence sequence) {
+    require(sequence, "sequence");
+    return *sequence;
+}
+
+std::string lower_extension(const std::string& path) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return ext;
+}
+
+void require_readable(const std::string& path) {
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) throw Failure(LF_ERROR_IO, path + ": cannot be opened for reading");
+    std::fclose(f);
+}
+
+Sequence read_input_file(const std::string& path, const lf_input_options& o) {
+    require_readable(path);
+    Grid placement;
+    placement.origin = {o.origin[0], o.origin[1], o.origin[2]};
+    placement.voxel_size = o.voxel_size;
+    const std::string ext = lower_extension(path);
+    if (ext == ".npy") return io::read_npy(path, placement, o.fps);
+    throw Failure(LF_ERROR_INVALID_INPUT, path + ": unknown input format '" + ext + "' (supported: .npy)");
+}
+
+}  // namespace
+
+extern "C" {
+
+LF_API lf_result LF_CALL lf_input_options_default(lf_input_options* options) {
+    LF_ENTRY_BEGIN
+    require(options, "options");
+    *options = default_input_options();
+    LF_ENTRY_END(LF_ERROR_INVALID_ARGUMENT)
+}
+
+LF_API lf_result LF_CALL lf_sequence_open(uint32_t header_version, const char* path, const lf_input_options* options,
+                                          lf_sequence* out) {
+    LF_ENTRY_BEGIN
+    require(out, "out");
+    *out = nullptr;
+    check_header_version(header_version);
+    require(path, "path");
+    const lf_input_options o = read_struct(options, default_input_options(), "lf_input_options");
+    *out = new_sequence(std::make_unique<bridge::OwnedSource>(read_input_file(path, o)));
+    LF_ENTRY_END(LF_ERROR_INVALID_INPUT)
+}
+
+LF_API lf_result LF_CALL lf_sequence_from_memory(uint32_t header_version, const lf_grid* grid, double fps,
+                                                 const float* data, uint64_t float_count, int32_t frame_count,
+                                                 int32_t buffer_mode, lf_sequence* out) {
+    LF_ENTRY_BEGIN
+    require(out, "out");
+    *out = nullptr;
+    check_header_version(header_version);
+    require(data, "data");
+    if (buffer_mode != LF_BUFFER_COPY && buffer_mode != LF_BUFFER_BORROW)
+        throw Failure(LF_ERROR_INVALID_ARGUMENT, "buffer_mode is " + std::to_string(buffer_mode) +
+                                                     ", not LF_BUFFER_COPY (0) or LF_BUFFER_BORROW (1)");
+    const Grid g = to_grid(grid);
+    try {
+        g.validate();
+    } catch (const Error& e) {
+        throw Failure(LF_ERROR_INVALID_ARGUMENT, e.what());
+    }
+    const std::size_t needed = std::size_t(frame_count > 0 ? frame_count : 0) * 3 * g.voxel_count();
+    if (frame_count >= 1 && float_count < needed)
+        throw Failure(LF_ERROR_BUFFER_TOO_SMALL, "float_count is " + std::to_string(float_count) + ", " +
+                                                     std::to_string(frame_count) + " frames of " + describe(g) +
+                                                     " need " + std::to_string(needed));
+    auto borrowed = std::make_unique<bridge::BorrowedSource>(g, fps, data, std::size_t(float_count), frame_count);
+    if (buffer_mode == LF_BUFFER_BORROW) {
+        *out = new_sequence(std::move(borrowed));
+    } else {
+        Sequence copy;
+        copy.grid = g;
+        copy.fps = fps;
+        copy.frames.reserve(std::size_t(frame_count));
+        for (int i = 0; i < frame_count; ++i) copy.frames.push_back(*borrowed->load(i));
+        try {
+            copy.validate();
+        } catch (const Error& e) {
+            throw Failure(LF_ERROR_INVALID_INPUT, e.what());
+        }
+        *out = new_sequence(std::make_unique<bridge::OwnedSource>(std::move(copy)));
+    }
+    LF_ENTRY_END(LF_ERROR_INVALID_ARGUMENT)
+}
+
+LF_API lf_result LF_CALL lf_sequence_from_callback(uint32_t header_version, const lf_grid* grid, double fps,
+                                                   int32_t frame_count, lf_load_frame_fn load, void* user_data,
+                                                   lf_sequence* out) {
+    LF_ENTRY_BEGIN
+    require(out, "out");
+    *out = nullptr;
+    check_header_version(header_version);
+    require(reinterpret_cast<const void*>(load), "load");
+    const Grid g = to_grid(grid);
+    auto loader = [load, user_data](int index, Frame& frame) {
+        const std::uint64_t floats = std::uint64_t(frame.size()) * 3;
+        const std::int32_t status = load(user_data, index, &frame.data()->x, floats);
+        if (status != 0)
+            throw Failure(LF_ERROR_CALLBACK, "the frame callback returned " + std::to_string(status) + " for frame " +
+                                                 std::to_string(index));
+    };
+    *out = new_sequence(std::make_unique<bridge::CallbackSource>(g, fps, frame_count, loader));
+    LF_ENTRY_END(LF_ERROR_INVALID_ARGUMENT)
+}
+
+LF_API lf_result LF_CALL lf_sequence_from_field(lf_field field, lf_sequence* out) {
+    LF_ENTRY_BEGIN
+    require(out, "out");
+    *out = nullptr;
+    require(field, "field");
+    *out = new_sequence(std::make_unique<bridge::FieldSource>(field->field));
+    LF_ENTRY_END(LF_ERROR_INVALID_ARGUMENT)
+}
+
+LF_API lf_result LF_CALL lf_sequence_get_grid(lf_sequence sequence, lf_grid* out) {
+    LF_ENTRY_BEGIN
+    lf_sequence_t& s = deref(sequence);
+    require(out, "out");
+    *out = from_grid(s.source->grid());
+    LF_ENTRY_END(LF_ERROR_INVALID_ARGUMENT)
+}
+
+LF_API lf_result LF_CALL lf_sequence_get_fps(lf_sequence sequence, double* out) {
+    LF_ENTRY_BEGIN
+    lf_sequence_t& s = deref(sequence);
+    require(out, "out");
+    *out = s.source->fps();
+    LF_ENTRY_END(LF_ERROR_INVALID_ARGUMENT)
+}
+
+LF_API lf_result LF_CALL lf_sequence_get_frame_count(lf_sequence sequence, int32_t* out) {
+    LF_ENTRY_BEGIN
+    lf_sequence_t& s = deref(sequence);
+    require(out, "out");
+    *out = s.source->frame_count();
+    LF_ENTRY_END(LF_ERROR_INVALID_ARGUMENT)
+}
+
+LF_API lf_result LF_CALL lf_sequence_read_frame(lf_sequence sequence, int32_t index, float* out, uint64_t float_count) {
+    LF_ENTRY_BEGIN
+    lf_sequence_t& s = deref(sequence);
+    require(out, "out");
+    const std::uint64_t needed = std::uint64_t(s.source->grid().voxel_count()) * 3;
+    if (float_count < needed)
+        throw Failure(LF_ERROR_BUFFER_TOO_SMALL,
+                      "float_count is " + std::to_string(float_count) + ", a frame needs " + std::to_string(needed));
+    if (index < 0 || index >= s.source->frame_count())
+        throw Failure(LF_ERROR_OUT_OF_RANGE, "frame " + std::to_string(index) + " is outside [0, " +
+                                                 std::to_string(s.source->frame_count()) + ")");
+    std::lock_guard<std::mutex> lock(s.mutex);
+    const std::shared_ptr<const Frame> frame = s.source->load(index);
+    std::copy(&frame->data()->x, &frame->data()->x + needed, out);
+    LF_ENTRY_END(LF_ERROR_INVALID_INPUT)
+}
+
+LF_API lf_result LF_CALL lf_sequence_save(lf_sequence sequence, const char* path) {
+    LF_ENTRY_BEGIN
+    lf_sequence_t& s = deref(sequence);
+    require(path, "path");
+    Sequence all;
+    {
+        std::lock_guard<std::mutex> lock(s.mutex);
+        all.grid = s.source->grid();
+        all.fps = s.source->fps();
+        for (const auto& frame : bridge::load_frames(*s.source)) all.frames.push_back(*frame);
+    }
+    io::write_npy(path, all);
+    LF_ENTRY_END(LF_ERROR_IO)
+}
+
+LF_API lf_result LF_CALL lf_sequence_release(lf_sequence sequence) {
+    LF_ENTRY_BEGIN
+    delete sequence;
+    LF_ENTRY_END(LF_ERROR_INTERNAL)
+}
+
+}  // extern "C"

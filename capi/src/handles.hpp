@@ -1,0 +1,36 @@
+// loopfield C ABI — what the opaque handles hold.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+
+#include "loopfield.h"
+#include "loopfield/field.hpp"
+#include "loopfield/grid.hpp"
+#include "sampler_pool.hpp"
+
+/// A FrameSource; sources are single-threaded, so every use takes the mutex.
+struct lf_sequence_t {
+    std::mutex mutex;
+    std::unique_ptr<loopfield::FrameSource> source;
+};
+
+/// A field, reference counted, with the samplers its sampling calls lease.
+struct lf_field_t {
+    lf_field_t(std::shared_ptr<const loopfield::Field> f, const loopfield::SamplerOptions& options)
+        : field(std::move(f)), samplers(field, options) {}
+    std::atomic<std::int32_t> references{1};
+    std::shared_ptr<const loopfield::Field> field;
+    loopfield::bridge::SamplerPool samplers;
+};
+
+namespace loopfield::capi {
+
+/// A new handle for a field (one reference), sampled with `options`.
+inline lf_field new_field_handle(std::shared_ptr<const Field> field, const SamplerOptions& options) {
+    return new lf_field_t(std::move(field), options);
+}
+
+}  // namespace loopfield::capi

@@ -1,0 +1,159 @@
+#include "options.hpp"
+
+#include <string>
+
+#include "errors.hpp"
+
+namespace loopfield::capi {
+namespace {
+
+template <class Enum>
+Enum checked_enum(std::int32_t value, std::int32_t last, const char* what) {
+    if (value < 0 || value > last)
+        throw Failure(LF_ERROR_INVALID_ARGUMENT,
+                      std::string(what) + " is " + std::to_string(value) + ", not in [0, " + std::to_string(last) + "]");
+    return Enum(value);
+}
+
+}  // namespace
+
+Grid to_grid(const lf_grid* grid) {
+    require(grid, "grid");
+    Grid g;
+    g.dims = {grid->dims[0], grid->dims[1], grid->dims[2]};
+    g.origin = {grid->origin[0], grid->origin[1], grid->origin[2]};
+    g.voxel_size = grid->voxel_size;
+    return g;
+}
+
+lf_grid from_grid(const Grid& g) {
+    return lf_grid{{g.dims.x, g.dims.y, g.dims.z}, {g.origin.x, g.origin.y, g.origin.z}, g.voxel_size};
+}
+
+lf_input_options default_input_options() {
+    const Grid placement;
+    lf_input_options o{};
+    o.size = sizeof(o);
+    for (int i = 0; i < 3; ++i) o.origin[i] = placement.origin[i];
+    o.voxel_size = placement.voxel_size;
+    o.fps = Sequence{}.fps;
+    return o;
+}
+
+lf_bake_options default_bake_options() {
+    const BakeOptions d;
+    lf_bake_options o{};
+    o.size = sizeof(o);
+    o.schedule = std::int32_t(d.schedule.kind);
+    o.loop = d.schedule.loop;
+    o.start = d.schedule.start;
+    o.blend = d.schedule.blend;
+    o.step = d.schedule.step;
+    o.flowline = nullptr;
+    o.flowline_count = 0;
+    o.blocks = d.blocks;
+    o.block_size = d.block_size;
+    o.fill = std::int32_t(d.fill);
+    o.threads = d.threads;
+    o.progress = nullptr;
+    o.user_data = nullptr;
+    return o;
+}
+
+lf_encode_options default_encode_options() {
+    const EncodeOptions d;
+    lf_encode_options o{};
+    o.size = sizeof(o);
+    o.codec = std::int32_t(d.codec);
+    o.tolerance = d.tolerance;
+    o.brick = d.brick;
+    o.frames_per_group = d.frames_per_group;
+    o.threads = d.threads;
+    o.zstd_level = d.zstd_level;
+    return o;
+}
+
+lf_field_options default_field_options() {
+    const SamplerOptions d;
+    lf_field_options o{};
+    o.size = sizeof(o);
+    o.border = std::int32_t(d.border);
+    o.cache_bytes = d.cache_bytes;
+    return o;
+}
+
+// The enum values of the header and of the core are the same numbers; checked here once.
+static_assert(int(ScheduleKind::simple) == LF_SCHEDULE_SIMPLE && int(ScheduleKind::crossfade) == LF_SCHEDULE_CROSSFADE &&
+              int(ScheduleKind::staggered) == LF_SCHEDULE_STAGGERED);
+static_assert(int(Fill::zero) == LF_FILL_ZERO && int(Fill::simple) == LF_FILL_SIMPLE && int(Fill::nearest) == LF_FILL_NEAREST);
+static_assert(int(Codec::raw) == LF_CODEC_RAW && int(Codec::half) == LF_CODEC_HALF && int(Codec::quant8) == LF_CODEC_QUANT8 &&
+              int(Codec::quant16) == LF_CODEC_QUANT16 && int(Codec::zfp3d) == LF_CODEC_ZFP3D &&
+              int(Codec::zfp4d) == LF_CODEC_ZFP4D && int(Codec::pred) == LF_CODEC_PRED);
+static_assert(int(Border::clamp) == LF_BORDER_CLAMP && int(Border::zero) == LF_BORDER_ZERO);
+
+BakeOptions to_bake_options(const lf_bake_options& o) {
+    BakeOptions b;
+    b.schedule.kind = checked_enum<ScheduleKind>(o.schedule, LF_SCHEDULE_STAGGERED, "lf_bake_options.schedule");
+    b.schedule.loop = o.loop;
+    b.schedule.start = o.start;
+    b.schedule.blend = o.blend;
+    b.schedule.step = o.step;
+    if (o.flowline_count < 0)
+        throw Failure(LF_ERROR_INVALID_ARGUMENT,
+                      "lf_bake_options.flowline_count is " + std::to_string(o.flowline_count) + ", negative");
+    if (o.flowline_count > 0) require(o.flowline, "lf_bake_options.flowline");
+    for (std::int32_t i = 0; i < o.flowline_count; ++i)
+        b.flowline.points.emplace_back(o.flowline[3 * i], o.flowline[3 * i + 1], o.flowline[3 * i + 2]);
+    b.blocks = o.blocks;
+    b.block_size = o.block_size;
+    b.fill = checked_enum<Fill>(o.fill, LF_FILL_NEAREST, "lf_bake_options.fill");
+    b.threads = o.threads;
+    return b;
+}
+
+EncodeOptions to_encode_options(const lf_encode_options& o) {
+    EncodeOptions e;
+    e.codec = checked_enum<Codec>(o.codec, LF_CODEC_PRED, "lf_encode_options.codec");
+    e.tolerance = o.tolerance;
+    e.brick = o.brick;
+    e.frames_per_group = o.frames_per_group;
+    e.threads = o.threads;
+    e.zstd_level = o.zstd_level;
+    return e;
+}
+
+SamplerOptions to_sampler_options(const lf_field_options& o) {
+    SamplerOptions s;
+    s.border = checked_enum<Border>(o.border, LF_BORDER_ZERO, "lf_field_options.border");
+    s.cache_bytes = std::size_t(o.cache_bytes);
+    return s;
+}
+
+lf_metrics from_metrics(const LoopMetrics& m) {
+    lf_metrics o{};
+    o.size = sizeof(o);
+    o.seam_ratio = m.seam_ratio;
+    o.worst_step = m.worst_step;
+    o.voxel_peak_ratio = m.voxel_peak_ratio;
+    o.energy_retention = m.energy_retention;
+    o.fluctuation_retention = m.fluctuation_retention;
+    o.fluctuation_retention_worst = m.fluctuation_retention_worst;
+    o.divergence_ratio = m.divergence_ratio;
+    o.input_step_rms_median = m.input_step_rms_median;
+    return o;
+}
+
+BakeProgress::BakeProgress(const lf_bake_options& options)
+    : callback_(options.progress), user_data_(options.user_data) {}
+
+BakeControl BakeProgress::control() {
+    BakeControl c;
+    c.cancel = &cancel_;
+    if (callback_)
+        c.progress = [this](int done, int total) {
+            if (callback_(user_data_, done, total) != 0) cancel_ = true;
+        };
+    return c;
+}
+
+}  // namespace loopfield::capi

@@ -1,0 +1,44 @@
+// loopfield C ABI — the C structs and enums, to and from the core's types.
+#pragma once
+
+#include <atomic>
+
+#include "loopfield.h"
+#include "loopfield/bake.hpp"
+#include "loopfield/codec.hpp"
+#include "loopfield/field.hpp"
+#include "loopfield/grid.hpp"
+#include "loopfield/metrics.hpp"
+
+namespace loopfield::capi {
+
+Grid to_grid(const lf_grid* grid);  // null-checked; validated later by whoever uses it
+lf_grid from_grid(const Grid& grid);
+
+lf_input_options default_input_options();
+lf_bake_options default_bake_options();
+lf_encode_options default_encode_options();
+lf_field_options default_field_options();
+
+/// The bake options of a (possibly null) C struct; throws Failure on a bad size or enum,
+/// a null flow line with a nonzero count, or a negative count.
+BakeOptions to_bake_options(const lf_bake_options& options);
+EncodeOptions to_encode_options(const lf_encode_options& options);
+SamplerOptions to_sampler_options(const lf_field_options& options);
+
+lf_metrics from_metrics(const LoopMetrics& metrics);
+
+/// Progress and cancellation of a bake: the C callback's nonzero return sets the flag.
+struct BakeProgress {
+    explicit BakeProgress(const lf_bake_options& options);
+    BakeControl control();
+    /// True once the callback asked to stop (also after the last frame: the bake then counts as cancelled).
+    bool cancelled() const { return cancel_.load(); }
+
+private:
+    lf_progress_fn callback_;
+    void* user_data_;
+    std::atomic<bool> cancel_{false};
+};
+
+}  // namespace loopfield::capi

@@ -1,0 +1,85 @@
+// loopfield C ABI / Python — FrameSources over memory the library does not own, callbacks and fields.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "loopfield/field.hpp"
+#include "loopfield/grid.hpp"
+
+namespace loopfield::bridge {
+
+/// Throws Error naming the problem: an invalid grid, or an fps that is not finite and > 0.
+void validate_grid_and_fps(const Grid& grid, double fps);
+
+/// A sequence held by the source itself; frames are handed out without copies.
+class OwnedSource final : public FrameSource {
+public:
+    explicit OwnedSource(Sequence sequence);
+    const Grid& grid() const override { return sequence_->grid; }
+    double fps() const override { return sequence_->fps; }
+    int frame_count() const override { return sequence_->frame_count(); }
+    std::shared_ptr<const Frame> load(int index) override;
+
+private:
+    std::shared_ptr<const Sequence> sequence_;
+};
+
+/// `frame_count` contiguous frames of 3 * voxels floats at `data`, read in place: the
+/// caller keeps them alive and unchanged. Each load copies one frame.
+class BorrowedSource final : public FrameSource {
+public:
+    /// Throws Error if the grid or fps is invalid, frame_count < 1, data is null, or
+    /// `float_count` is less than frame_count * 3 * voxels (naming both numbers).
+    BorrowedSource(const Grid& grid, double fps, const float* data, std::size_t float_count, int frame_count);
+    const Grid& grid() const override { return grid_; }
+    double fps() const override { return fps_; }
+    int frame_count() const override { return frame_count_; }
+    std::shared_ptr<const Frame> load(int index) override;
+
+private:
+    Grid grid_;
+    double fps_;
+    const float* data_;
+    int frame_count_;
+};
+
+/// Frames produced on demand by `load(index, out)` into a frame of the grid's size.
+class CallbackSource final : public FrameSource {
+public:
+    using Loader = std::function<void(int index, Frame& out)>;
+    CallbackSource(const Grid& grid, double fps, int frame_count, Loader load);
+    const Grid& grid() const override { return grid_; }
+    double fps() const override { return fps_; }
+    int frame_count() const override { return frame_count_; }
+    std::shared_ptr<const Frame> load(int index) override;
+
+private:
+    Grid grid_;
+    double fps_;
+    int frame_count_;
+    Loader load_;
+};
+
+/// The K decoded frames of a field.
+class FieldSource final : public FrameSource {
+public:
+    explicit FieldSource(std::shared_ptr<const Field> field);
+    const Grid& grid() const override { return field_->grid(); }
+    double fps() const override { return field_->fps(); }
+    int frame_count() const override { return field_->frame_count(); }
+    std::shared_ptr<const Frame> load(int index) override;
+
+private:
+    std::shared_ptr<const Field> field_;
+};
+
+/// Throws Error unless index is in [0, source.frame_count()).
+void check_frame_index(const FrameSource& source, int index);
+
+/// Frames [first, first + count) of a source, loaded (count < 0: all from first).
+std::vector<std::shared_ptr<const Frame>> load_frames(FrameSource& source, int first = 0, int count = -1);
+
+}  // namespace loopfield::bridge
