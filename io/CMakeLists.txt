@@ -1,12 +1,24 @@
 # loopfield::io — file formats at the edges. The algorithm in core/ never sees a file.
+find_package(OpenEXR REQUIRED)
+find_package(TinyGLTF REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
 add_library(loopfield_io
   src/npy.cpp
+  src/frame_files.cpp
+  src/exr.cpp
+  src/box_frame.cpp
+  src/engine_formats.cpp
+  src/gltf_flowline.cpp
+  src/gltf_scene.cpp
+  src/streamline.cpp
 )
 add_library(loopfield::io ALIAS loopfield_io)
 target_include_directories(loopfield_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(loopfield_io PUBLIC loopfield::core)
+target_link_libraries(loopfield_io PUBLIC loopfield::core
+  PRIVATE OpenEXR::OpenEXR TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 target_compile_options(loopfield_io PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 
 # OpenVDB caches: an optional part with its own switch (LOOPFIELD_WITH_OPENVDB).

@@ -1,0 +1,211 @@
+#include <filesystem>
+#include <fstream>
+
+#include <Imath/half.h>
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfInputFile.h>
+#include <OpenEXR/ImfIntAttribute.h>
+#include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfVecAttribute.h>
+
+#include "loopfield/io/exr.hpp"
+#include "loopfield/io/frame_files.hpp"
+#include "test_util.hpp"
+
+namespace loopfield {
+namespace {
+
+Grid grid_of(int nx, int ny, int nz) {
+    Grid g;
+    g.dims = {nx, ny, nz};
+    g.origin = {-1.5, 0.25, 2.0};
+    g.voxel_size = 0.125;
+    return g;
+}
+
+// A plain atlas, written with OpenEXR itself: pixel (px, py) = (px, py, px + 1000 py), channels as named.
+void write_plain_atlas(const std::string& path, int width, int height, std::vector<std::string> channels,
+                       Imf::PixelType type = Imf::FLOAT) {
+    Imf::Header header(width, height);
+    std::vector<float> fpix(std::size_t(width) * std::size_t(height) * 3);
+    std::vector<unsigned> upix(fpix.size());
+    for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x) {
+            const std::size_t i = (std::size_t(y) * std::size_t(width) + std::size_t(x)) * 3;
+            fpix[i] = float(x), fpix[i + 1] = float(y), fpix[i + 2] = float(x + 1000 * y);
+            upix[i] = unsigned(x), upix[i + 1] = unsigned(y), upix[i + 2] = 0;
+        }
+    for (const std::string& c : channels) header.channels().insert(c, Imf::Channel(type));
+    Imf::OutputFile file(path.c_str(), header);
+    Imf::FrameBuffer fb;
+    for (std::size_t c = 0; c < channels.size(); ++c) {
+        char* base = type == Imf::FLOAT ? reinterpret_cast<char*>(fpix.data() + c) : reinterpret_cast<char*>(upix.data() + c);
+        fb.insert(channels[c], Imf::Slice(type, base, 12, 12 * std::size_t(width)));
+    }
+    file.setFrameBuffer(fb);
+    file.writePixels(height);
+}
+
+TEST(Exr, FloatRoundTripIsExactAndCarriesGridAndLoop) {
+    const std::string dir = test::scratch_dir("exr_float");
+    const Grid g = grid_of(5, 4, 7);
+    const Frame f = test::pattern_frame(g);
+    const std::string path = dir + "/loop.0003.exr";
+    io::write_exr_frame(path, g, f, {30.0, 60, 3});
+    io::ExrFrameInfo info;
+    const Frame back = io::read_exr_frame(path, {}, &info);
+    EXPECT_TRUE(info.has_loopfield_attributes);
+    EXPECT_EQ(info.grid, g);
+    EXPECT_EQ(info.tiles_x, 3);  // ceil(sqrt(7))
+    EXPECT_EQ(info.meta.fps, 30.0);
+    EXPECT_EQ(info.meta.loop_length, 60);
+    EXPECT_EQ(info.meta.loop_frame, 3);
+    EXPECT_EQ(info.pixel_type, io::ExrPixelType::float32);
+    ASSERT_EQ(back.size(), f.size());
+    for (std::size_t i = 0; i < f.size(); ++i) EXPECT_EQ(back[i], f[i]) << "voxel " << i;
+    EXPECT_EQ(test::temp_files_in(dir), 0);
+}
+
+TEST(Exr, AtlasLayoutIsSliceTilesRowMajorFromTopLeft) {
+    const std::string dir = test::scratch_dir("exr_layout");
+    const Grid g = grid_of(3, 2, 5);
+    Frame f(g.voxel_count());
+    for (int z = 0; z < 5; ++z)
+        for (int y = 0; y < 2; ++y)
+            for (int x = 0; x < 3; ++x) f[g.index(x, y, z)] = {float(x), float(y), float(z)};
+    const std::string path = dir + "/a.exr";
+    io::ExrWriteOptions opt;
+    opt.tiles_x = 2;
+    opt.compression = io::ExrCompression::none;
+    io::write_exr_frame(path, g, f, {}, opt);
+    // Read the pixels with OpenEXR itself: 2 tiles per row, 3 tile rows, the sixth tile empty.
+    Imf::InputFile file(path.c_str());
+    const Imath::Box2i dw = file.header().dataWindow();
+    ASSERT_EQ(dw.max.x + 1, 6);
+    ASSERT_EQ(dw.max.y + 1, 6);
+    std::vector<float> px(6 * 6 * 3);
+    Imf::FrameBuffer fb;
+    const char* names[] = {"R", "G", "B"};
+    for (int c = 0; c < 3; ++c) fb.insert(names[c], Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(px.data() + c), 12, 72));
+    file.setFrameBuffer(fb);
+    file.readPixels(0, 5);
+    auto at = [&](int x, int y, int c) { return px[std::size_t((y * 6 + x) * 3 + c)]; };
+    // slice z = 3 is tile (1, 1): pixel (3 + x, 2 + y)
+    EXPECT_EQ(at(3 + 2, 2 + 1, 0), 2.0f);
+    EXPECT_EQ(at(3 + 2, 2 + 1, 1), 1.0f);
+    EXPECT_EQ(at(3 + 2, 2 + 1, 2), 3.0f);
+    // slice 4 is tile (0, 2); tile (1, 2) is past the last slice and zero
+    EXPECT_EQ(at(0, 4, 2), 4.0f);
+    EXPECT_EQ(at(4, 5, 2), 0.0f);
+    EXPECT_EQ(file.header().typedAttribute<Imf::IntAttribute>("loopfield.tilesX").value(), 2);
+    EXPECT_EQ(file.header().typedAttribute<Imf::V3iAttribute>("loopfield.dims").value(), Imath::V3i(3, 2, 5));
+}
+
+TEST(Exr, HalfRoundTripWithinHalfPrecisionAndRefusesOverflow) {
+    const std::string dir = test::scratch_dir("exr_half");
+    const Grid g = grid_of(4, 4, 4);
+    const Frame f = test::pattern_frame(g);
+    io::ExrWriteOptions opt;
+    opt.pixel_type = io::ExrPixelType::half;
+    for (io::ExrCompression c : {io::ExrCompression::none, io::ExrCompression::rle, io::ExrCompression::zips,
+                                 io::ExrCompression::zip, io::ExrCompression::piz}) {
+        opt.compression = c;
+        io::write_exr_frame(dir + "/h.exr", g, f, {}, opt);
+        io::ExrFrameInfo info;
+        const Frame back = io::read_exr_frame(dir + "/h.exr", {}, &info);
+        EXPECT_EQ(info.pixel_type, io::ExrPixelType::half);
+        for (std::size_t i = 0; i < f.size(); ++i)
+            for (int k = 0; k < 3; ++k) EXPECT_EQ(back[i][k], float(half(f[i][k])));
+    }
+    Frame big = f;
+    big[7].y = 70000.0f;
+    test::expect_error([&] { io::write_exr_frame(dir + "/big.exr", g, big, {}, opt); },
+                       {"big.exr", "70000", "half-float range"});
+    EXPECT_FALSE(std::filesystem::exists(dir + "/big.exr"));
+    EXPECT_EQ(test::temp_files_in(dir), 0);
+}
+
+TEST(Exr, PlainAtlasNeedsStatedTilesAndMustDivide) {
+    const std::string dir = test::scratch_dir("exr_plain");
+    const std::string path = dir + "/plain.exr";
+    write_plain_atlas(path, 12, 10, {"R", "G", "B"});  // 4 x 5 voxels per tile, 3 x 2 tiles
+    test::expect_error([&] { io::read_exr_frame(path); }, {"plain.exr", "--tiles-x", "--slices"});
+    io::ExrReadOptions opt;
+    opt.tiles_x = 3;
+    opt.slices = 5;
+    opt.placement.voxel_size = 0.5;
+    opt.fps = 12;
+    io::ExrFrameInfo info;
+    const Frame f = io::read_exr_frame(path, opt, &info);
+    EXPECT_FALSE(info.has_loopfield_attributes);
+    EXPECT_EQ(info.grid.dims, glm::ivec3(4, 5, 5));
+    EXPECT_EQ(info.grid.voxel_size, 0.5);
+    EXPECT_EQ(info.meta.fps, 12);
+    // voxel (1, 2, 4): tile (1, 1) -> pixel (4 + 1, 5 + 2)
+    EXPECT_EQ(f[info.grid.index(1, 2, 4)], glm::vec3(5, 7, 5 + 7000));
+    opt.tiles_x = 5;  // 12 px do not divide into 5 tiles
+    test::expect_error([&] { io::read_exr_frame(path, opt); }, {"plain.exr", "12 x 10", "does not divide", "5 x 1"});
+    opt.tiles_x = 3;
+    opt.slices = 9;  // 3 tile rows: 10 px do not divide
+    test::expect_error([&] { io::read_exr_frame(path, opt); }, {"plain.exr", "does not divide"});
+}
+
+TEST(Exr, RefusesMissingAndIntegerChannelsAndNonExr) {
+    const std::string dir = test::scratch_dir("exr_bad");
+    io::ExrReadOptions opt;
+    opt.tiles_x = 1;
+    opt.slices = 1;
+    write_plain_atlas(dir + "/rg.exr", 4, 4, {"R", "G", "A"});
+    test::expect_error([&] { io::read_exr_frame(dir + "/rg.exr", opt); }, {"rg.exr", "no channel B", "A, G, R"});
+    write_plain_atlas(dir + "/uint.exr", 4, 4, {"R", "G", "B"}, Imf::UINT);
+    test::expect_error([&] { io::read_exr_frame(dir + "/uint.exr", opt); }, {"uint.exr", "unsigned int"});
+    std::ofstream(dir + "/text.exr") << "not an image";
+    test::expect_error([&] { io::read_exr_frame(dir + "/text.exr", opt); }, {"text.exr"});
+    test::expect_error([&] { io::read_exr_frame(dir + "/absent.exr", opt); }, {"absent.exr"});
+    // Our attributes contradicting the stated atlas.
+    const Grid g = grid_of(2, 2, 4);
+    io::write_exr_frame(dir + "/ours.exr", g, test::pattern_frame(g), {});
+    opt.tiles_x = 1;
+    opt.slices = 0;
+    test::expect_error([&] { io::read_exr_frame(dir + "/ours.exr", opt); }, {"ours.exr", "2 tiles per row", "1 were stated"});
+}
+
+TEST(Exr, WriterRefusesBadInput) {
+    const std::string dir = test::scratch_dir("exr_write_bad");
+    const Grid g = grid_of(2, 2, 3);
+    Frame f = test::pattern_frame(g);
+    io::ExrWriteOptions opt;
+    opt.tiles_x = 4;
+    test::expect_error([&] { io::write_exr_frame(dir + "/t.exr", g, f, {}, opt); }, {"t.exr", "tiles per row 4"});
+    test::expect_error([&] { io::write_exr_frame(dir + "/k.exr", g, f, {24.0, 10, 10}); }, {"k.exr", "loop frame 10"});
+    test::expect_error([&] { io::write_exr_frame(dir + "/s.exr", g, Frame(3), {}); }, {"s.exr"});
+    f[2].x = std::nanf("");
+    test::expect_error([&] { io::write_exr_frame(dir + "/n.exr", g, f, {}); }, {"n.exr", "nan"});
+    EXPECT_EQ(test::temp_files_in(dir), 0);
+}
+
+TEST(Exr, SequenceReadsPatternAndRefusesGapsAndGridChanges) {
+    const std::string dir = test::scratch_dir("exr_seq");
+    const Grid g = grid_of(3, 3, 2);
+    for (int i = 0; i < 4; ++i)
+        io::write_exr_frame(io::frame_file_name(dir + "/s.%04d.exr", i + 5), g, test::pattern_frame(g, float(i)), {48.0});
+    const Sequence seq = io::read_exr_sequence(dir + "/s.####.exr");
+    ASSERT_EQ(seq.frame_count(), 4);
+    EXPECT_EQ(seq.grid, g);
+    EXPECT_EQ(seq.fps, 48.0);
+    EXPECT_EQ(seq.frames[2], test::pattern_frame(g, 2.0f));
+    EXPECT_EQ(io::read_exr_sequence(dir).frames[3], seq.frames[3]);
+
+    Grid other = g;
+    other.voxel_size = 0.25;
+    io::write_exr_frame(dir + "/s.0009.exr", other, test::pattern_frame(other), {48.0});
+    test::expect_error([&] { io::read_exr_sequence(dir + "/s.%04d.exr"); }, {"s.0009.exr", "differs from", "s.0005.exr"});
+    std::filesystem::remove(dir + "/s.0009.exr");
+    std::filesystem::remove(dir + "/s.0007.exr");
+    test::expect_error([&] { io::read_exr_sequence(dir + "/s.%04d.exr"); }, {"frame 7 is missing", "s.0006.exr", "s.0008.exr"});
+}
+
+}  // namespace
+}  // namespace loopfield
