@@ -1,0 +1,11 @@
+# Load time of OpenVDB caches vs .npy; only when the optional OpenVDB part is built.
+if(NOT TARGET loopfield_vdb)
+  message(STATUS "bench/vdb skipped: loopfield_vdb is not built")
+  return()
+endif()
+if(NOT LOOPFIELD_SHARED_DATA)
+  set(LOOPFIELD_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data")
+endif()
+add_executable(bench_vdb bench_vdb.cpp)
+target_link_libraries(bench_vdb PRIVATE loopfield::vdb loopfield::io)
+target_compile_definitions(bench_vdb PRIVATE LOOPFIELD_SHARED_DATA="${LOOPFIELD_SHARED_DATA}")

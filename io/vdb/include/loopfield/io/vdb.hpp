@@ -1,0 +1,134 @@
+// loopfield — OpenVDB velocity caches (Houdini, Blender/Mantaflow, EmberGen) in, looped frames out.
+//
+// Reading turns a sequence of sparse .vdb files, one per frame, into dense
+// frames on one Grid (DESIGN.md "Conventions"); writing stores one dense frame
+// as a sparse, cell-centred vector grid that Houdini and Blender import.
+// OpenVDB itself stays inside this library's .cpp files: this header is plain C++.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "loopfield/grid.hpp"
+
+namespace loopfield::io {
+
+/// A box of voxels in a file's index space, both corners inclusive (as
+/// OpenVDB's CoordBBox). Empty when any max < min.
+struct VoxelBox {
+    glm::ivec3 min{0, 0, 0};
+    glm::ivec3 max{-1, -1, -1};
+
+    bool empty() const { return max.x < min.x || max.y < min.y || max.z < min.z; }
+    glm::ivec3 dims() const { return empty() ? glm::ivec3(0) : max - min + 1; }
+    bool contains(const VoxelBox& other) const;
+    /// Smallest box holding both (an empty box adds nothing).
+    VoxelBox united(const VoxelBox& other) const;
+    /// "[1, 1, 7] -> [44, 15, 59] (44 x 15 x 53)".
+    std::string describe() const;
+};
+
+/// How the dense domain of a sparse sequence is chosen.
+enum class VdbDomainRule {
+    /// The user's box if given, else the writer's `file_base_resolution`
+    /// (Blender) when every frame has it, else the union of active boxes.
+    automatic,
+    /// Union over the sequence of the velocity grid's active voxel boxes.
+    active_union,
+    /// Index box [0, file_base_resolution - 1]; an error if a frame lacks it.
+    base_resolution,
+    /// VdbReadOptions::box.
+    user_box,
+};
+
+/// "automatic", "active", "resolution", "box".
+const char* to_string(VdbDomainRule rule);
+
+struct VdbReadOptions {
+    /// Velocity grid name; empty: the first of "vel", "velocity", "v" in the file.
+    std::string grid;
+    /// Fill missing frame numbers by linear interpolation of the nearest frames
+    /// on each side (reported); when false a gap is an error naming the frame.
+    bool fill_gaps = false;
+    VdbDomainRule domain = VdbDomainRule::automatic;
+    /// The domain when `domain` is user_box (index space, inclusive).
+    VoxelBox box;
+    /// > 0: the sequence's frame rate. 0: the files' `frame_rate` metadata
+    /// (written by write_vdb_frame), else 24.
+    double fps = 0.0;
+};
+
+/// Sets options.domain (and options.box) from the text a user types: "auto",
+/// "active", "resolution", or a box "i0,j0,k0,i1,j1,k1" (inclusive index
+/// corners, as OpenVDB prints bounding boxes). Throws Error naming the text.
+void parse_vdb_domain(const std::string& text, VdbReadOptions& options);
+
+/// What the reader chose and found, for the terminal (describe()) and for tests.
+struct VdbReadReport {
+    std::vector<std::string> files;   ///< files read, in frame order
+    std::vector<int> frame_numbers;   ///< number of every output frame, filled ones included
+    std::vector<int> filled_frames;   ///< numbers made by interpolation (fill_gaps)
+    std::string grid_name;            ///< the velocity grid used
+    std::string grid_class;           ///< OpenVDB's name: "staggered", "fog volume", "unknown", ...
+    bool staggered = false;           ///< face values converted to voxel centres
+    bool half_float = false;          ///< stored as 16-bit floats in the file
+    VdbDomainRule domain_rule = VdbDomainRule::automatic;  ///< the rule actually applied
+    VoxelBox domain;                  ///< the dense domain in the files' index space
+    std::string domain_reason;        ///< why this domain, in words
+    std::string fps_source;           ///< "option", "file metadata frame_rate", "default"
+
+    /// Several lines: files and frames, grid, domain (with the reason), gaps filled.
+    std::string describe() const;
+};
+
+struct VdbSequence {
+    Sequence sequence;
+    VdbReadReport report;
+};
+
+/// Reads a velocity cache. `input` is one .vdb file, a directory of .vdb files
+/// (sorted by the frame number in their names; one naming pattern only), or a
+/// pattern with one printf field (`fluid_data_%04d.vdb`, `%d`) or one run of
+/// `#` (`fluid_data_####.vdb`, zero-padded to the run's length).
+/// The grid's transform must be a uniform, unrotated scale plus translation,
+/// the same in every file. Inactive voxels take the grid's background value.
+/// Throws Error naming the file and problem: no files, no velocity grid (the
+/// message lists the file's grids and their types), a scalar grid, a refused
+/// transform, a gap without fill_gaps, a non-finite value.
+VdbSequence read_vdb_sequence(const std::string& input, const VdbReadOptions& options = {});
+
+struct VdbGridInfo {
+    std::string name;
+    std::string value_type;  ///< "vec3s", "float", ...
+    std::string grid_class;  ///< "staggered", "fog volume", ...
+};
+/// The grids in one .vdb file, in file order (metadata only; no voxels are read).
+std::vector<VdbGridInfo> list_vdb_grids(const std::string& path);
+
+struct VdbWriteOptions {
+    std::string grid_name = "vel";
+    /// Voxels with |v| <= tolerance are left inactive (background 0); the rest
+    /// are stored exactly. 0 keeps every non-zero voxel.
+    float tolerance = 0.0f;
+    /// Store 16-bit floats (Blender's choice: half the size, ~3 decimal digits).
+    bool half_float = false;
+    /// Written as grid metadata: frame_rate (double), loop_length (int32,
+    /// omitted when 0), frame_index (int32), so the loop survives a round trip
+    /// through Houdini or Blender.
+    double fps = 24.0;
+    int loop_length = 0;
+    int frame_index = 0;
+};
+
+/// Writes one dense frame as a sparse Vec3f grid, cell-centred (grid class
+/// unknown, vector type contravariant-relative as Houdini's vel), whose
+/// transform puts voxel (i, j, k)'s centre at grid.voxel_center(i, j, k).
+/// The domain is recorded as `file_base_resolution`, so read_vdb_sequence
+/// restores the full grid however sparse the frame is. Blosc-compressed,
+/// written to a temporary file beside `path` and renamed.
+void write_vdb_frame(const std::string& path, const Grid& grid, const Frame& frame,
+                     const VdbWriteOptions& options = {});
+
+}  // namespace loopfield::io

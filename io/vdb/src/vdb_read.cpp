@@ -1,0 +1,393 @@
+// Reading OpenVDB velocity caches into dense frames. One of the two files that include OpenVDB.
+#include "loopfield/io/vdb.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include <glm/common.hpp>
+#include <glm/vector_relational.hpp>
+
+#include <openvdb/openvdb.h>
+
+#include "frame_files.hpp"
+#include "loopfield/error.hpp"
+
+namespace loopfield::io {
+
+namespace {
+
+// ---- OpenVDB access ----
+
+std::string vdb_error(const std::string& path, const std::exception& e) {
+    return path + ": OpenVDB could not read the file (" + e.what() + ")";
+}
+
+// Opens a file for whole-grid reads (no delayed loading: every voxel is needed at once).
+std::unique_ptr<openvdb::io::File> open_vdb(const std::string& path) {
+    openvdb::initialize();
+    auto file = std::make_unique<openvdb::io::File>(path);
+    try {
+        file->open(/*delayLoad=*/false);
+    } catch (const std::exception& e) {
+        throw Error(vdb_error(path, e));
+    }
+    return file;
+}
+
+std::string class_name(const openvdb::GridBase& grid) {
+    return openvdb::GridBase::gridClassToString(grid.getGridClass());
+}
+
+std::string list_grids(const openvdb::GridPtrVec& grids) {
+    std::string list;
+    for (const auto& g : grids)
+        list += (list.empty() ? "" : ", ") + g->getName() + " (" + g->valueType() + ", " + class_name(*g) + ")";
+    return list.empty() ? "none" : list;
+}
+
+// The velocity grid's metadata (and transform; no voxels) in one file, by the naming rule.
+openvdb::GridBase::Ptr pick_grid(const std::string& path, const openvdb::GridPtrVec& grids,
+                                 const std::string& wanted) {
+    auto named = [&grids](const std::string& name) -> openvdb::GridBase::Ptr {
+        for (const auto& g : grids)
+            if (g->getName() == name) return g;
+        return nullptr;
+    };
+    openvdb::GridBase::Ptr grid;
+    if (!wanted.empty()) {
+        grid = named(wanted);
+        if (!grid) throw Error(path + ": no grid named '" + wanted + "'; the file has " + list_grids(grids));
+    } else {
+        for (const char* name : {"vel", "velocity", "v"})
+            if ((grid = named(name))) break;
+        if (!grid)
+            throw Error(path + ": no velocity grid (looked for vel, velocity, v); the file has " + list_grids(grids) +
+                        "; name one with --grid");
+    }
+    if (grid->valueType() != "vec3s" && grid->valueType() != "vec3d")
+        throw Error(path + ": grid '" + grid->getName() + "' holds " + grid->valueType() +
+                    " values, not 3-vectors (vec3s or vec3d); the file has " + list_grids(grids));
+    return grid;
+}
+
+// Voxel size and translation of an unrotated, uniform index-to-world map; refuses anything else.
+struct Placement {
+    double voxel_size = 1.0;
+    glm::dvec3 translation{0.0};
+};
+
+Placement placement_of(const std::string& path, const openvdb::GridBase& grid) {
+    const openvdb::math::Transform& xf = grid.transform();
+    std::ostringstream matrix;
+    if (!xf.isLinear())
+        throw Error(path + ": grid '" + grid.getName() + "' has a non-linear (" + xf.mapType() +
+                    ") transform; only a uniform scale and translation can be read");
+    const openvdb::Mat4d m = xf.baseMap()->getAffineMap()->getMat4();
+    matrix << m;
+    const double h = m(0, 0);
+    const double eps = 1e-6 * std::abs(h);
+    bool axis_aligned = true;
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c)
+            if (r != c && std::abs(m(r, c)) > eps) axis_aligned = false;
+    if (!axis_aligned)
+        throw Error(path + ": grid '" + grid.getName() + "' is rotated or sheared (index-to-world " + matrix.str() +
+                    "); only an axis-aligned grid can be read");
+    if (!(h > 0.0) || std::abs(m(1, 1) - h) > eps || std::abs(m(2, 2) - h) > eps)
+        throw Error(path + ": grid '" + grid.getName() + "' has voxel size (" + std::to_string(m(0, 0)) + ", " +
+                    std::to_string(m(1, 1)) + ", " + std::to_string(m(2, 2)) +
+                    "); only a uniform, positive scale can be read");
+    const openvdb::Vec3d t = m.getTranslation();
+    return {h, {t.x(), t.y(), t.z()}};
+}
+
+bool vec3i_meta(const openvdb::MetaMap& meta, const char* name, glm::ivec3& out) {
+    if (auto v = meta.getMetadata<openvdb::Vec3IMetadata>(name)) {
+        out = {v->value().x(), v->value().y(), v->value().z()};
+        return true;
+    }
+    return false;
+}
+
+// What one file says before its voxels are read.
+struct FrameHeader {
+    std::string path;
+    int number = 0;
+    std::string grid_name;
+    std::string grid_class;
+    bool half_float = false;
+    Placement placement;
+    VoxelBox active;            // active voxels of the velocity grid
+    bool has_base_resolution = false;
+    glm::ivec3 base_resolution{0};
+    double frame_rate = 0.0;    // 0: none recorded
+};
+
+VoxelBox active_box_of(const openvdb::GridBase& grid) {
+    const openvdb::CoordBBox b = grid.evalActiveVoxelBoundingBox();
+    if (b.empty()) return {};
+    return {{b.min().x(), b.min().y(), b.min().z()}, {b.max().x(), b.max().y(), b.max().z()}};
+}
+
+FrameHeader read_header(const detail::NumberedFile& nf, const std::string& wanted) {
+    FrameHeader h;
+    h.path = nf.path;
+    h.number = nf.number;
+    auto file = open_vdb(nf.path);
+    try {
+        const openvdb::GridPtrVecPtr grids = file->readAllGridMetadata();
+        const openvdb::GridBase::Ptr grid = pick_grid(nf.path, *grids, wanted);
+        h.grid_name = grid->getName();
+        h.grid_class = class_name(*grid);
+        h.half_float = grid->saveFloatAsHalf();
+        h.placement = placement_of(nf.path, *grid);
+        h.has_base_resolution = vec3i_meta(*grid, "file_base_resolution", h.base_resolution);
+        if (auto r = grid->getMetadata<openvdb::DoubleMetadata>("frame_rate")) h.frame_rate = r->value();
+        else if (auto rf = grid->getMetadata<openvdb::FloatMetadata>("frame_rate")) h.frame_rate = rf->value();
+        // OpenVDB's writer records the active box as file_bbox_min/max; older writers may not.
+        glm::ivec3 lo, hi;
+        const auto count = grid->getMetadata<openvdb::Int64Metadata>("file_voxel_count");
+        if (count && count->value() == 0)
+            h.active = {};
+        else if (vec3i_meta(*grid, "file_bbox_min", lo) && vec3i_meta(*grid, "file_bbox_max", hi))
+            h.active = {lo, hi};
+        else
+            h.active = active_box_of(*file->readGrid(h.grid_name));
+    } catch (const Error&) {
+        throw;
+    } catch (const std::exception& e) {
+        throw Error(vdb_error(nf.path, e));
+    }
+    return h;
+}
+
+void check_consistent(const FrameHeader& first, const FrameHeader& h) {
+    if (h.grid_name != first.grid_name)
+        throw Error(h.path + ": velocity grid is '" + h.grid_name + "' but " + first.path + " has '" +
+                    first.grid_name + "'; name one with --grid");
+    if (h.grid_class != first.grid_class)
+        throw Error(h.path + ": grid class " + h.grid_class + " differs from " + first.path + " (" +
+                    first.grid_class + ")");
+    const double tol = 1e-6 * first.placement.voxel_size;
+    if (std::abs(h.placement.voxel_size - first.placement.voxel_size) > tol ||
+        glm::any(glm::greaterThan(glm::abs(h.placement.translation - first.placement.translation), glm::dvec3(tol))))
+        throw Error(h.path + ": transform differs from " + first.path +
+                    " (voxel size or translation); a sequence must share one grid");
+}
+
+// ---- the dense domain ----
+
+struct DomainChoice {
+    VdbDomainRule rule;
+    VoxelBox box;
+    std::string reason;
+};
+
+DomainChoice choose_domain(const std::vector<FrameHeader>& headers, const VdbReadOptions& options,
+                           bool staggered) {
+    VoxelBox active;
+    for (const auto& h : headers) active = active.united(h.active);
+    // A staggered face at a grid's lowest active voxel also feeds the centre of the voxel below it.
+    VoxelBox needed = active;
+    if (staggered && !active.empty()) needed.min -= 1;
+    const std::string active_text = "union of active boxes " + active.describe() +
+                                    (staggered ? ", one voxel lower on each axis for the staggered faces" : "");
+
+    const bool all_have_resolution =
+        std::all_of(headers.begin(), headers.end(), [&](const FrameHeader& h) {
+            return h.has_base_resolution && h.base_resolution == headers.front().base_resolution;
+        });
+    auto resolution_box = [&]() -> VoxelBox {
+        const glm::ivec3 r = headers.front().base_resolution;
+        if (glm::any(glm::lessThan(r, glm::ivec3(1))))
+            throw Error(headers.front().path + ": file_base_resolution is not positive");
+        return {glm::ivec3(0), r - 1};
+    };
+
+    switch (options.domain) {
+        case VdbDomainRule::user_box:
+            if (options.box.empty()) throw Error("vdb domain box " + options.box.describe() + " is empty");
+            return {VdbDomainRule::user_box, options.box,
+                    "the box given" + std::string(options.box.contains(needed) ? "" : "; active voxels outside it are dropped")};
+        case VdbDomainRule::base_resolution:
+            for (const auto& h : headers)
+                if (!h.has_base_resolution)
+                    throw Error(h.path + ": grid '" + h.grid_name +
+                                "' has no file_base_resolution metadata; use the active or a box domain");
+            if (!all_have_resolution)
+                throw Error("vdb: file_base_resolution differs between the files");
+            return {VdbDomainRule::base_resolution, resolution_box(), "file_base_resolution recorded by the writer"};
+        case VdbDomainRule::active_union:
+            break;
+        case VdbDomainRule::automatic:
+            if (all_have_resolution) {
+                const VoxelBox base = resolution_box();
+                if (base.contains(needed))
+                    return {VdbDomainRule::base_resolution, base,
+                            "file_base_resolution recorded by the writer; every active voxel lies inside"};
+                return {VdbDomainRule::base_resolution, base.united(needed),
+                        "file_base_resolution " + base.describe() + " grown to hold the " + active_text};
+            }
+            break;
+    }
+    if (needed.empty())
+        throw Error(headers.front().path + ": the velocity grid has no active voxel in any frame; give a domain box");
+    return {VdbDomainRule::active_union, needed, active_text};
+}
+
+// ---- voxels ----
+
+// One frame on `domain`: inactive voxels (and tiles) take the background; staggered
+// faces become centres: centre(i).x = (face(i).x + face(i+1).x) / 2, since OpenVDB
+// stores at voxel i the x-component on the face at i - 1/2 (its StaggeredBoxSampler
+// reads x at i + 1/2 for a centre at i). Likewise y and z.
+template <typename GridT>
+Frame densify(const GridT& grid, const VoxelBox& domain, bool staggered) {
+    VoxelBox read = domain;
+    if (staggered) read.max += 1;  // the upper faces of the domain's last voxels
+    const glm::ivec3 rd = read.dims();
+    const auto bg = grid.background();
+    std::vector<glm::vec3> faces(std::size_t(rd.x) * rd.y * rd.z, glm::vec3(float(bg.x()), float(bg.y()), float(bg.z())));
+    auto at = [&](int x, int y, int z) -> glm::vec3& {
+        return faces[std::size_t(x - read.min.x) + std::size_t(rd.x) * (std::size_t(y - read.min.y) +
+                                                                        std::size_t(rd.y) * std::size_t(z - read.min.z))];
+    };
+    const openvdb::CoordBBox read_bbox(openvdb::Coord(read.min.x, read.min.y, read.min.z),
+                                       openvdb::Coord(read.max.x, read.max.y, read.max.z));
+    for (auto it = grid.cbeginValueOn(); it; ++it) {
+        const auto& v = *it;
+        const glm::vec3 value(float(v.x()), float(v.y()), float(v.z()));
+        if (it.isVoxelValue()) {
+            const openvdb::Coord c = it.getCoord();
+            if (read_bbox.isInside(c)) at(c.x(), c.y(), c.z()) = value;
+            continue;
+        }
+        openvdb::CoordBBox tile;
+        it.getBoundingBox(tile);
+        tile.intersect(read_bbox);
+        if (tile.empty()) continue;
+        for (int z = tile.min().z(); z <= tile.max().z(); ++z)
+            for (int y = tile.min().y(); y <= tile.max().y(); ++y)
+                for (int x = tile.min().x(); x <= tile.max().x(); ++x) at(x, y, z) = value;
+    }
+    if (!staggered) return faces;
+
+    const glm::ivec3 d = domain.dims();
+    Frame centres(std::size_t(d.x) * d.y * d.z);
+    std::size_t i = 0;
+    for (int z = domain.min.z; z <= domain.max.z; ++z)
+        for (int y = domain.min.y; y <= domain.max.y; ++y)
+            for (int x = domain.min.x; x <= domain.max.x; ++x, ++i) {
+                const glm::vec3& f = at(x, y, z);
+                centres[i] = 0.5f * glm::vec3(f.x + at(x + 1, y, z).x, f.y + at(x, y + 1, z).y, f.z + at(x, y, z + 1).z);
+            }
+    return centres;
+}
+
+Frame read_frame(const FrameHeader& h, const VoxelBox& domain, bool staggered) {
+    auto file = open_vdb(h.path);
+    try {
+        const openvdb::GridBase::Ptr base = file->readGrid(h.grid_name);
+        if (auto g = openvdb::gridPtrCast<openvdb::Vec3SGrid>(base)) return densify(*g, domain, staggered);
+        if (auto g = openvdb::gridPtrCast<openvdb::Vec3DGrid>(base)) return densify(*g, domain, staggered);
+        throw Error(h.path + ": grid '" + h.grid_name + "' has tree type " + base->type() +
+                    ", not a standard Vec3f or Vec3d grid");
+    } catch (const Error&) {
+        throw;
+    } catch (const std::exception& e) {
+        throw Error(vdb_error(h.path, e));
+    }
+}
+
+Frame interpolate(const Frame& a, const Frame& b, float w) {
+    Frame out(a.size());
+    for (std::size_t i = 0; i < a.size(); ++i) out[i] = (1.0f - w) * a[i] + w * b[i];
+    return out;
+}
+
+}  // namespace
+
+std::vector<VdbGridInfo> list_vdb_grids(const std::string& path) {
+    auto file = open_vdb(path);
+    std::vector<VdbGridInfo> out;
+    try {
+        const openvdb::GridPtrVecPtr grids = file->readAllGridMetadata();  // held: the loop must not outlive it
+        for (const auto& g : *grids) out.push_back({g->getName(), g->valueType(), class_name(*g)});
+    } catch (const std::exception& e) {
+        throw Error(vdb_error(path, e));
+    }
+    return out;
+}
+
+VdbSequence read_vdb_sequence(const std::string& input, const VdbReadOptions& options) {
+    if (options.fps != 0.0 && !(std::isfinite(options.fps) && options.fps > 0.0))
+        throw Error(input + ": frame rate " + std::to_string(options.fps) + " must be > 0 (or 0 for the files' own)");
+    const std::vector<detail::NumberedFile> files = detail::find_frame_files(input, ".vdb");
+    const std::vector<int> missing = detail::missing_frame_numbers(files);
+    if (!missing.empty() && !options.fill_gaps) {
+        auto after = std::find_if(files.begin(), files.end(), [&](const auto& f) { return f.number > missing.front(); });
+        throw Error(input + ": frame " + std::to_string(missing.front()) + " is missing (between " + (after - 1)->path +
+                    " and " + after->path + ")" +
+                    (missing.size() > 1 ? "; " + std::to_string(missing.size()) + " frames missing in all" : "") +
+                    "; fill gaps by interpolation with --fill-gaps (fill_gaps)");
+    }
+
+    std::vector<FrameHeader> headers;
+    headers.reserve(files.size());
+    for (const auto& f : files) {
+        headers.push_back(read_header(f, options.grid));
+        check_consistent(headers.front(), headers.back());
+    }
+    const FrameHeader& first = headers.front();
+    const bool staggered = first.grid_class == openvdb::GridBase::gridClassToString(openvdb::GRID_STAGGERED);
+    const DomainChoice domain = choose_domain(headers, options, staggered);
+
+    VdbSequence out;
+    VdbReadReport& report = out.report;
+    report.grid_name = first.grid_name;
+    report.grid_class = first.grid_class;
+    report.staggered = staggered;
+    report.half_float = first.half_float;
+    report.domain_rule = domain.rule;
+    report.domain = domain.box;
+    report.domain_reason = domain.reason;
+
+    Sequence& seq = out.sequence;
+    const double h = first.placement.voxel_size;
+    seq.grid.dims = domain.box.dims();
+    // OpenVDB puts voxel (i, j, k)'s centre at index-to-world(i, j, k); ours is origin + (i + 1/2) h.
+    seq.grid.origin = first.placement.translation + (glm::dvec3(domain.box.min) - 0.5) * h;
+    seq.grid.voxel_size = h;
+    seq.grid.validate();
+    if (options.fps > 0.0) {
+        seq.fps = options.fps;
+        report.fps_source = "the option (" + std::to_string(options.fps) + ")";
+    } else if (first.frame_rate > 0.0 && std::isfinite(first.frame_rate)) {
+        seq.fps = first.frame_rate;
+        report.fps_source = "file metadata frame_rate (" + std::to_string(first.frame_rate) + ")";
+    } else {
+        seq.fps = 24.0;
+        report.fps_source = "the default, 24 (the files record none; set it with --fps)";
+    }
+
+    for (std::size_t i = 0; i < headers.size(); ++i) {
+        Frame frame = read_frame(headers[i], domain.box, staggered);
+        validate_frame(seq.grid, frame, headers[i].path);
+        if (i > 0) {  // frames between two files exist only with fill_gaps (checked above)
+            const int prev = headers[i - 1].number, next = headers[i].number;
+            const std::size_t prev_index = seq.frames.size() - 1;
+            for (int n = prev + 1; n < next; ++n) {
+                seq.frames.push_back(interpolate(seq.frames[prev_index], frame, float(n - prev) / float(next - prev)));
+                report.frame_numbers.push_back(n);
+                report.filled_frames.push_back(n);
+            }
+        }
+        seq.frames.push_back(std::move(frame));
+        report.frame_numbers.push_back(headers[i].number);
+        report.files.push_back(headers[i].path);
+    }
+    return out;
+}
+
+}  // namespace loopfield::io
