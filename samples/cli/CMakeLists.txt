@@ -8,6 +8,7 @@ add_executable(loopfield_cli
   main.cpp
   cmd_bake.cpp
   cmd_demo.cpp
+  cmd_export.cpp
   demo_flowline.cpp
   input.cpp
   plot.cpp
@@ -16,5 +17,9 @@ set_target_properties(loopfield_cli PROPERTIES OUTPUT_NAME loopfield)
 target_include_directories(loopfield_cli SYSTEM PRIVATE ${STB_INCLUDE_DIR})
 target_link_libraries(loopfield_cli PRIVATE loopfield::core loopfield::io loopfield::plume CLI11::CLI11
   nlohmann_json::nlohmann_json ${STB_LIBRARY})
+# export --format vdb and .vdb input, when the optional OpenVDB part is built.
+if(TARGET loopfield::vdb)
+  target_link_libraries(loopfield_cli PRIVATE loopfield::vdb)
+endif()
 target_compile_options(loopfield_cli PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 install(TARGETS loopfield_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -8,3 +8,11 @@ loopfield_add_gtest(loopfield_io_tests
 
 # Cross-checks against independent implementations (OpenEXR's Python bindings, pygltflib, numpy):
 # tests/io/test_formats_interop.py, run with pytest; it needs the `loopfield` CLI built.
+
+# `loopfield export` end to end (from a baked .lfld), when the CLI is built.
+if(TARGET loopfield_cli)
+  loopfield_add_gtest(loopfield_io_cli_tests SOURCES cli_export_test.cpp
+    LIBS loopfield::io loopfield::core TinyGLTF::TinyGLTF)
+  target_compile_definitions(loopfield_io_cli_tests PRIVATE LOOPFIELD_CLI="$<TARGET_FILE:loopfield_cli>")
+  add_dependencies(loopfield_io_cli_tests loopfield_cli)
+endif()

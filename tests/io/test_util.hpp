@@ -52,3 +52,26 @@ inline int temp_files_in(const std::string& dir) {
 }
 
 }  // namespace loopfield::test
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include <sys/wait.h>
+
+namespace loopfield::test {
+
+#ifdef LOOPFIELD_CLI
+/// Runs `loopfield ARGS`; returns the exit code, with stdout and stderr in *log.
+inline int run_cli(const std::string& args, std::string* log) {
+    const std::string out = std::string(LOOPFIELD_TEST_TMP) + "/io-cli-" + std::to_string(std::hash<std::string>{}(args)) + ".log";
+    const int rc = std::system((std::string(LOOPFIELD_CLI) + " " + args + " > " + out + " 2>&1").c_str());
+    std::ifstream in(out);
+    std::stringstream s;
+    s << in.rdbuf();
+    *log = s.str();
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+#endif
+
+}  // namespace loopfield::test

@@ -1,0 +1,118 @@
+// `loopfield export` end to end from a baked .lfld: every format, read back with loopfield::io.
+#include <filesystem>
+
+#include <tiny_gltf.h>
+
+#include "loopfield/field.hpp"
+#include "loopfield/io/engine_formats.hpp"
+#include "loopfield/io/exr.hpp"
+#include "loopfield/io/gltf.hpp"
+#include "loopfield/io/npy.hpp"
+#include "test_util.hpp"
+
+namespace loopfield {
+namespace {
+
+struct BakedLoop {
+    Grid grid;
+    std::vector<Frame> frames;
+    FlowLine line{{{0.5, 0.5, 0.2}, {0.55, 0.5, 1.0}, {0.5, 0.5, 1.8}}};
+    std::string path;
+};
+
+// A K = 6 loop stored exactly (raw codec), with the provenance a staggered bake records.
+BakedLoop make_loop(const std::string& dir) {
+    BakedLoop b;
+    b.grid.dims = {8, 8, 16};
+    b.grid.voxel_size = 0.125;
+    for (int k = 0; k < 6; ++k) b.frames.push_back(test::pattern_frame(b.grid, 0.5f * float(k)));
+    EncodeOptions enc;
+    enc.codec = Codec::raw;
+    std::string line = "[";
+    for (const glm::dvec3& p : b.line.points)
+        line += (line.size() > 1 ? "," : "") + std::string("[") + std::to_string(p.x) + "," + std::to_string(p.y) +
+                "," + std::to_string(p.z) + "]";
+    const std::string provenance = R"({"tool": "test", "schedule": {"kind": "staggered", "loop": 6}, "flowline": )" +
+                                   line + R"(], "blocks": 4, "block_size": 4})";
+    b.path = dir + "/fire.lfld";
+    encode_field(b.grid, 30.0, b.frames, enc, provenance)->save(b.path);
+    return b;
+}
+
+TEST(CliExport, ExrFramesCarryTheLoopAndMatchTheAsset) {
+    const std::string dir = test::scratch_dir("cli_exr");
+    const BakedLoop b = make_loop(dir);
+    std::string log;
+    ASSERT_EQ(0, test::run_cli("export " + b.path + " --format exr --out " + dir + "/exr", &log)) << log;
+    for (int k = 0; k < 6; ++k) {
+        io::ExrFrameInfo info;
+        const Frame f = io::read_exr_frame(dir + "/exr/fire.000" + std::to_string(k) + ".exr", {}, &info);
+        EXPECT_EQ(info.grid, b.grid);
+        EXPECT_EQ(info.meta.fps, 30.0);
+        EXPECT_EQ(info.meta.loop_length, 6);
+        EXPECT_EQ(info.meta.loop_frame, k);
+        EXPECT_EQ(f, b.frames[std::size_t(k)]) << "frame " << k;
+    }
+    EXPECT_FALSE(std::filesystem::exists(dir + "/exr/fire.0006.exr"));
+    // Half pixels and a cubic resample: 4 x 4 x 8 voxels of 0.25 over the same box.
+    ASSERT_EQ(0, test::run_cli("export " + b.path + " --format exr --exr-pixel half --resample 4,4,8 --name r --out " +
+                                   dir + "/half", &log))
+        << log;
+    io::ExrFrameInfo info;
+    io::read_exr_frame(dir + "/half/r.0005.exr", {}, &info);
+    EXPECT_EQ(info.pixel_type, io::ExrPixelType::half);
+    EXPECT_EQ(info.grid.dims, glm::ivec3(4, 4, 8));
+    EXPECT_EQ(info.grid.voxel_size, 0.25);
+    EXPECT_NE(0, test::run_cli("export " + b.path + " --format exr --resample 4,4,4 --out " + dir + "/bad", &log));
+    EXPECT_NE(log.find("not cubes"), std::string::npos) << log;
+}
+
+TEST(CliExport, EngineFormatsAndNpy) {
+    const std::string dir = test::scratch_dir("cli_engine");
+    const BakedLoop b = make_loop(dir);
+    std::string log;
+    ASSERT_EQ(0, test::run_cli("export " + b.path + " --format vf --out " + dir + "/vf", &log)) << log;
+    EXPECT_EQ(io::read_vf(dir + "/vf/fire.0003.vf").frame, b.frames[3]);
+    ASSERT_EQ(0, test::run_cli("export " + b.path + " --format fga --resample 4,4,4 --out " + dir + "/fga", &log)) << log;
+    const io::BoxFrame fga = io::read_fga(dir + "/fga/fire.0002.fga");
+    EXPECT_EQ(fga.dims, glm::ivec3(4, 4, 4));
+    EXPECT_EQ(fga.bounds_max, b.grid.bounds_max());  // the box is kept, the voxels are not cubes
+    ASSERT_EQ(0, test::run_cli("export " + b.path + " --format npy --out " + dir + "/npy", &log)) << log;
+    const Sequence npy = io::read_npy(dir + "/npy/fire.npy");
+    EXPECT_EQ(npy.frames, b.frames);
+}
+
+TEST(CliExport, GltfDebugSceneDrawsTheBakeFromItsProvenance) {
+    const std::string dir = test::scratch_dir("cli_gltf");
+    const BakedLoop b = make_loop(dir);
+    std::string log;
+    ASSERT_EQ(0, test::run_cli("export " + b.path + " --format gltf --streamlines 5 --out " + dir, &log)) << log;
+    const FlowLine line = io::read_gltf_flowline(dir + "/fire.gltf", "flowline");
+    ASSERT_EQ(line.points.size(), b.line.points.size());
+    for (std::size_t i = 0; i < line.points.size(); ++i)
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(line.points[i][c], b.line.points[i][c], 1e-6);
+    tinygltf::Model m;
+    std::string err, warn;
+    tinygltf::TinyGLTF loader;
+    ASSERT_TRUE(loader.LoadASCIIFromFile(&m, &err, &warn, dir + "/fire.gltf")) << err;
+    int blocks = 0, streams = 0;
+    for (const tinygltf::Node& n : m.nodes) {
+        blocks += n.name.rfind("block ", 0) == 0;
+        streams += n.name.rfind("streamline ", 0) == 0;
+    }
+    EXPECT_EQ(blocks, 4);
+    EXPECT_GE(streams, 1);
+    EXPECT_LE(streams, 5);
+}
+
+TEST(CliExport, RefusalsNameTheFile) {
+    const std::string dir = test::scratch_dir("cli_refuse");
+    std::string log;
+    EXPECT_NE(0, test::run_cli("export " + dir + "/absent.lfld --format exr --out " + dir, &log));
+    EXPECT_NE(log.find("absent.lfld"), std::string::npos) << log;
+    EXPECT_NE(0, test::run_cli("export " + dir + "/absent.npy --format gltf --out " + dir, &log));
+    EXPECT_NE(log.find("absent.npy"), std::string::npos) << log;
+}
+
+}  // namespace
+}  // namespace loopfield
