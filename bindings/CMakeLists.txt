@@ -1,0 +1,23 @@
+# The Python module: package `loopfield` (bindings/loopfield/) around the extension loopfield._loopfield.
+set(PYBIND11_FINDPYTHON ON)
+find_package(Python 3.8 COMPONENTS Interpreter Development.Module REQUIRED)
+find_package(pybind11 2.10 CONFIG REQUIRED)
+
+pybind11_add_module(loopfield_python MODULE src/module.cpp)
+target_link_libraries(loopfield_python PRIVATE loopfield_bridge loopfield::core)
+target_compile_options(loopfield_python PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+
+# In the build tree the package is assembled in python/loopfield/, so PYTHONPATH=<build>/python imports it.
+set(LOOPFIELD_PYTHON_PACKAGE_DIR ${PROJECT_BINARY_DIR}/python/loopfield)
+set_target_properties(loopfield_python PROPERTIES
+  OUTPUT_NAME _loopfield
+  LIBRARY_OUTPUT_DIRECTORY ${LOOPFIELD_PYTHON_PACKAGE_DIR})
+set(LOOPFIELD_PYTHON_FILES __init__.py __init__.pyi _loopfield.pyi py.typed)
+foreach(file ${LOOPFIELD_PYTHON_FILES})
+  configure_file(loopfield/${file} ${LOOPFIELD_PYTHON_PACKAGE_DIR}/${file} COPYONLY)
+endforeach()
+
+if(SKBUILD)
+  # The package's Python files come from pyproject.toml's wheel.packages; CMake adds the extension.
+  install(TARGETS loopfield_python LIBRARY DESTINATION loopfield)
+endif()

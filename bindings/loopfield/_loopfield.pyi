@@ -1,0 +1,133 @@
+"""Type stubs of loopfield's extension module (bindings/src/module.cpp)."""
+import os
+from typing import Callable, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+class Error(ValueError): ...
+class Cancelled(Error): ...
+
+ArrayLike = npt.ArrayLike
+Progress = Callable[[int, int], Optional[bool]]
+
+class Metrics:
+    seam_ratio: float
+    worst_step: int
+    voxel_peak_ratio: float
+    energy_retention: float
+    fluctuation_retention: float
+    fluctuation_retention_worst: float
+    divergence_ratio: float
+    input_step_rms_median: float
+    def as_dict(self) -> dict: ...
+    def __repr__(self) -> str: ...
+
+class Field:
+    @property
+    def frame_count(self) -> int: ...
+    def __len__(self) -> int: ...
+    @property
+    def fps(self) -> float: ...
+    @property
+    def dims(self) -> Tuple[int, int, int]: ...
+    @property
+    def origin(self) -> Tuple[float, float, float]: ...
+    @property
+    def voxel_size(self) -> float: ...
+    @property
+    def bounds(self) -> Tuple[Tuple[float, float, float], Tuple[float, float, float]]: ...
+    @property
+    def codec(self) -> str: ...
+    @property
+    def tolerance(self) -> float: ...
+    @property
+    def max_speed(self) -> float: ...
+    @property
+    def max_rel_error(self) -> float: ...
+    @property
+    def rms_rel_error(self) -> float: ...
+    @property
+    def byte_size(self) -> int: ...
+    @property
+    def compression_ratio(self) -> float: ...
+    @property
+    def border(self) -> str: ...
+    @property
+    def provenance(self) -> str: ...
+    def sample(self, t: float, points: ArrayLike) -> npt.NDArray[np.float32]: ...
+    def frame(self, k: int, dtype: npt.DTypeLike = ...) -> np.ndarray: ...
+    def frames(self) -> npt.NDArray[np.float32]: ...
+    def save(self, path: str) -> None: ...
+    def to_bytes(self) -> bytes: ...
+    def __repr__(self) -> str: ...
+
+def bake(
+    frames: ArrayLike,
+    *,
+    loop: int = 60,
+    schedule: str = "staggered",
+    flowline: Optional[ArrayLike] = None,
+    blocks: int = 50,
+    block_size: int = 16,
+    fill: str = "nearest",
+    start: int = 0,
+    blend: int = 0,
+    step: float = 1.0,
+    threads: int = 0,
+    origin: Sequence[float] = (0.0, 0.0, 0.0),
+    voxel_size: float = 1.0,
+    fps: float = 24.0,
+    codec: str = "pred",
+    tolerance: float = 0.005,
+    brick: int = 16,
+    frames_per_group: int = 8,
+    zstd_level: int = 6,
+    progress: Optional[Progress] = None,
+    border: str = "clamp",
+) -> Field: ...
+def bake_frames(
+    frames: ArrayLike,
+    *,
+    loop: int = 60,
+    schedule: str = "staggered",
+    flowline: Optional[ArrayLike] = None,
+    blocks: int = 50,
+    block_size: int = 16,
+    fill: str = "nearest",
+    start: int = 0,
+    blend: int = 0,
+    step: float = 1.0,
+    threads: int = 0,
+    origin: Sequence[float] = (0.0, 0.0, 0.0),
+    voxel_size: float = 1.0,
+    fps: float = 24.0,
+    progress: Optional[Progress] = None,
+) -> npt.NDArray[np.float32]: ...
+def encode(
+    frames: ArrayLike,
+    *,
+    origin: Sequence[float] = (0.0, 0.0, 0.0),
+    voxel_size: float = 1.0,
+    fps: float = 24.0,
+    codec: str = "pred",
+    tolerance: float = 0.005,
+    brick: int = 16,
+    frames_per_group: int = 8,
+    threads: int = 0,
+    zstd_level: int = 6,
+    border: str = "clamp",
+) -> Field: ...
+def open(source: Union[str, os.PathLike, bytes, bytearray, memoryview], *, border: str = "clamp") -> Field: ...
+def metrics(
+    loop: Union[Field, ArrayLike],
+    input: ArrayLike,
+    *,
+    origin: Sequence[float] = (0.0, 0.0, 0.0),
+    voxel_size: float = 1.0,
+    start: int = 0,
+    count: int = 0,
+    periodic: bool = True,
+) -> Metrics: ...

@@ -1,0 +1,48 @@
+"""The Python module and the C ABI, on the same input, agree to the bit: the same asset
+bytes from a bake, the same samples, the same decoded frames, the same metrics."""
+import ctypes as ct
+
+import numpy as np
+import pytest
+
+import lf_ctypes as lf
+from conftest import BAKE, FLOWLINE, GRID, random_points
+from test_capi_ctypes import asset_bytes, bake_options, check, encode_options, sample_batch, sequence
+
+loopfield = pytest.importorskip("loopfield")
+
+
+@pytest.mark.parametrize("codec", ["raw", "half", "quant8", "pred", "zfp4d"])
+@pytest.mark.parametrize("schedule", ["staggered", "crossfade", "simple"])
+def test_bake_and_sampling_agree_to_the_bit(lib, hv, frames, codec, schedule):
+    from test_capi_ctypes import Handles
+    handles = Handles(lib)
+    try:
+        s = sequence(lib, hv, handles, frames)
+        kind = ["simple", "crossfade", "staggered"].index(schedule)
+        f = handles.field()
+        o = bake_options(lib, schedule=kind, threads=2)
+        e = encode_options(lib, codec, tolerance=0.004)
+        check(lib, lib.lf_bake(s, ct.byref(o), ct.byref(e), ct.byref(f)))
+        py = loopfield.bake(frames, schedule=schedule, flowline=FLOWLINE, **BAKE, origin=GRID["origin"],
+                            voxel_size=GRID["voxel_size"], codec=codec, tolerance=0.004, brick=8, frames_per_group=4,
+                            threads=1)
+        assert py.to_bytes() == asset_bytes(lib, f)
+        pts = random_points(3000, seed=11)
+        for t in (0.0, 0.3, 4.5, 7.99, -2.25, 1234.5):
+            assert np.array_equal(py.sample(t, pts), sample_batch(lib, f, t, pts))
+        out = np.empty(frames[0].size, np.float32)
+        for k in (0, 5):
+            check(lib, lib.lf_field_decode_frame(f, k, lf.float_ptr(out), out.size))
+            assert np.array_equal(py.frame(k).ravel(), out)
+        decoded = handles.seq()
+        check(lib, lib.lf_sequence_from_field(f, ct.byref(decoded)))
+        m = lf.Metrics()
+        m.size = ct.sizeof(m)
+        used = 11 if schedule == "staggered" else (12 if schedule == "crossfade" else 8)
+        check(lib, lib.lf_measure_loop(decoded, s, 0, used, 1, ct.byref(m)))
+        pm = loopfield.metrics(py, frames, count=used)
+        assert (pm.seam_ratio, pm.worst_step, pm.energy_retention, pm.divergence_ratio) == (
+            m.seam_ratio, m.worst_step, m.energy_retention, m.divergence_ratio)
+    finally:
+        handles.close()

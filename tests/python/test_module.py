@@ -1,0 +1,244 @@
+"""The pybind11 module `loopfield`: NumPy in and out."""
+import json
+import os
+import pickle  # noqa: F401  (documents that Field is not meant to be pickled; not tested)
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from conftest import BAKE, FLOWLINE, GRID, make_frames, random_points
+
+loopfield = pytest.importorskip("loopfield")
+
+PLACE = dict(origin=GRID["origin"], voxel_size=GRID["voxel_size"])
+
+
+def bake(frames, **kw):
+    args = dict(BAKE, flowline=FLOWLINE, codec="raw", brick=8, frames_per_group=4, **PLACE)
+    args.update(kw)
+    return loopfield.bake(frames, **args)
+
+
+@pytest.fixture(scope="module")
+def field():
+    return bake(make_frames())
+
+
+def test_version():
+    assert loopfield.__version__ == "0.1.0"
+
+
+def test_bake_returns_a_field(field, frames):
+    assert field.frame_count == len(field) == 8
+    assert field.fps == 24.0 and field.dims == GRID["dims"] and field.origin == GRID["origin"]
+    assert field.voxel_size == 0.1 and field.codec == "raw" and field.border == "clamp"
+    lo, hi = field.bounds
+    assert lo == GRID["origin"] and np.allclose(hi, np.array(GRID["origin"]) + np.array(GRID["dims"]) * 0.1)
+    assert field.max_rel_error == 0.0 and field.byte_size > 0 and field.compression_ratio > 0.5
+    p = json.loads(field.provenance)
+    assert p["schedule"]["kind"] == "staggered" and p["blocks"] == 4
+
+
+def test_reprs(field, frames):
+    r = repr(field)
+    assert r.startswith("<loopfield.Field K=8 ") and "dims=(12, 10, 16)" in r and "codec=raw" in r
+    m = loopfield.metrics(field, frames, count=11)
+    assert repr(m).startswith("<loopfield.Metrics seam_ratio=")
+    assert "seam_ratio" in m.as_dict()
+
+
+def test_frame_and_frames_match_dense_bake(field, frames):
+    dense = loopfield.bake_frames(frames, flowline=FLOWLINE, **BAKE, **PLACE)
+    assert dense.shape == (8, 16, 10, 12, 3) and dense.dtype == np.float32
+    assert np.array_equal(field.frames(), dense)
+    for k in (0, 7):
+        f = field.frame(k)
+        assert f.shape == (16, 10, 12, 3) and f.dtype == np.float32 and np.array_equal(f, dense[k])
+    h = field.frame(3, np.float16)
+    assert h.dtype == np.float16 and np.array_equal(h, dense[3].astype(np.float16))
+    with pytest.raises(IndexError, match=r"frame 8 is outside \[0, 8\)"):
+        field.frame(8)
+    with pytest.raises(IndexError):
+        field.frame(-1)
+    with pytest.raises(ValueError, match="float32 or float16"):
+        field.frame(0, np.int32)
+
+
+def test_sample_shapes(field):
+    pts = random_points(60)
+    flat = field.sample(1.25, pts)
+    assert flat.shape == (60, 3) and flat.dtype == np.float32
+    assert np.array_equal(field.sample(1.25, pts.reshape(3, 4, 5, 3)), flat.reshape(3, 4, 5, 3))
+    assert np.array_equal(field.sample(1.25, pts[7]), flat[7])
+    # Other dtypes are converted (float64 points round to the float32 the ABI takes).
+    assert np.array_equal(field.sample(1.25, pts.astype(np.float64)), flat)
+    assert np.array_equal(field.sample(1.25, pts.tolist()), flat)
+    assert field.sample(0.0, np.zeros((0, 3))).shape == (0, 3)
+    assert np.array_equal(field.sample(1.25 + 8 * 5, pts), flat)
+
+
+@pytest.mark.parametrize("shape", [(4,), (5, 2), (2, 3, 4), ()])
+def test_sample_refuses_wrong_shapes(field, shape):
+    with pytest.raises(ValueError, match=r"points: expected shape \(\.\.\., 3\), got"):
+        field.sample(0.0, np.zeros(shape, np.float32))
+
+
+def test_sample_refuses_non_finite_time(field):
+    with pytest.raises(ValueError):
+        field.sample(float("nan"), np.zeros((1, 3)))
+
+
+@pytest.mark.parametrize("shape", [(14, 16, 10, 12), (14, 16, 10, 12, 2), (16, 10, 12, 3), (1, 2, 3, 4, 5, 3)])
+def test_bake_refuses_wrong_shapes(shape):
+    with pytest.raises(ValueError, match=r"frames: expected shape \(frames, nz, ny, nx, 3\), got \(" +
+                       ", ".join(map(str, shape))):
+        bake(np.zeros(shape, np.float32))
+
+
+def test_bake_converts_dtypes(frames):
+    a = bake(frames)
+    b = bake(frames.astype(np.float64))
+    assert a.to_bytes() == b.to_bytes()
+
+
+def test_bake_refusals(frames):
+    with pytest.raises(loopfield.Error, match="needs 11 input frames"):
+        bake(frames[:9])
+    with pytest.raises(ValueError, match="schedule"):
+        bake(frames, schedule="spiral")
+    with pytest.raises(ValueError, match="fill"):
+        bake(frames, fill="everything")
+    with pytest.raises(ValueError, match="flowline: expected shape \\(points, 3\\)"):
+        bake(frames, flowline=[1, 2, 3])
+    with pytest.raises(ValueError, match="codec"):
+        bake(frames, codec="jpeg")
+    with pytest.raises(ValueError, match="tolerance"):
+        bake(frames, codec="pred", tolerance=0.0)
+    with pytest.raises(ValueError, match="border"):
+        bake(frames, border="wrap")
+    with pytest.raises(ValueError, match="origin"):
+        bake(frames, origin=(0, 0))
+    nan = frames.copy()
+    nan[5, 1, 1, 1, 0] = np.nan
+    with pytest.raises(ValueError, match="frame 5"):
+        bake(nan)
+
+
+def test_progress_and_cancel(frames):
+    seen = []
+    bake(frames, progress=lambda done, total: seen.append((done, total)))
+    assert seen == [(d, 8) for d in range(1, 9)]
+    with pytest.raises(loopfield.Cancelled):
+        bake(frames, progress=lambda done, total: done == 2)
+    with pytest.raises(ZeroDivisionError):
+        bake(frames, progress=lambda done, total: 1 / 0)
+    with pytest.raises(loopfield.Cancelled):
+        loopfield.bake_frames(frames, flowline=FLOWLINE, **BAKE, progress=lambda d, t: True)
+
+
+def test_save_and_open(field, tmp_path):
+    path = tmp_path / "loop.lfld"
+    field.save(str(path))
+    data = path.read_bytes()
+    assert data == field.to_bytes()
+    for source in (str(path), path, data, bytearray(data), memoryview(data)):
+        g = loopfield.open(source)
+        assert g.to_bytes() == data
+    pts = random_points(100)
+    assert np.array_equal(loopfield.open(path).sample(2.0, pts), field.sample(2.0, pts))
+    z = loopfield.open(data, border="zero")
+    assert z.border == "zero"
+    assert np.array_equal(z.sample(0.0, [[99.0, 99.0, 99.0]]), np.zeros((1, 3), np.float32))
+    with pytest.raises(ValueError, match="missing.lfld"):
+        loopfield.open(tmp_path / "missing.lfld")
+    with pytest.raises(ValueError):
+        loopfield.open(data[: len(data) // 2])
+    with pytest.raises(ValueError):
+        loopfield.open(b"")
+    with pytest.raises(ValueError):
+        field.save(str(tmp_path / "no" / "such" / "dir.lfld"))
+    assert not os.path.exists(tmp_path / "no")
+
+
+def test_encode(frames):
+    looped = loopfield.bake_frames(frames, flowline=FLOWLINE, **BAKE, **PLACE)
+    f = loopfield.encode(looped, codec="pred", tolerance=0.01, brick=8, **PLACE)
+    assert f.codec == "pred" and f.tolerance == 0.01 and 0 <= f.max_rel_error <= 0.01
+    err = np.linalg.norm(f.frames() - looped, axis=-1).max() / f.max_speed
+    assert err <= 0.01 * (1 + 1e-6)
+
+
+def test_metrics(field, frames):
+    looped = loopfield.bake_frames(frames, flowline=FLOWLINE, **BAKE, **PLACE)
+    a = loopfield.metrics(field, frames, count=11)
+    b = loopfield.metrics(looped, frames, count=11, **PLACE)
+    assert a.as_dict() == b.as_dict()
+    simple = loopfield.bake_frames(frames, schedule="simple", loop=8, **PLACE)
+    s = loopfield.metrics(simple, frames, count=8, **PLACE)
+    assert s.seam_ratio > a.seam_ratio
+    own = loopfield.metrics(frames, frames, periodic=False, **PLACE)
+    assert own.energy_retention == pytest.approx(1.0)
+    with pytest.raises(ValueError, match="input: expected shape"):
+        loopfield.metrics(field, frames[0])
+    with pytest.raises(ValueError, match="grid"):
+        loopfield.metrics(field, make_frames(dims=(6, 5, 8)))
+    with pytest.raises(ValueError):
+        loopfield.metrics(field, frames, start=10, count=11)
+
+
+def test_concurrent_python_sampling_equals_single_threaded(field):
+    pts = random_points(50000, seed=3)
+    times = [0.5, 2.25, 6.75, -1.5]
+    ref = {t: field.sample(t, pts) for t in times}
+    bad = []
+
+    def worker(w):
+        for t in times[w:] + times[:w]:
+            if not np.array_equal(field.sample(t, pts), ref[t]):
+                bad.append((w, t))
+    threads = [threading.Thread(target=worker, args=(w % 4,)) for w in range(6)]
+    [t.start() for t in threads]
+    [t.join() for t in threads]
+    assert bad == []
+
+
+def _largest_main_thread_stall(work):
+    """Runs work() in a thread; returns (duration of work, largest gap between two
+    iterations of a pure-Python loop on this thread meanwhile). If work held the GIL,
+    the loop could not run during it and the gap would be about work's duration."""
+    done = threading.Event()
+    span = []
+
+    def run():
+        t0 = time.perf_counter()
+        work()
+        span.append(time.perf_counter() - t0)
+        done.set()
+    t = threading.Thread(target=run)
+    last = time.perf_counter()
+    gap = 0.0
+    t.start()
+    while not done.is_set():
+        now = time.perf_counter()
+        gap = max(gap, now - last)
+        last = now
+    t.join()
+    return span[0], gap
+
+
+def test_gil_is_released_for_batch_sampling(field):
+    pts = random_points(1_500_000, seed=5)
+    duration, gap = _largest_main_thread_stall(lambda: [field.sample(t, pts) for t in (0.5, 1.5)])
+    assert duration > 0.2, "the work is too short to tell"
+    assert gap < duration / 2, (gap, duration)
+
+
+def test_gil_is_released_for_bake():
+    frames = make_frames(count=14, dims=(48, 40, 64))
+    duration, gap = _largest_main_thread_stall(
+        lambda: loopfield.bake(frames, flowline=[[2.4, 2.0, 0.1], [2.4, 2.0, 6.3]], loop=8, blocks=4, block_size=20,
+                               threads=1))
+    assert duration > 0.2, "the work is too short to tell"
+    assert gap < duration / 2, (gap, duration)
