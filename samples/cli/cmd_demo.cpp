@@ -53,6 +53,9 @@ DemoInput simulate_or_reuse(const DemoArgs& a, int span) {
     params.seed = a.seed;
     params.threads = a.threads;
     plume::validate(params);
+    if (span > a.frames)
+        throw Error("demo: the loops need " + std::to_string(span) + " frames, the run has " + std::to_string(a.frames) +
+                    "; raise --frames");
     const json key = {{"plume", json::parse(plume::to_json(params))}, {"span", span}};
     const fs::path cache_json = fs::path(a.out) / "input.json", cache_npy = fs::path(a.out) / "input.npy";
 
@@ -88,9 +91,6 @@ DemoInput simulate_or_reuse(const DemoArgs& a, int span) {
     d.quasi_stationary = plume::quasi_stationary_start(run.stats);
     d.start = d.quasi_stationary;
     if (d.start + span > a.frames) {
-        if (span > a.frames)
-            throw Error("demo: the loops need " + std::to_string(span) + " frames, the run has " + std::to_string(a.frames) +
-                        "; raise --frames");
         d.start = a.frames - span;
         std::printf("simulate  note: quasi-stationary from frame %d, but %d frames are needed; using frames %d-%d\n",
                     d.quasi_stationary, span, d.start, a.frames - 1);

@@ -1,0 +1,2 @@
+add_executable(loopfield_bake_bench bake_bench.cpp)
+target_link_libraries(loopfield_bake_bench PRIVATE loopfield::core)
