@@ -50,46 +50,63 @@ BakePlan::BakePlan(const Grid& grid, const BakeOptions& options)
         voxel_group_.assign(voxels, 0);
         group_blocks_.push_back({});
         group_zero_.push_back(false);
+        group_sizes_.push_back(voxels);
         return;
     }
 
     blocks_ = place_blocks(grid_, options_.flowline, options_.blocks, options_.block_size);
 
-    // Which blocks cover each voxel, in block order: a voxel's cover set is its group key.
-    std::vector<std::vector<int>> covering(voxels);
-    for (int i = 0; i < int(blocks_.size()); ++i) {
-        const Block& b = blocks_[std::size_t(i)];
-        for (int z = b.begin.z; z < b.end.z; ++z)
-            for (int y = b.begin.y; y < b.end.y; ++y)
-                for (int x = b.begin.x; x < b.end.x; ++x) covering[grid_.index(x, y, z)].push_back(i);
-    }
-
-    std::map<std::vector<int>, std::uint32_t> group_of_set;
-    auto group_for = [&](const std::vector<int>& set, bool zero) {
-        // The zero fill gets its own key: an empty set otherwise means the global recipe.
-        std::vector<int> key = set;
-        if (zero) key.push_back(-1);
-        auto [it, inserted] = group_of_set.emplace(std::move(key), std::uint32_t(group_blocks_.size()));
+    // Cover groups as a trie over block indices: group 0 is the empty set, and adding block i
+    // to a voxel of group g moves it to child(g, i). Blocks are added in index order, so each
+    // set of blocks has exactly one node, and memory stays at one group id per voxel.
+    group_blocks_.push_back({});
+    group_zero_.push_back(false);
+    voxel_group_.assign(voxels, 0);
+    std::map<std::pair<std::uint32_t, int>, std::uint32_t> children;
+    auto child = [&](std::uint32_t parent, int block) {
+        auto [it, inserted] = children.emplace(std::make_pair(parent, block), std::uint32_t(group_blocks_.size()));
         if (inserted) {
-            group_blocks_.push_back(set);
-            group_zero_.push_back(zero);
+            std::vector<int> set = group_blocks_[parent];
+            set.push_back(block);
+            group_blocks_.push_back(std::move(set));
+            group_zero_.push_back(false);
         }
         return it->second;
     };
+    for (int i = 0; i < int(blocks_.size()); ++i) {
+        const Block& b = blocks_[std::size_t(i)];
+        // Neighbouring voxels mostly share a group: remember the last transition.
+        std::uint32_t last_from = UINT32_MAX, last_to = 0;
+        for (int z = b.begin.z; z < b.end.z; ++z)
+            for (int y = b.begin.y; y < b.end.y; ++y)
+                for (int x = b.begin.x; x < b.end.x; ++x) {
+                    std::uint32_t& g = voxel_group_[grid_.index(x, y, z)];
+                    if (g != last_from) {
+                        last_from = g;
+                        last_to = child(g, i);
+                    }
+                    g = last_to;
+                }
+    }
 
-    voxel_group_.resize(voxels);
+    // Voxels left in group 0 are covered by no block: the fill decides what they read.
+    std::uint32_t zero_group = UINT32_MAX;
     for (int z = 0; z < grid_.dims.z; ++z)
         for (int y = 0; y < grid_.dims.y; ++y)
             for (int x = 0; x < grid_.dims.x; ++x) {
-                const std::size_t v = grid_.index(x, y, z);
-                if (!covering[v].empty()) {
-                    voxel_group_[v] = group_for(covering[v], false);
-                    continue;
-                }
+                std::uint32_t& g = voxel_group_[grid_.index(x, y, z)];
+                if (g != 0) continue;
                 ++uncovered_;
                 switch (options_.fill) {
-                    case Fill::zero: voxel_group_[v] = group_for({}, true); break;
-                    case Fill::simple: voxel_group_[v] = group_for({}, false); break;
+                    case Fill::simple: break;  // group 0: the empty set follows the global (simple) recipe
+                    case Fill::zero:
+                        if (zero_group == UINT32_MAX) {
+                            zero_group = std::uint32_t(group_blocks_.size());
+                            group_blocks_.push_back({});
+                            group_zero_.push_back(true);
+                        }
+                        g = zero_group;
+                        break;
                     case Fill::nearest: {
                         const glm::dvec3 c = grid_.voxel_center(x, y, z);
                         int best = 0;
@@ -102,11 +119,13 @@ BakePlan::BakePlan(const Grid& grid, const BakeOptions& options)
                                 best = i;
                             }
                         }
-                        voxel_group_[v] = group_for({best}, false);
+                        g = child(0, best);  // the node of the set {best}
                         break;
                     }
                 }
             }
+    group_sizes_.assign(group_blocks_.size(), 0);
+    for (std::uint32_t g : voxel_group_) ++group_sizes_[g];
 }
 
 std::vector<FrameWeight> BakePlan::recipe(std::size_t group, long long t) const {
@@ -166,6 +185,7 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
         std::vector<std::vector<FrameWeight>> recipes(plan.group_count());
         std::map<int, std::uint32_t> slot_of_frame;
         for (std::size_t g = 0; g < recipes.size(); ++g) {
+            if (plan.group_size(g) == 0) continue;  // no voxel reads it: load nothing for it
             recipes[g] = plan.recipe(g, t);
             for (const FrameWeight& fw : recipes[g]) slot_of_frame.emplace(fw.frame, 0);
         }

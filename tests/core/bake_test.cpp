@@ -59,6 +59,14 @@ TEST(Bake, AveragingIsExactOnATwoBlockOverlap) {
     EXPECT_EQ(plan.blocks()[1].begin.x, 2);
     EXPECT_EQ(plan.blocks()[1].end.x, 6);
     EXPECT_EQ(plan.uncovered_voxels(), 0u);
+    // Three cover groups hold voxels: {0} for x in 0..1, {0, 1} for 2..3, {1} for 4..5.
+    std::vector<std::size_t> sizes;
+    for (std::size_t g = 0; g < plan.group_count(); ++g)
+        if (plan.group_size(g)) sizes.push_back(plan.group_size(g));
+    EXPECT_EQ(sizes, (std::vector<std::size_t>{2, 2, 2}));
+    EXPECT_EQ(plan.voxel_groups()[0], plan.voxel_groups()[1]);
+    EXPECT_NE(plan.voxel_groups()[1], plan.voxel_groups()[2]);
+    EXPECT_EQ(plan.recipe(plan.voxel_groups()[2], 0), (std::vector<FrameWeight>{{0, 0.5f}, {4, 0.5f}}));
     const Sequence out = bake_sequence(in, o);
     // Output frame 0: block 0 reads frame 0, block 1 (phase 1) reads 1 + (-1 mod 4) = 4.
     for (int x = 0; x < 6; ++x) {

@@ -53,6 +53,8 @@ public:
     /// Voxels no block covers (0 for simple and crossfade, which need no blocks).
     std::size_t uncovered_voxels() const { return uncovered_; }
     std::size_t group_count() const { return group_blocks_.size(); }
+    /// Voxels in group g (some groups are only steps on the way to others and hold none).
+    std::size_t group_size(std::size_t group) const { return group_sizes_.at(group); }
     /// Cover group of each voxel (x fastest).
     const std::vector<std::uint32_t>& voxel_groups() const { return voxel_group_; }
     /// The input frames and weights group g reads at output frame t, ascending by frame;
@@ -73,6 +75,7 @@ private:
     // of simple/crossfade, or the `simple` fill), unless it is the `zero` fill group.
     std::vector<std::vector<int>> group_blocks_;
     std::vector<bool> group_zero_;
+    std::vector<std::size_t> group_sizes_;
     std::size_t uncovered_ = 0;
 };
 
