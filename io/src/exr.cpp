@@ -11,7 +11,7 @@
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfIO.h>
-#include <OpenEXR/ImfInputFile.h>
+#include <OpenEXR/ImfInputPart.h>
 #include <OpenEXR/ImfIntAttribute.h>
 #include <OpenEXR/ImfMultiPartInputFile.h>
 #include <OpenEXR/ImfOutputFile.h>
@@ -183,15 +183,19 @@ void write_exr_frame(const std::string& path, const Grid& grid, const Frame& fra
     });
 }
 
-ExrFrameInfo read_exr_info(const std::string& path, const ExrReadOptions& options) {
-    return exr_call(path, [&] {
-        {
-            Imf::MultiPartInputFile parts(path.c_str());
-            if (parts.parts() != 1)
-                fail(path, "has " + std::to_string(parts.parts()) + " parts; a frame is one scanline part");
-        }
-        Imf::InputFile file(path.c_str());
-        const Imf::Header& h = file.header();
+namespace {
+
+// Opens a file and checks it is a single scanline part (the one we read).
+struct OpenedExr {
+    explicit OpenedExr(const std::string& path) : file(path.c_str()), part(file, 0) {
+        if (file.parts() != 1) fail(path, "has " + std::to_string(file.parts()) + " parts; a frame is one scanline part");
+    }
+    Imf::MultiPartInputFile file;
+    Imf::InputPart part;
+};
+
+ExrFrameInfo info_from_header(const std::string& path, const Imf::Header& h, const ExrReadOptions& options) {
+    {
         if (h.hasTileDescription()) fail(path, "is a tiled EXR; a frame atlas is one scanline image");
         ExrFrameInfo info;
         std::string present;
@@ -263,15 +267,27 @@ ExrFrameInfo read_exr_info(const std::string& path, const ExrReadOptions& option
                            describe(info.grid) + " in " + std::to_string(info.tiles_x) + " tiles per row needs " +
                            std::to_string(s.width) + " x " + std::to_string(s.height));
         return info;
+    }
+}
+
+}  // namespace
+
+ExrFrameInfo read_exr_info(const std::string& path, const ExrReadOptions& options) {
+    return exr_call(path, [&] {
+        OpenedExr exr(path);
+        return info_from_header(path, exr.part.header(), options);
     });
 }
 
 Frame read_exr_frame(const std::string& path, const ExrReadOptions& options, ExrFrameInfo* info_out) {
-    const ExrFrameInfo info = read_exr_info(path, options);
-    const AtlasShape s = atlas_shape(info.grid.dims, info.tiles_x);
-    std::vector<float> atlas(std::size_t(s.width) * std::size_t(s.height) * 3);
+    ExrFrameInfo info;
+    std::vector<float> atlas;
     exr_call(path, [&] {
-        Imf::InputFile file(path.c_str());
+        OpenedExr exr(path);
+        Imf::InputPart& file = exr.part;
+        info = info_from_header(path, file.header(), options);
+        const AtlasShape s = atlas_shape(info.grid.dims, info.tiles_x);
+        atlas.resize(std::size_t(s.width) * std::size_t(s.height) * 3);
         const Imath::Box2i dw = file.header().dataWindow();
         const std::size_t xs = 3 * sizeof(float), ys = xs * std::size_t(s.width);
         // OpenEXR addresses the buffer by absolute pixel coordinates: shift the base to the data window.
@@ -283,6 +299,7 @@ Frame read_exr_frame(const std::string& path, const ExrReadOptions& options, Exr
         file.readPixels(dw.min.y, dw.max.y);
     });
     const glm::ivec3 d = info.grid.dims;
+    const AtlasShape s = atlas_shape(d, info.tiles_x);
     Frame frame(info.grid.voxel_count());
     for (int z = 0; z < d.z; ++z)
         for (int y = 0; y < d.y; ++y) {

@@ -35,7 +35,7 @@ struct ExportArgs {
     std::string name;
     std::vector<int> resample;
     std::string exr_pixel = "float";
-    std::string exr_compression = "zip";
+    std::string exr_compression = "none";
     int atlas_tiles_x = 0;
     bool binary_gltf = false;
     int streamlines = 8;
@@ -277,7 +277,8 @@ void add_export_command(CLI::App& app) {
     cmd->add_option("--exr-pixel", a->exr_pixel, "EXR pixel type: half | float")
         ->check(CLI::IsMember({"half", "float"}))
         ->capture_default_str();
-    cmd->add_option("--exr-compression", a->exr_compression, "EXR compression (lossless): none | rle | zips | zip | piz")
+    cmd->add_option("--exr-compression", a->exr_compression,
+                    "EXR compression, all lossless: none | rle | zips | zip | piz (zip pays off for half pixels)")
         ->check(CLI::IsMember({"none", "rle", "zips", "zip", "piz"}))
         ->capture_default_str();
     cmd->add_option("--atlas-tiles-x", a->atlas_tiles_x, "EXR atlas tiles per row (default: a near-square atlas)")

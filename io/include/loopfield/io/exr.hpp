@@ -33,7 +33,9 @@ enum class ExrCompression { none, rle, zips, zip, piz };
 
 struct ExrWriteOptions {
     ExrPixelType pixel_type = ExrPixelType::float32;
-    ExrCompression compression = ExrCompression::zip;
+    // none: float velocities barely compress (zip saves ~3 % at ~15x the write time, see
+    // bench/io); half + zip halves the file again. Any lossless codec reads back the same.
+    ExrCompression compression = ExrCompression::none;
     int tiles_x = 0;  // tiles per atlas row; 0 = ceil(sqrt(nz)), a near-square atlas
 };
 
