@@ -2,6 +2,7 @@
 // field is periodic in time with period K (frame K equals frame 0), like a baked loop.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <random>
