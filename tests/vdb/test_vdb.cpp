@@ -204,6 +204,20 @@ TEST_F(BlenderFire, StaggeredFacesAveragedToCentresMatchTheRawFile) {
     EXPECT_FLOAT_EQ(frame[g.index(fastest.x(), fastest.y(), fastest.z())].x, 0.5f * (fx0 + fx1));
 }
 
+TEST_F(BlenderFire, FrameSourceLoadsTheSameFramesOnDemand) {
+    VdbReadOptions o;
+    o.fill_gaps = true;
+    io::VdbFrameSource source(kFireDir, o);
+    EXPECT_EQ(source.frame_count(), 15);
+    EXPECT_EQ(source.grid(), fire().sequence.grid);
+    EXPECT_EQ(source.fps(), fire().sequence.fps);
+    EXPECT_EQ(source.report().filled_frames, std::vector<int>{91});
+    // Out of order, the filled frame first: each frame is the one read_vdb_sequence made.
+    for (const int n : {91, 102, 88, 90, 92}) EXPECT_EQ(*source.load(at(n)), fire().sequence.frames[at(n)]) << n;
+    expect_error_containing([&] { source.load(15); }, "frame 15 requested");
+    expect_error_containing([&] { source.load(-1); }, "frame -1 requested");
+}
+
 TEST_F(BlenderFire, ActiveDomainIsTheUnionOfActiveBoxesPlusTheLowerFaces) {
     VdbReadOptions o;
     o.grid = "velocity";

@@ -320,9 +320,48 @@ std::vector<VdbGridInfo> list_vdb_grids(const std::string& path) {
     return out;
 }
 
-VdbSequence read_vdb_sequence(const std::string& input, const VdbReadOptions& options) {
+// Everything the metadata pass decides: files, domain, grid, and which files make each frame.
+struct VdbFrameSource::Plan {
+    std::vector<FrameHeader> headers;
+    VoxelBox domain;
+    bool staggered = false;
+    Grid grid;
+    double fps = 24.0;
+    VdbReadReport report;
+    struct Slot {
+        int file = 0;       // headers index of the frame, or of the earlier neighbour of a filled gap
+        int next = -1;      // the later neighbour of a filled gap; -1 for a frame read as it is
+        float weight = 0;   // of `next` in the interpolation
+    };
+    std::vector<Slot> slots;  // one per output frame
+    // The two most recently read files: a filled gap and its neighbours read each file once.
+    std::pair<int, std::shared_ptr<const Frame>> recent[2] = {{-1, nullptr}, {-1, nullptr}};
+
+    std::shared_ptr<const Frame> file_frame(int file) {
+        for (const auto& r : recent)
+            if (r.first == file) return r.second;
+        auto frame = std::make_shared<Frame>(read_frame(headers[file], domain, staggered));
+        validate_frame(grid, *frame, headers[file].path);
+        recent[1] = recent[0];
+        recent[0] = {file, frame};
+        return frame;
+    }
+};
+
+namespace {
+
+std::string number_text(double v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
+}
+
+}  // namespace
+
+VdbFrameSource::VdbFrameSource(const std::string& input, const VdbReadOptions& options)
+    : plan_(std::make_unique<Plan>()) {
     if (options.fps != 0.0 && !(std::isfinite(options.fps) && options.fps > 0.0))
-        throw Error(input + ": frame rate " + std::to_string(options.fps) + " must be > 0 (or 0 for the files' own)");
+        throw Error(input + ": frame rate " + number_text(options.fps) + " must be > 0 (or 0 for the files' own)");
     const std::vector<detail::NumberedFile> files = detail::find_frame_files(input, ".vdb");
     const std::vector<int> missing = detail::missing_frame_numbers(files);
     if (!missing.empty() && !options.fill_gaps) {
@@ -333,60 +372,84 @@ VdbSequence read_vdb_sequence(const std::string& input, const VdbReadOptions& op
                     "; fill gaps by interpolation with --fill-gaps (fill_gaps)");
     }
 
-    std::vector<FrameHeader> headers;
-    headers.reserve(files.size());
+    Plan& p = *plan_;
+    p.headers.reserve(files.size());
     for (const auto& f : files) {
-        headers.push_back(read_header(f, options.grid));
-        check_consistent(headers.front(), headers.back());
+        p.headers.push_back(read_header(f, options.grid));
+        check_consistent(p.headers.front(), p.headers.back());
     }
-    const FrameHeader& first = headers.front();
-    const bool staggered = first.grid_class == openvdb::GridBase::gridClassToString(openvdb::GRID_STAGGERED);
-    const DomainChoice domain = choose_domain(headers, options, staggered);
+    const FrameHeader& first = p.headers.front();
+    p.staggered = first.grid_class == openvdb::GridBase::gridClassToString(openvdb::GRID_STAGGERED);
+    const DomainChoice domain = choose_domain(p.headers, options, p.staggered);
+    p.domain = domain.box;
 
-    VdbSequence out;
-    VdbReadReport& report = out.report;
-    report.grid_name = first.grid_name;
-    report.grid_class = first.grid_class;
-    report.staggered = staggered;
-    report.half_float = first.half_float;
-    report.domain_rule = domain.rule;
-    report.domain = domain.box;
-    report.domain_reason = domain.reason;
-
-    Sequence& seq = out.sequence;
     const double h = first.placement.voxel_size;
-    seq.grid.dims = domain.box.dims();
+    p.grid.dims = domain.box.dims();
     // OpenVDB puts voxel (i, j, k)'s centre at index-to-world(i, j, k); ours is origin + (i + 1/2) h.
-    seq.grid.origin = first.placement.translation + (glm::dvec3(domain.box.min) - 0.5) * h;
-    seq.grid.voxel_size = h;
-    seq.grid.validate();
+    p.grid.origin = first.placement.translation + (glm::dvec3(domain.box.min) - 0.5) * h;
+    p.grid.voxel_size = h;
+    p.grid.validate();
+
+    VdbReadReport& r = p.report;
+    r.grid_name = first.grid_name;
+    r.grid_class = first.grid_class;
+    r.staggered = p.staggered;
+    r.half_float = first.half_float;
+    r.domain_rule = domain.rule;
+    r.domain = domain.box;
+    r.domain_reason = domain.reason;
     if (options.fps > 0.0) {
-        seq.fps = options.fps;
-        report.fps_source = "the option (" + std::to_string(options.fps) + ")";
+        p.fps = options.fps;
+        r.fps_source = "the option (" + number_text(options.fps) + ")";
     } else if (first.frame_rate > 0.0 && std::isfinite(first.frame_rate)) {
-        seq.fps = first.frame_rate;
-        report.fps_source = "file metadata frame_rate (" + std::to_string(first.frame_rate) + ")";
+        p.fps = first.frame_rate;
+        r.fps_source = "file metadata frame_rate (" + number_text(first.frame_rate) + ")";
     } else {
-        seq.fps = 24.0;
-        report.fps_source = "the default, 24 (the files record none; set it with --fps)";
+        p.fps = 24.0;
+        r.fps_source = "the default, 24 (the files record none; set it with --fps)";
     }
 
-    for (std::size_t i = 0; i < headers.size(); ++i) {
-        Frame frame = read_frame(headers[i], domain.box, staggered);
-        validate_frame(seq.grid, frame, headers[i].path);
+    for (std::size_t i = 0; i < p.headers.size(); ++i) {
         if (i > 0) {  // frames between two files exist only with fill_gaps (checked above)
-            const int prev = headers[i - 1].number, next = headers[i].number;
-            const std::size_t prev_index = seq.frames.size() - 1;
+            const int prev = p.headers[i - 1].number, next = p.headers[i].number;
             for (int n = prev + 1; n < next; ++n) {
-                seq.frames.push_back(interpolate(seq.frames[prev_index], frame, float(n - prev) / float(next - prev)));
-                report.frame_numbers.push_back(n);
-                report.filled_frames.push_back(n);
+                p.slots.push_back({int(i) - 1, int(i), float(n - prev) / float(next - prev)});
+                r.frame_numbers.push_back(n);
+                r.filled_frames.push_back(n);
             }
         }
-        seq.frames.push_back(std::move(frame));
-        report.frame_numbers.push_back(headers[i].number);
-        report.files.push_back(headers[i].path);
+        p.slots.push_back({int(i), -1, 0.0f});
+        r.frame_numbers.push_back(p.headers[i].number);
+        r.files.push_back(p.headers[i].path);
     }
+}
+
+VdbFrameSource::~VdbFrameSource() = default;
+
+const Grid& VdbFrameSource::grid() const { return plan_->grid; }
+double VdbFrameSource::fps() const { return plan_->fps; }
+int VdbFrameSource::frame_count() const { return int(plan_->slots.size()); }
+const VdbReadReport& VdbFrameSource::report() const { return plan_->report; }
+
+std::shared_ptr<const Frame> VdbFrameSource::load(int index) {
+    if (index < 0 || index >= frame_count())
+        throw Error("vdb: frame " + std::to_string(index) + " requested; the sequence has " +
+                    std::to_string(frame_count()) + " frames");
+    const Plan::Slot& slot = plan_->slots[std::size_t(index)];
+    const std::shared_ptr<const Frame> a = plan_->file_frame(slot.file);
+    if (slot.next < 0) return a;
+    const std::shared_ptr<const Frame> b = plan_->file_frame(slot.next);
+    return std::make_shared<const Frame>(interpolate(*a, *b, slot.weight));
+}
+
+VdbSequence read_vdb_sequence(const std::string& input, const VdbReadOptions& options) {
+    VdbFrameSource source(input, options);
+    VdbSequence out;
+    out.sequence.grid = source.grid();
+    out.sequence.fps = source.fps();
+    out.sequence.frames.reserve(std::size_t(source.frame_count()));
+    for (int i = 0; i < source.frame_count(); ++i) out.sequence.frames.push_back(*source.load(i));
+    out.report = source.report();
     return out;
 }
 

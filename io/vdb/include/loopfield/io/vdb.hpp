@@ -6,6 +6,7 @@
 // OpenVDB itself stays inside this library's .cpp files: this header is plain C++.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -98,6 +99,31 @@ struct VdbSequence {
 /// message lists the file's grids and their types), a scalar grid, a refused
 /// transform, a gap without fill_gaps, a non-finite value.
 VdbSequence read_vdb_sequence(const std::string& input, const VdbReadOptions& options = {});
+
+/// The same reading frame by frame, for the bake (which asks only for the
+/// frames it needs, so a long cache never sits in memory whole). The
+/// constructor reads only the files' metadata and chooses the domain, so
+/// grid(), frame_count() and report() are known at once; load(i) reads one
+/// file (a filled gap interpolates its two neighbours; the last two files
+/// read are kept). Not thread-safe: one thread at a time, as FrameSource says.
+class VdbFrameSource final : public FrameSource {
+public:
+    explicit VdbFrameSource(const std::string& input, const VdbReadOptions& options = {});
+    ~VdbFrameSource() override;
+    VdbFrameSource(const VdbFrameSource&) = delete;
+    VdbFrameSource& operator=(const VdbFrameSource&) = delete;
+
+    const Grid& grid() const override;
+    double fps() const override;
+    int frame_count() const override;
+    /// Frame `index` in [0, frame_count()); throws Error naming the file on a bad read.
+    std::shared_ptr<const Frame> load(int index) override;
+    const VdbReadReport& report() const;
+
+private:
+    struct Plan;
+    std::unique_ptr<Plan> plan_;
+};
 
 struct VdbGridInfo {
     std::string name;
