@@ -265,6 +265,8 @@ void add_export_command(CLI::App& app) {
         "export", "Write a baked loop (.lfld) or input frames as EXR atlases, Unity .vf, Unreal .fga, VDB, .npy, or a "
                   "glTF debug scene of the bake");
     add_input_options(*cmd, a->input);
+    CLI::Option* input = cmd->get_option("INPUT");
+    input->description("A baked loop (.lfld), or " + input->get_description());
     cmd->add_option("--format", a->format, "exr | vf | fga | vdb | npy | gltf")
         ->required()
         ->check(CLI::IsMember({"exr", "vf", "fga", "vdb", "npy", "gltf"}));
