@@ -1,11 +1,12 @@
 // loopfield C ABI — input sequences: files, caller memory, callbacks, fields.
-#include <cstdio>
 #include <filesystem>
 #include <string>
 
 #include "errors.hpp"
 #include "handles.hpp"
 #include "loopfield/error.hpp"
+#include "loopfield/io/exr.hpp"
+#include "loopfield/io/frame_files.hpp"
 #include "loopfield/io/npy.hpp"
 #include "options.hpp"
 #include "sources.hpp"
@@ -26,26 +27,41 @@ lf_sequence_t& deref(lf_sequence sequence) {
     return *sequence;
 }
 
-std::string lower_extension(const std::string& path) {
-    std::string ext = std::filesystem::path(path).extension().string();
-    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-    return ext;
+std::string lower(std::string text) {
+    for (char& c : text) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return text;
 }
 
-void require_readable(const std::string& path) {
-    std::FILE* f = std::fopen(path.c_str(), "rb");
-    if (!f) throw Failure(LF_ERROR_IO, path + ": cannot be opened for reading");
-    std::fclose(f);
+// The format named by the options, else the path's extension (of a pattern too: f.%04d.exr).
+std::string input_format(const std::string& path, const lf_input_options& o) {
+    if (o.format && *o.format) return lower(o.format);
+    const std::string ext = lower(std::filesystem::path(path).extension().string());
+    return ext.empty() ? ext : ext.substr(1);
 }
 
-Sequence read_input_file(const std::string& path, const lf_input_options& o) {
-    require_readable(path);
+// A path that should exist (not a pattern) but does not is an I/O failure, not bad input.
+void require_exists(const std::string& path) {
+    std::error_code ec;
+    if (!io::is_frame_pattern(path) && !std::filesystem::exists(path, ec))
+        throw Failure(LF_ERROR_IO, path + ": no such file or directory");
+}
+
+Sequence read_input(const std::string& path, const lf_input_options& o) {
+    require_exists(path);
     Grid placement;
     placement.origin = {o.origin[0], o.origin[1], o.origin[2]};
     placement.voxel_size = o.voxel_size;
-    const std::string ext = lower_extension(path);
-    if (ext == ".npy") return io::read_npy(path, placement, o.fps);
-    throw Failure(LF_ERROR_INVALID_INPUT, path + ": unknown input format '" + ext + "' (supported: .npy)");
+    const std::string format = input_format(path, o);
+    if (format == "npy") return io::read_npy(path, placement, o.fps);
+    if (format == "exr") {
+        io::ExrReadOptions exr;
+        exr.tiles_x = o.exr_tiles_x;
+        exr.slices = o.exr_slices;
+        exr.placement = placement;
+        exr.fps = o.fps;
+        return io::read_exr_sequence(path, exr);
+    }
+    throw Failure(LF_ERROR_INVALID_INPUT, path + ": unknown input format '" + format + "' (supported: npy, exr)");
 }
 
 }  // namespace
@@ -67,7 +83,7 @@ LF_API lf_result LF_CALL lf_sequence_open(uint32_t header_version, const char* p
     check_header_version(header_version);
     require(path, "path");
     const lf_input_options o = read_struct(options, default_input_options(), "lf_input_options");
-    *out = new_sequence(std::make_unique<bridge::OwnedSource>(read_input_file(path, o)));
+    *out = new_sequence(std::make_unique<bridge::OwnedSource>(read_input(path, o)));
     LF_ENTRY_END(LF_ERROR_INVALID_INPUT)
 }
 

@@ -37,6 +37,9 @@ lf_input_options default_input_options() {
     for (int i = 0; i < 3; ++i) o.origin[i] = placement.origin[i];
     o.voxel_size = placement.voxel_size;
     o.fps = Sequence{}.fps;
+    o.format = nullptr;
+    o.exr_tiles_x = 0;
+    o.exr_slices = 0;
     return o;
 }
 

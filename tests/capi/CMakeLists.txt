@@ -10,6 +10,9 @@ target_compile_options(loopfield_capi_c_test PRIVATE $<$<C_COMPILER_ID:GNU,Clang
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 add_test(NAME capi.c_test COMMAND loopfield_capi_c_test ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 
+# Input files through the C ABI (EXR sequences written by loopfield::io).
+loopfield_add_gtest(loopfield_capi_exr_input_test SOURCES exr_input_test.cpp LIBS loopfield::capi loopfield::io)
+
 # The header compiles as C++ too (engines include it from C++).
 add_executable(loopfield_capi_cxx_include cxx_include.cpp)
 target_link_libraries(loopfield_capi_cxx_include PRIVATE loopfield::capi)

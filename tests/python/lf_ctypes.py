@@ -32,7 +32,8 @@ class Grid(ctypes.Structure):
 
 
 class InputOptions(ctypes.Structure):
-    _fields_ = [("size", c_uint32), ("origin", c_double * 3), ("voxel_size", c_double), ("fps", c_double)]
+    _fields_ = [("size", c_uint32), ("origin", c_double * 3), ("voxel_size", c_double), ("fps", c_double),
+                ("format", ctypes.c_char_p), ("exr_tiles_x", c_int32), ("exr_slices", c_int32)]
 
 
 PROGRESS_FN = ctypes.CFUNCTYPE(c_int32, c_void_p, c_int32, c_int32)

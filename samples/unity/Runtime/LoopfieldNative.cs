@@ -46,6 +46,9 @@ namespace Loopfield
         public double OriginX, OriginY, OriginZ;
         public double VoxelSize;
         public double Fps;
+        public IntPtr Format;       // UTF-8 "npy" / "exr", or zero: from the extension
+        public int ExrTilesX;
+        public int ExrSlices;
     }
 
     [UnmanagedFunctionPointer(CallingConvention.Cdecl)]
