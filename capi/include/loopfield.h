@@ -166,7 +166,8 @@ LF_API lf_result LF_CALL lf_sequence_read_frame(lf_sequence sequence, int32_t in
  * Thread-safe (serialised per sequence). */
 LF_API lf_result LF_CALL lf_sequence_save(lf_sequence sequence, const char* path);
 
-/* Releases the sequence; NULL is allowed. Not concurrently with other calls on it. */
+/* Releases the sequence; NULL is allowed. Not concurrently with other calls on the same
+ * sequence (it must be the last); a field baked from it does not need it. */
 LF_API lf_result LF_CALL lf_sequence_release(lf_sequence sequence);
 
 /* -------------------------------------------------------------------- bake */
@@ -204,6 +205,7 @@ typedef struct lf_bake_options {
     void* user_data;           /* passed to progress */
 } lf_bake_options;
 
+/* Fills defaults and sets size. Thread-safe. */
 LF_API lf_result LF_CALL lf_bake_options_default(lf_bake_options* options);
 
 typedef enum lf_codec {
@@ -226,6 +228,7 @@ typedef struct lf_encode_options {
     int32_t zstd_level;        /* [1, 19]; default 6 */
 } lf_encode_options;
 
+/* Fills defaults and sets size. Thread-safe. */
 LF_API lf_result LF_CALL lf_encode_options_default(lf_encode_options* options);
 
 /* What a bake will do, before it reads a frame. */
@@ -248,7 +251,8 @@ LF_API lf_result LF_CALL lf_bake_plan(lf_sequence input, const lf_bake_options* 
 LF_API lf_result LF_CALL lf_bake(lf_sequence input, const lf_bake_options* options,
                                  const lf_encode_options* encode, lf_field* out);
 
-/* Bakes the loop into K dense frames (no compression), e.g. to measure or export them. */
+/* Bakes the loop into K dense frames (no compression), e.g. to measure or export them.
+ * Thread-safe, as lf_bake. */
 LF_API lf_result LF_CALL lf_bake_to_sequence(lf_sequence input, const lf_bake_options* options,
                                              lf_sequence* out);
 
@@ -288,6 +292,7 @@ typedef struct lf_field_options {
     uint64_t cache_bytes;  /* decoded-unit cache per sampling thread; default 64 MiB */
 } lf_field_options;
 
+/* Fills defaults and sets size. Thread-safe. */
 LF_API lf_result LF_CALL lf_field_options_default(lf_field_options* options);
 
 /* Opens an .lfld asset by memory-mapping it; validates every header, table and
