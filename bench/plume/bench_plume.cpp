@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -115,6 +116,7 @@ int main(int argc, char** argv) {
                 "fluct.E", "div_rel", "cdiv_rel", "pcg", "resid");
     auto last = Clock::now();
     const auto t0 = last;
+    const std::clock_t cpu0 = std::clock();
     const auto result = loopfield::plume::simulate(params, [&](int done, int total, const loopfield::plume::FrameStats& s) {
         const double ms = seconds_since(last) * 1e3;
         last = Clock::now();
@@ -124,6 +126,7 @@ int main(int argc, char** argv) {
                         s.pcg_iterations, s.pcg_residual);
     });
     const double total_s = seconds_since(t0);
+    const double cpu_s = double(std::clock() - cpu0) / CLOCKS_PER_SEC;
     const double per_frame = total_s / params.frames;
 
     const auto& stats = result.stats;
@@ -150,7 +153,8 @@ int main(int argc, char** argv) {
                 voxels * 12.0 / 1e6, memcpy_s * 1e3, sampling_s * 1e3);
     std::printf("time per frame %.1f ms = %.0f x memcpy = %.1f x sampling pass\n", per_frame * 1e3,
                 per_frame / memcpy_s, per_frame / sampling_s);
-    std::printf("total wall time for %d frames: %.1f s (target for 200 frames of 50x50x100: < 120 s)\n",
-                params.frames, total_s);
+    std::printf("total wall time for %d frames: %.1f s (target for 200 frames of 50x50x100: < 120 s); "
+                "CPU time %.1f s over all threads (%.2f cores busy; below 2 means the machine was shared)\n",
+                params.frames, total_s, cpu_s, cpu_s / total_s);
     return 0;
 }

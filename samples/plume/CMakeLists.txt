@@ -4,6 +4,7 @@ find_package(nlohmann_json REQUIRED)
 
 add_library(loopfield_plume
   src/advect.cpp
+  src/multigrid.cpp
   src/plume.cpp
   src/pressure.cpp
   src/solver.cpp

@@ -147,6 +147,19 @@ TEST(PlumeProjection, DivergenceSmallRelativeToVelocityGradient) {
     }
 }
 
+// Odd sides exercise the multigrid's partial coarse cells; the solve must still reach its tolerance.
+TEST(PlumeProjection, OddSizedGridReachesTolerance) {
+    lp::PlumeParams p = small_params(6);
+    p.dims = {9, 11, 13};
+    p.source_radius = 0.3;
+    const auto r = lp::simulate(p);
+    for (const lp::FrameStats& s : r.stats) {
+        EXPECT_LE(s.pcg_residual, p.pcg_tolerance) << "frame " << s.frame;
+        EXPECT_LT(s.pcg_iterations, 40) << "frame " << s.frame;
+        EXPECT_LT(s.divergence_rel, 1e-4) << "frame " << s.frame;
+    }
+}
+
 TEST(PlumeProjection, LooserToleranceLeavesMoreDivergence) {
     lp::PlumeParams tight = small_params(8), loose = small_params(8);
     loose.pcg_tolerance = 1e-2;

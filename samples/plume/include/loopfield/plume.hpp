@@ -11,8 +11,9 @@
 //   back-traces; a smoke/heat source on a disc at the floor whose temperature and injection velocity are
 //   modulated by seeded space-time value noise; cooling, smoke fading and linear drag; buoyancy
 //   (buoyancy * T - smoke_weight * density, upward); vorticity confinement; pressure projection by
-//   conjugate gradients preconditioned with MIC(0) (modified incomplete Cholesky, on a fixed set of
-//   z-slabs so the two sweeps run in parallel), stopping when ||r||2 <= pcg_tolerance * ||b||2.
+//   conjugate gradients preconditioned with one geometric multigrid V-cycle (MGPCG: red-black
+//   Gauss-Seidel, 2 x 2 x 2 coarsening), stopping when ||r||2 <= pcg_tolerance * ||b||2 (r being the
+//   cells' remaining net outflow), warm-started from the previous substep's pressure.
 // - Deterministic: bit-identical for equal parameters, whatever the thread count (every reduction is
 //   summed per z-slice, then in slice order; the noise is a counter-based hash of the seed).
 #pragma once
@@ -60,10 +61,10 @@ struct PlumeParams {
     double noise_period = 0.3;        ///< noise correlation time, seconds
 
     // Time stepping and pressure solve.
-    double max_cfl = 4.0;             ///< substeps per frame keep max speed * dt below this many voxels
+    double max_cfl = 6.0;             ///< substeps per frame keep max speed * dt below this many voxels
     int max_substeps = 8;             ///< upper bound on substeps per frame
     double pcg_tolerance = 1e-5;      ///< relative residual ||r||2 / ||b||2 at which PCG stops
-    int pcg_max_iterations = 400;     ///< PCG gives up here (the residual reached is reported)
+    int pcg_max_iterations = 200;     ///< PCG gives up here (the residual reached is reported)
 
     // Statistics.
     double fluctuation_window = 24.0; ///< frames: time constant of the running mean that fluctuations are measured about
