@@ -4,6 +4,7 @@
 #include <pybind11/stl.h>
 
 #include <atomic>
+#include <cerrno>
 #include <cstring>
 #include <optional>
 #include <sstream>
@@ -430,8 +431,14 @@ PYBIND11_MODULE(_loopfield, m) {
                 const std::size_t size = std::size_t(info.size) * std::size_t(info.itemsize);
                 return std::make_shared<PyField>(Field::from_memory(info.ptr, size, BufferMode::copy), b);
             }
-            const std::string path = py::str(py::module_::import("os").attr("fspath")(source));
-            return std::make_shared<PyField>(Field::open(path), b);
+            const py::module_ os = py::module_::import("os");
+            const py::object path = os.attr("fspath")(source);
+            if (!py::bool_(os.attr("path").attr("exists")(path))) {  // a missing file is an OSError, as open() raises
+                PyErr_SetObject(PyExc_FileNotFoundError,
+                                py::make_tuple(ENOENT, "No such file or directory", path).ptr());
+                throw py::error_already_set();
+            }
+            return std::make_shared<PyField>(Field::open(py::str(path)), b);
         },
         py::arg("source"), py::kw_only(), py::arg("border") = "clamp",
         "Opens an .lfld asset from a path (str or os.PathLike) or from its bytes.");

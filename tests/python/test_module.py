@@ -151,7 +151,7 @@ def test_save_and_open(field, tmp_path):
     z = loopfield.open(data, border="zero")
     assert z.border == "zero"
     assert np.array_equal(z.sample(0.0, [[99.0, 99.0, 99.0]]), np.zeros((1, 3), np.float32))
-    with pytest.raises(ValueError, match="missing.lfld"):
+    with pytest.raises(FileNotFoundError, match="missing.lfld"):
         loopfield.open(tmp_path / "missing.lfld")
     with pytest.raises(ValueError):
         loopfield.open(data[: len(data) // 2])
