@@ -242,3 +242,35 @@ def test_gil_is_released_for_bake():
                                threads=1))
     assert duration > 0.2, "the work is too short to tell"
     assert gap < duration / 2, (gap, duration)
+
+
+def test_type_stubs_match_the_module():
+    """_loopfield.pyi declares exactly the module's public functions and classes, and each
+    class's public members; the keyword arguments of the functions match too."""
+    import ast
+    import inspect
+    stub_path = os.path.join(os.path.dirname(loopfield.__file__), "_loopfield.pyi")
+    tree = ast.parse(open(stub_path).read())
+    ext = loopfield._loopfield
+    public = {n for n in dir(ext) if not n.startswith("_")}
+    declared = {}
+    for node in tree.body:
+        if isinstance(node, ast.FunctionDef):
+            declared[node.name] = node
+        elif isinstance(node, ast.ClassDef):
+            declared[node.name] = node
+        elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
+            declared[node.target.id] = node
+    stubbed = {n for n in declared if not n.startswith("_") and n not in ("ArrayLike", "Progress")}
+    assert stubbed == public
+    for name, node in declared.items():
+        if isinstance(node, ast.ClassDef) and name not in ("Error", "Cancelled"):  # exceptions: inherited members
+            members = {m.name for m in node.body if isinstance(m, ast.FunctionDef) and not m.name.startswith("_")}
+            members |= {m.target.id for m in node.body if isinstance(m, ast.AnnAssign)}
+            runtime = {m for m in dir(getattr(ext, name)) if not m.startswith("_")}
+            assert members == runtime, name
+        elif isinstance(node, ast.FunctionDef):
+            stub_kw = [a.arg for a in node.args.args + node.args.kwonlyargs]
+            doc = getattr(ext, name).__doc__  # pybind11 signature line: name(a: ..., *, b: ... = ...)
+            for kw in stub_kw:
+                assert f"{kw}:" in doc, (name, kw)
