@@ -6,6 +6,7 @@ find_library(STB_LIBRARY stb REQUIRED)
 
 add_executable(loopfield_cli
   main.cpp
+  cmd_asset.cpp
   cmd_bake.cpp
   cmd_demo.cpp
   cmd_export.cpp

@@ -1,0 +1,111 @@
+// `loopfield info LOOP.lfld` and `loopfield decode LOOP.lfld --out loop.npy`.
+#include <cstdio>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "loopfield/asset.hpp"
+#include "loopfield/error.hpp"
+#include "loopfield/field.hpp"
+#include "loopfield/io/npy.hpp"
+
+namespace loopfield::cli {
+namespace {
+
+struct InfoArgs {
+    std::string path;
+    bool verify = false;
+    bool json = false;
+};
+
+void run_info(const InfoArgs& a) {
+    const auto f = Field::open(a.path);
+    if (a.verify) f->verify();
+    const Field::UnitCounts units = f->unit_counts();
+    const glm::ivec3 b = f->brick_counts();
+    if (a.json) {
+        const nlohmann::json j = {
+            {"path", a.path},
+            {"format", std::to_string(asset::format_major) + "." + std::to_string(asset::format_minor)},
+            {"dims", {f->grid().dims.x, f->grid().dims.y, f->grid().dims.z}},
+            {"origin", {f->grid().origin.x, f->grid().origin.y, f->grid().origin.z}},
+            {"voxel_size", f->grid().voxel_size},
+            {"frames", f->frame_count()},
+            {"fps", f->fps()},
+            {"codec", codec_name(f->codec())},
+            {"tolerance", f->tolerance()},
+            {"max_speed", f->max_speed()},
+            {"max_rel_error", f->max_rel_error()},
+            {"rms_rel_error", f->rms_rel_error()},
+            {"brick", f->brick()},
+            {"frames_per_group", f->frames_per_group()},
+            {"units", {{"total", f->unit_count()}, {"coded", units.coded}, {"constant", units.constant}, {"exact", units.exact}}},
+            {"bytes", f->byte_size()},
+            {"dense_bytes", f->dense_bytes()},
+            {"ratio", f->compression_ratio()},
+            {"verified", a.verify},
+            {"provenance", nlohmann::json::parse(f->provenance_json())}};
+        std::printf("%s\n", j.dump(2).c_str());
+        return;
+    }
+    const Grid& g = f->grid();
+    std::printf("file        %s (%zu bytes, format %d.%d)\n", a.path.c_str(), f->byte_size(), int(asset::format_major),
+                int(asset::format_minor));
+    std::printf("grid        %s\n", describe(g).c_str());
+    std::printf("bounds      (%g, %g, %g) .. (%g, %g, %g)\n", f->bounds_min().x, f->bounds_min().y, f->bounds_min().z,
+                f->bounds_max().x, f->bounds_max().y, f->bounds_max().z);
+    std::printf("loop        K = %d frames at %g fps (%.3f s)\n", f->frame_count(), f->fps(), f->duration_seconds());
+    if (codec_is_lossy(f->codec()))
+        std::printf("codec       %s, tolerance %g (%.3g %%)\n", codec_name(f->codec()), f->tolerance(), f->tolerance() * 100);
+    else
+        std::printf("codec       %s (lossless%s)\n", codec_name(f->codec()), f->codec() == Codec::half ? " up to float16 rounding" : "");
+    std::printf("error       max %.3e, rms %.3e (relative to the largest speed %g)\n", f->max_rel_error(),
+                f->rms_rel_error(), f->max_speed());
+    std::printf("units       %zu = %d x %d x %d bricks of %d^3 x %d groups of %d frames: %zu coded, %zu constant, %zu exact\n",
+                f->unit_count(), b.x, b.y, b.z, f->brick(), f->group_count(), f->frames_per_group(), units.coded,
+                units.constant, units.exact);
+    std::printf("size        %zu bytes for %zu dense float32 bytes: ratio %.1f\n", f->byte_size(), f->dense_bytes(),
+                f->compression_ratio());
+    std::printf("provenance  %s\n", f->provenance_json().c_str());
+    if (a.verify) std::printf("verified    every unit's checksum and decode\n");
+}
+
+void add_info_command(CLI::App& app) {
+    auto args = std::make_shared<InfoArgs>();
+    CLI::App* cmd = app.add_subcommand("info", "Print what a baked .lfld asset holds");
+    cmd->add_option("LOOP", args->path, "The asset (.lfld)")->required();
+    cmd->add_flag("--verify", args->verify, "Also check every unit's checksum and decode it");
+    cmd->add_flag("--json", args->json, "Print one JSON object");
+    cmd->callback([args] { run_info(*args); });
+}
+
+struct DecodeArgs {
+    std::string path;
+    std::string out;
+    int threads = 0;
+};
+
+void run_decode(const DecodeArgs& a) {
+    const auto f = Field::open(a.path);
+    Sequence s;
+    s.grid = f->grid();
+    s.fps = f->fps();
+    s.frames = f->decode_all(a.threads);
+    io::write_npy(a.out, s);
+    std::printf("wrote   %s (%d frames, %s)\n", a.out.c_str(), s.frame_count(), describe(s.grid).c_str());
+}
+
+void add_decode_command(CLI::App& app) {
+    auto args = std::make_shared<DecodeArgs>();
+    CLI::App* cmd = app.add_subcommand("decode", "Decode a .lfld asset back to dense frames (.npy)");
+    cmd->add_option("LOOP", args->path, "The asset (.lfld)")->required();
+    cmd->add_option("--out", args->out, "Output .npy, shape (K, nz, ny, nx, 3) float32")->required();
+    cmd->add_option("--threads", args->threads, "Decoding threads (0: all cores)")->capture_default_str();
+    cmd->callback([args] { run_decode(*args); });
+}
+
+const CommandRegistrar info_registrar{"info", add_info_command};
+const CommandRegistrar decode_registrar{"decode", add_decode_command};
+
+}  // namespace
+}  // namespace loopfield::cli
