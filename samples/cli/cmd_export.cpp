@@ -266,7 +266,9 @@ void add_export_command(CLI::App& app) {
                   "glTF debug scene of the bake");
     add_input_options(*cmd, a->input);
     CLI::Option* input = cmd->get_option("INPUT");
-    input->description("A baked loop (.lfld), or " + input->get_description());
+    std::string frames = input->get_description();
+    if (!frames.empty()) frames[0] = char(std::tolower(static_cast<unsigned char>(frames[0])));
+    input->description("A baked loop (.lfld), or " + frames);
     cmd->add_option("--format", a->format, "exr | vf | fga | vdb | npy | gltf")
         ->required()
         ->check(CLI::IsMember({"exr", "vf", "fga", "vdb", "npy", "gltf"}));
