@@ -4,16 +4,19 @@ add_library(loopfield_core
   src/flowline.cpp
   src/grid.cpp
   src/metrics.cpp
+  src/pipeline.cpp
   src/schedule.cpp
 )
 add_library(loopfield::core ALIAS loopfield_core)
 target_include_directories(loopfield_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(loopfield_core PUBLIC glm::glm PRIVATE Threads::Threads)
+find_package(nlohmann_json REQUIRED)
+target_link_libraries(loopfield_core PUBLIC glm::glm PRIVATE Threads::Threads nlohmann_json::nlohmann_json)
+target_compile_definitions(loopfield_core PRIVATE LOOPFIELD_VERSION_STRING="${PROJECT_VERSION}")
 target_compile_options(loopfield_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 set_target_properties(loopfield_core PROPERTIES OUTPUT_NAME loopfield_core
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 
 # The compressed field: codecs, the field and its sampler, the .lfld asset.
-include(${CMAKE_CURRENT_SOURCE_DIR}/field.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/field.cmake)

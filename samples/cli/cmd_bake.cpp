@@ -1,13 +1,16 @@
 // `loopfield bake INPUT --out OUTPUT ...` and `loopfield metrics LOOPED --input INPUT`.
 #include <cstdio>
+#include <memory>
 #include <sstream>
 
 #include "commands.hpp"
 #include "input.hpp"
 #include "loopfield/bake.hpp"
 #include "loopfield/error.hpp"
+#include "loopfield/io/gltf.hpp"
 #include "loopfield/io/npy.hpp"
 #include "loopfield/metrics.hpp"
+#include "loopfield/pipeline.hpp"
 #include "metrics_table.hpp"
 
 namespace loopfield::cli {
@@ -34,29 +37,72 @@ struct BakeArgs {
     std::string schedule = "staggered";
     std::string fill = "nearest";
     std::string flowline;
+    std::string flowline_file;
+    std::string flowline_node;
+    std::string codec;
+    double tolerance = 0.0;
+    const CLI::Option* tolerance_option = nullptr;  // tells a given --tolerance from none
     BakeOptions options;
+
+    bool tolerance_given() const { return tolerance_option && tolerance_option->count() > 0; }
 };
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+    return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+// --codec and --tolerance: a codec alone uses its default bound, a bound alone the best lossy
+// codec, neither the documented default (EncodeOptions: pred at 0.5 %).
+EncodeOptions encode_options(const BakeArgs& a) {
+    EncodeOptions e;
+    if (!a.codec.empty()) e.codec = parse_codec(a.codec);
+    else if (a.tolerance_given()) e.codec = best_lossy_codec;
+    if (a.tolerance_given()) e.tolerance = a.tolerance;
+    e.threads = a.options.threads;
+    e.validate();
+    return e;
+}
 
 void run_bake(const BakeArgs& a) {
     BakeOptions options = a.options;
     options.schedule.kind = parse_schedule_kind(a.schedule);
     options.fill = parse_fill(a.fill);
     if (options.schedule.kind == ScheduleKind::staggered) {
-        if (a.flowline.empty()) throw Error("bake: the staggered schedule needs --flowline \"x,y,z x,y,z ...\"");
-        options.flowline = parse_flowline(a.flowline);
+        if (!a.flowline.empty() && !a.flowline_file.empty())
+            throw Error("bake: give --flowline or --flowline-file, not both");
+        if (a.flowline.empty() && a.flowline_file.empty())
+            throw Error("bake: the staggered schedule needs --flowline \"x,y,z x,y,z ...\" or --flowline-file FILE.gltf");
+        options.flowline = a.flowline_file.empty() ? parse_flowline(a.flowline)
+                                                   : io::read_gltf_flowline(a.flowline_file, a.flowline_node);
     }
+    const bool to_asset = ends_with(a.out, ".lfld");
+    if (!to_asset && !ends_with(a.out, ".npy"))
+        throw Error("bake: --out " + a.out + " must end in .lfld (compressed asset) or .npy (dense frames)");
+    if (!to_asset && (!a.codec.empty() || a.tolerance_given()))
+        throw Error("bake: --codec and --tolerance apply to .lfld output, not " + a.out);
+    const EncodeOptions encode = to_asset ? encode_options(a) : EncodeOptions{};
     const Sequence input = load_input(a.input);
     const BakePlan plan(input.grid, options);
     std::printf("input   %s: %d frames, %s\n", a.input.path.c_str(), input.frame_count(), describe(input.grid).c_str());
     std::printf("plan    %s\n", plan.summary().c_str());
 
+    SequenceSource source(input);
+    auto progress = std::make_unique<Progress>("bake");
+    const BakeControl control{[&](int done, int total) { progress->update(done, total); }, nullptr};
+    if (to_asset) {
+        const std::shared_ptr<const Field> field = bake_field(source, plan, encode, control, a.input.path);
+        progress.reset();
+        field->save(a.out);
+        std::printf("wrote   %s: %d frames, codec %s, %.1fx smaller than float32, max error %.3g%% of the top speed\n",
+                    a.out.c_str(), field->frame_count(), codec_name(field->codec()), field->compression_ratio(),
+                    100.0 * field->max_rel_error());
+        return;
+    }
     Sequence looped;
     looped.grid = input.grid;
     looped.fps = input.fps;
-    SequenceSource source(input);
-    Progress progress("bake");
-    bake(source, plan, [&](int, const Frame& f) { looped.frames.push_back(f); },
-         {[&](int done, int total) { progress.update(done, total); }, nullptr});
+    bake(source, plan, [&](int, const Frame& f) { looped.frames.push_back(f); }, control);
+    progress.reset();
     io::write_npy(a.out, looped);
     std::printf("wrote   %s (%d frames)\n", a.out.c_str(), looped.frame_count());
 }
@@ -65,7 +111,10 @@ void add_bake_command(CLI::App& app) {
     auto args = std::make_shared<BakeArgs>();
     CLI::App* cmd = app.add_subcommand("bake", "Bake a seamlessly looping field from input frames");
     add_input_options(*cmd, args->input);
-    cmd->add_option("--out", args->out, "Output file (.npy)")->required();
+    cmd->add_option("--out", args->out, "Output: .lfld (compressed asset) or .npy (dense frames)")->required();
+    cmd->add_option("--codec", args->codec, "Asset codec: raw, half, quant8, quant16, zfp3d, zfp4d, pred (default pred)");
+    args->tolerance_option = cmd->add_option("--tolerance", args->tolerance,
+                    "Largest error, relative to the top speed, of a lossy codec (default 0.005)");
     ScheduleOptions& s = args->options.schedule;
     cmd->add_option("--loop", s.loop, "Loop length K in frames")->capture_default_str();
     cmd->add_option("--start", s.start, "First input frame used")->capture_default_str();
@@ -76,6 +125,8 @@ void add_bake_command(CLI::App& app) {
     cmd->add_option("--block-size", args->options.block_size, "Block side b in voxels")->capture_default_str();
     cmd->add_option("--fill", args->fill, "Voxels no block covers: zero | simple | nearest")->capture_default_str();
     cmd->add_option("--flowline", args->flowline, "Flow line, world coordinates: \"x,y,z x,y,z ...\"");
+    cmd->add_option("--flowline-file", args->flowline_file, "Flow line from a glTF line (.gltf or .glb)");
+    cmd->add_option("--flowline-node", args->flowline_node, "The glTF node or mesh to take the line from");
     cmd->add_option("--threads", args->options.threads, "Worker threads (0: all cores)")->capture_default_str();
     cmd->callback([args] { run_bake(*args); });
 }

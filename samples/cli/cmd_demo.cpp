@@ -16,7 +16,9 @@
 #include "loopfield/bake.hpp"
 #include "loopfield/error.hpp"
 #include "loopfield/io/npy.hpp"
+#include "loopfield/field.hpp"
 #include "loopfield/metrics.hpp"
+#include "loopfield/pipeline.hpp"
 #include "loopfield/plume.hpp"
 #include "metrics_table.hpp"
 #include "plot.hpp"
@@ -151,6 +153,7 @@ void run_demo(const DemoArgs& a) {
         std::array<unsigned char, 3> rgb;
         Sequence looped;
         LoopMetrics metrics;
+        std::string provenance;
     };
     std::vector<Loop> loops = {{"simple", ScheduleKind::simple, {214, 39, 40}, {}, {}},
                                {"crossfade", ScheduleKind::crossfade, {255, 127, 14}, {}, {}},
@@ -180,6 +183,7 @@ void run_demo(const DemoArgs& a) {
         Progress progress(l.name);
         bake(source, plan, [&](int, const Frame& f) { l.looped.frames.push_back(f); },
              {[&](int done, int total) { progress.update(done, total); }, nullptr});
+        l.provenance = bake_provenance_json(plan, source, "loopfield demo plume, seed " + std::to_string(a.seed));
         // Each loop against the input frames its own bake read.
         l.metrics = measure_loop(grid, frame_pointers(l.looped), frame_pointers(input.frames, 0, plan.required_frames()));
         table.add(l.name, l.metrics);
@@ -189,11 +193,20 @@ void run_demo(const DemoArgs& a) {
     table.print();
     std::printf("\n");
 
+    // Each loop as dense frames and as the compressed asset an engine loads (the default codec).
     std::vector<std::string> written = {(fs::path(a.out) / "input.npy").string()};
+    EncodeOptions encode;
+    encode.threads = a.threads;
     for (const Loop& l : loops) {
-        const std::string path = (fs::path(a.out) / (std::string(l.name) + ".npy")).string();
-        io::write_npy(path, l.looped);
-        written.push_back(path);
+        const fs::path base = fs::path(a.out) / l.name;
+        io::write_npy(base.string() + ".npy", l.looped);
+        const auto field = encode_field(grid, l.looped.fps, l.looped.frames, encode, l.provenance);
+        field->save(base.string() + ".lfld");
+        std::printf("asset     %-9s %s, %.1fx smaller than float32, max error %.2f%% of the top speed\n", l.name,
+                    codec_name(field->codec()), field->compression_ratio(), 100.0 * field->max_rel_error());
+        report["loops"][l.name]["asset_ratio"] = field->compression_ratio();
+        written.push_back(base.string() + ".npy");
+        written.push_back(base.string() + ".lfld");
     }
 
     // The picture: per-frame jump RMS over two periods, in units of the input's median step.

@@ -22,7 +22,8 @@ TEST(Demo, SmallPlumeStaggeredLoopIsFarSmootherThanSimple) {
     std::string log;
     ASSERT_EQ(0, run_cli(args, &log)) << log;
 
-    for (const char* f : {"input.npy", "simple.npy", "crossfade.npy", "staggered.npy", "jumps.png", "metrics.json"})
+    for (const char* f : {"input.npy", "simple.npy", "crossfade.npy", "staggered.npy", "simple.lfld", "crossfade.lfld",
+                          "staggered.lfld", "jumps.png", "metrics.json"})
         EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f << "\n" << log;
     std::ifstream png(dir + "/jumps.png", std::ios::binary);
     char sig[8] = {};
