@@ -98,7 +98,8 @@ int main(int argc, char** argv) try {
         const double vdb_s = median_seconds(repeats, [&] { io::read_vdb_sequence(fire_dir, o); });
         const double npy_s = median_seconds(repeats, [&] { io::read_npy(npy, fire.sequence.grid, fire.sequence.fps); });
         std::printf("blender-fire: %s\n", describe(fire.sequence.grid).c_str());
-        print({"blender-fire load (15 frames)", vdb_s, npy_s, bytes_of(fire.report.files), bytes_of({npy})},
+        std::printf("  (the Blender files also hold density, flame, shadow and temperature: their bytes count too)\n");
+        print({"blender-fire load (14 files, 15 fr)", vdb_s, npy_s, bytes_of(fire.report.files), bytes_of({npy})},
               fire.sequence.frame_count(), fire.sequence.grid.voxel_count());
     } else {
         std::printf("blender-fire: not found in %s, skipped\n", fire_dir.c_str());

@@ -44,9 +44,11 @@ openvdb::GridBase::Ptr read_raw(const std::string& path, const std::string& grid
     return file.readGrid(grid);
 }
 
-void write_raw(const std::string& path, const openvdb::GridPtrVec& grids) {
+void write_raw(const std::string& path, const openvdb::GridPtrVec& grids,
+               uint32_t compression = openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK) {
     openvdb::initialize();
     openvdb::io::File file(path);
+    file.setCompression(compression);
     file.write(grids);
     file.close();
 }
@@ -343,6 +345,41 @@ TEST(VdbRead, CellCentredGridIsCopiedAndInactiveVoxelsTakeTheBackground) {
     EXPECT_EQ(f[2], glm::vec3(0.5f, 0.0f, -1.0f));
     EXPECT_EQ(f[3], glm::vec3(4, 5, 6));
     EXPECT_NE(read.report.fps_source.find("default"), std::string::npos);
+}
+
+TEST(VdbRead, ZipCompressedFileReadsLikeBlosc) {
+    auto grid = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    grid->setName("vel");
+    for (int i = 0; i < 20; ++i) grid->tree().setValueOn(openvdb::Coord(i, i % 3, 2 * i), openvdb::Vec3s(float(i), 1.0f, -2.0f));
+    const std::string dir = scratch("zip");
+    write_raw(dir + "/zip.vdb", {grid}, openvdb::io::COMPRESS_ZIP | openvdb::io::COMPRESS_ACTIVE_MASK);
+    write_raw(dir + "/blosc.vdb", {grid});
+    const auto zip = io::read_vdb_sequence(dir + "/zip.vdb");
+    const auto blosc = io::read_vdb_sequence(dir + "/blosc.vdb");
+    EXPECT_EQ(zip.sequence.grid, blosc.sequence.grid);
+    EXPECT_EQ(zip.sequence.frames, blosc.sequence.frames);
+    EXPECT_EQ(zip.sequence.frames[0][zip.sequence.grid.index(7, 1, 14)], glm::vec3(7.0f, 1.0f, -2.0f));
+}
+
+TEST(VdbRead, BaseResolutionGrowsToHoldActiveVoxelsOutsideIt) {
+    auto grid = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    grid->setName("vel");
+    grid->insertMeta("file_base_resolution", openvdb::Vec3IMetadata(openvdb::Vec3i(4, 4, 4)));
+    grid->tree().setValueOn(openvdb::Coord(1, 1, 1), openvdb::Vec3s(1.0f));
+    grid->tree().setValueOn(openvdb::Coord(5, 1, 2), openvdb::Vec3s(2.0f));  // outside [0, 3]
+    const std::string dir = scratch("grown");
+    write_raw(dir + "/g.vdb", {grid});
+    const auto read = io::read_vdb_sequence(dir + "/g.vdb");
+    EXPECT_EQ(read.report.domain_rule, VdbDomainRule::base_resolution);
+    EXPECT_EQ(read.report.domain.min, glm::ivec3(0));
+    EXPECT_EQ(read.report.domain.max, glm::ivec3(5, 3, 3));
+    EXPECT_NE(read.report.domain_reason.find("grown"), std::string::npos) << read.report.domain_reason;
+    EXPECT_EQ(read.sequence.frames[0][read.sequence.grid.index(5, 1, 2)], glm::vec3(2.0f));
+    VdbReadOptions strict;
+    strict.domain = VdbDomainRule::base_resolution;
+    const auto cut = io::read_vdb_sequence(dir + "/g.vdb", strict);  // asked for: the writer's box, and said so
+    EXPECT_EQ(cut.report.domain.max, glm::ivec3(3, 3, 3));
+    EXPECT_NE(cut.report.domain_reason.find("dropped"), std::string::npos) << cut.report.domain_reason;
 }
 
 TEST(VdbRead, RefusesRotatedAndNonUniformTransforms) {

@@ -9,6 +9,7 @@
 #include <glm/vector_relational.hpp>
 
 #include <openvdb/openvdb.h>
+#include <tbb/parallel_for.h>
 
 #include "frame_files.hpp"
 #include "loopfield/error.hpp"
@@ -217,7 +218,9 @@ DomainChoice choose_domain(const std::vector<FrameHeader>& headers, const VdbRea
                                 "' has no file_base_resolution metadata; use the active or a box domain");
             if (!all_have_resolution)
                 throw Error("vdb: file_base_resolution differs between the files");
-            return {VdbDomainRule::base_resolution, resolution_box(), "file_base_resolution recorded by the writer"};
+            return {VdbDomainRule::base_resolution, resolution_box(),
+                    "file_base_resolution recorded by the writer" +
+                        std::string(resolution_box().contains(needed) ? "" : "; active voxels outside it are dropped")};
         case VdbDomainRule::active_union:
             break;
         case VdbDomainRule::automatic:
@@ -444,12 +447,29 @@ std::shared_ptr<const Frame> VdbFrameSource::load(int index) {
 
 VdbSequence read_vdb_sequence(const std::string& input, const VdbReadOptions& options) {
     VdbFrameSource source(input, options);
+    VdbFrameSource::Plan& p = *source.plan_;
+    // Files are independent: read them on all cores, then fill the gaps in order.
+    std::vector<Frame> files(p.headers.size());
+    tbb::parallel_for(std::size_t(0), files.size(), [&](std::size_t i) {
+        files[i] = read_frame(p.headers[i], p.domain, p.staggered);
+        validate_frame(p.grid, files[i], p.headers[i].path);
+    });
     VdbSequence out;
-    out.sequence.grid = source.grid();
-    out.sequence.fps = source.fps();
-    out.sequence.frames.reserve(std::size_t(source.frame_count()));
-    for (int i = 0; i < source.frame_count(); ++i) out.sequence.frames.push_back(*source.load(i));
-    out.report = source.report();
+    out.sequence.grid = p.grid;
+    out.sequence.fps = p.fps;
+    out.sequence.frames.reserve(p.slots.size());
+    for (std::size_t k = 0; k < p.slots.size(); ++k) {
+        const VdbFrameSource::Plan::Slot& slot = p.slots[k];
+        Frame& a = files[std::size_t(slot.file)];
+        if (slot.next >= 0) {
+            out.sequence.frames.push_back(interpolate(a, files[std::size_t(slot.next)], slot.weight));
+            continue;
+        }
+        // A file right before a gap is still needed by the filled frames that follow it.
+        const bool needed_later = k + 1 < p.slots.size() && p.slots[k + 1].next >= 0;
+        out.sequence.frames.push_back(needed_later ? a : std::move(a));
+    }
+    out.report = p.report;
     return out;
 }
 

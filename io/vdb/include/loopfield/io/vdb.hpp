@@ -123,6 +123,7 @@ public:
 private:
     struct Plan;
     std::unique_ptr<Plan> plan_;
+    friend VdbSequence read_vdb_sequence(const std::string&, const VdbReadOptions&);  // reads files in parallel
 };
 
 struct VdbGridInfo {
