@@ -151,8 +151,11 @@ int main(int argc, char** argv) {
                 worst_div, worst_cdiv);
     std::printf("\nbaseline memcpy of one frame (%.1f MB): %.3f ms; dense float32 trilinear pass over the grid: %.3f ms\n",
                 voxels * 12.0 / 1e6, memcpy_s * 1e3, sampling_s * 1e3);
-    std::printf("time per frame %.1f ms = %.0f x memcpy = %.1f x sampling pass\n", per_frame * 1e3,
+    const double cpu_per_frame = cpu_s / params.frames;
+    std::printf("time per frame %.1f ms wall = %.0f x memcpy = %.1f x sampling pass\n", per_frame * 1e3,
                 per_frame / memcpy_s, per_frame / sampling_s);
+    std::printf("CPU time per frame %.1f ms (all threads) = %.0f x memcpy = %.1f x sampling pass\n",
+                cpu_per_frame * 1e3, cpu_per_frame / memcpy_s, cpu_per_frame / sampling_s);
     std::printf("total wall time for %d frames: %.1f s (target for 200 frames of 50x50x100: < 120 s); "
                 "CPU time %.1f s over all threads (%.2f cores busy; below 2 means the machine was shared)\n",
                 params.frames, total_s, cpu_s, cpu_s / total_s);

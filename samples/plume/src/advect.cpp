@@ -28,7 +28,7 @@ void Advector::set_velocity(const MacVelocity& velocity, const SliceExecutor& ex
     average_to_centres(velocity, centred_, exec);
 }
 
-glm::vec3 Advector::velocity_at(glm::vec3 p) const {
+inline glm::vec3 Advector::velocity_at(glm::vec3 p) const {
     // Voxel centres sit at p = index + 1/2; clamp to the outermost centres.
     const glm::vec3 u = glm::clamp(p - 0.5f, glm::vec3(0.0f), glm::vec3(cells_ - 1));
     const int i = std::min(int(u.x), cells_.x - 2), j = std::min(int(u.y), cells_.y - 2),
@@ -42,7 +42,7 @@ glm::vec3 Advector::velocity_at(glm::vec3 p) const {
     return y0 + f.z * (y1 - y0);
 }
 
-glm::vec3 Advector::trace(glm::vec3 p, float dt_cells) const {
+inline glm::vec3 Advector::trace(glm::vec3 p, float dt_cells) const {
     const glm::vec3 box(cells_);
     const glm::vec3 mid = glm::clamp(p - 0.5f * dt_cells * velocity_at(p), glm::vec3(0.0f), box);
     return glm::clamp(p - dt_cells * velocity_at(mid), glm::vec3(0.0f), box);

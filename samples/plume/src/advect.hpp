@@ -35,8 +35,9 @@ public:
     void advect(const AdvectedSet& set, float dt_cells, const SliceExecutor& exec);
 
 private:
-    glm::vec3 velocity_at(glm::vec3 p) const;
-    glm::vec3 trace(glm::vec3 p, float dt_cells) const;
+    // Hot: inlined into the advection loops.
+    __attribute__((always_inline)) glm::vec3 velocity_at(glm::vec3 p) const;
+    __attribute__((always_inline)) glm::vec3 trace(glm::vec3 p, float dt_cells) const;
 
     Advection mode_;
     glm::ivec3 cells_;
