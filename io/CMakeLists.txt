@@ -9,6 +9,7 @@ add_library(loopfield_io
   src/exr.cpp
   src/box_frame.cpp
   src/engine_formats.cpp
+  src/file_source.cpp
   src/gltf_flowline.cpp
   src/gltf_scene.cpp
   src/streamline.cpp

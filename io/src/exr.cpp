@@ -312,23 +312,26 @@ Frame read_exr_frame(const std::string& path, const ExrReadOptions& options, Exr
     return frame;
 }
 
-Sequence read_exr_sequence(const std::string& input, const ExrReadOptions& options) {
-    const std::vector<FrameFile> files = find_frame_files(input, "exr");
-    Sequence seq;
-    seq.frames.reserve(files.size());
-    for (std::size_t i = 0; i < files.size(); ++i) {
-        ExrFrameInfo info;
-        seq.frames.push_back(read_exr_frame(files[i].path, options, &info));
-        if (i == 0) {
-            seq.grid = info.grid;
-            seq.fps = info.meta.fps;
-        } else if (info.grid != seq.grid) {
-            fail(files[i].path, "grid " + describe(info.grid) + " differs from " + describe(seq.grid) + " of " +
+std::unique_ptr<FileFrameSource> open_exr_sequence(const std::string& input, const ExrReadOptions& options) {
+    std::vector<FrameFile> files = find_frame_files(input, "exr");
+    const ExrFrameInfo first = read_exr_info(files.front().path, options);
+    for (std::size_t i = 1; i < files.size(); ++i) {
+        const ExrFrameInfo info = read_exr_info(files[i].path, options);
+        if (info.grid != first.grid)
+            fail(files[i].path, "grid " + describe(info.grid) + " differs from " + describe(first.grid) + " of " +
                                     files[0].path);
-        }
     }
-    seq.validate();
-    return seq;
+    auto read = [options](const std::string& path, Grid& grid) {
+        ExrFrameInfo info;
+        Frame frame = read_exr_frame(path, options, &info);
+        grid = info.grid;
+        return frame;
+    };
+    return std::make_unique<FileFrameSource>(std::move(files), first.grid, first.meta.fps, read);
+}
+
+Sequence read_exr_sequence(const std::string& input, const ExrReadOptions& options) {
+    return read_all(*open_exr_sequence(input, options));
 }
 
 }  // namespace loopfield::io

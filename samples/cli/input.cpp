@@ -7,6 +7,7 @@
 #include "loopfield/error.hpp"
 #include "loopfield/io/engine_formats.hpp"
 #include "loopfield/io/exr.hpp"
+#include "loopfield/io/file_source.hpp"
 #include "loopfield/io/frame_files.hpp"
 #include "loopfield/io/npy.hpp"
 
@@ -21,24 +22,34 @@ std::string lower_extension(const std::string& path) {
     return ext.empty() ? ext : ext.substr(1);
 }
 
-// One static field per file (.vf, .fga), as frames of one sequence on the first file's grid.
-template <class ReadGrid>
-Sequence read_static_files(const InputOptions& o, const std::string& ext, ReadGrid&& read) {
-    Sequence seq;
-    seq.fps = o.fps;
-    const std::vector<io::FrameFile> files = io::find_frame_files(o.path, ext);
-    for (std::size_t i = 0; i < files.size(); ++i) {
-        Grid grid;
-        seq.frames.push_back(read(files[i].path, grid));
-        if (i == 0)
-            seq.grid = grid;
-        else if (grid != seq.grid)
-            throw Error(files[i].path + ": grid " + describe(grid) + " differs from " + describe(seq.grid) + " of " +
-                        files[0].path);
+// EXR, .vf and .fga: one file per frame, read on demand. Null for the other formats.
+std::unique_ptr<io::FileFrameSource> open_file_sequence(const InputOptions& o, const std::string& format) {
+    if (format == "exr") {
+        io::ExrReadOptions exr;
+        exr.tiles_x = o.tiles_x;
+        exr.slices = o.slices;
+        exr.placement = o.placement;
+        exr.fps = o.fps;
+        return io::open_exr_sequence(o.path, exr);
     }
-    seq.validate();
-    return seq;
+    if (format == "vf") return io::open_vf_sequence(o.path, o.placement, o.fps);
+    if (format == "fga") return io::open_fga_sequence(o.path, o.fps);
+    return nullptr;
 }
+
+// A sequence read whole (npy, vdb), owned by its source.
+class OwnedSequenceSource final : public FrameSource {
+public:
+    explicit OwnedSequenceSource(Sequence s) : sequence_(std::move(s)), view_(sequence_) {}
+    const Grid& grid() const override { return sequence_.grid; }
+    double fps() const override { return sequence_.fps; }
+    int frame_count() const override { return sequence_.frame_count(); }
+    std::shared_ptr<const Frame> load(int index) override { return view_.load(index); }
+
+private:
+    Sequence sequence_;
+    SequenceSource view_;
+};
 
 }  // namespace
 
@@ -89,28 +100,13 @@ std::string input_format(const InputOptions& o) {
 Sequence load_input(const InputOptions& o) {
     const std::string format = input_format(o);
     if (format == "npy") return io::read_npy(o.path, o.placement, o.fps);
-    if (format == "exr") {
-        io::ExrReadOptions exr;
-        exr.tiles_x = o.tiles_x;
-        exr.slices = o.slices;
-        exr.placement = o.placement;
-        exr.fps = o.fps;
-        return io::read_exr_sequence(o.path, exr);
-    }
-    if (format == "vf")
-        return read_static_files(o, "vf", [&](const std::string& file, Grid& grid) {
-            io::BoxFrame f = io::read_vf(file);
-            grid = o.placement;
-            grid.dims = f.dims;
-            return std::move(f.frame);
-        });
-    if (format == "fga")
-        return read_static_files(o, "fga", [&](const std::string& file, Grid& grid) {
-            io::BoxFrame f = io::read_fga(file);
-            grid = io::cubic_grid(f, file);
-            return std::move(f.frame);
-        });
+    if (auto files = open_file_sequence(o, format)) return io::read_all(*files);
     throw Error(o.path + ": unknown input format '" + format + "' (supported: " + input_formats() + ")");
+}
+
+std::unique_ptr<FrameSource> open_input(const InputOptions& o) {
+    if (auto files = open_file_sequence(o, input_format(o))) return files;
+    return std::make_unique<OwnedSequenceSource>(load_input(o));
 }
 
 }  // namespace loopfield::cli

@@ -1,6 +1,7 @@
 // loopfield CLI — reading an input sequence in any format the io area supports.
 #pragma once
 
+#include <memory>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -33,5 +34,10 @@ std::string input_format(const InputOptions& options);
 /// EXR, .vf and .fga inputs are one file, a frame pattern (frame.%04d.exr,
 /// frame.####.exr) or a directory of numbered files.
 Sequence load_input(const InputOptions& options);
+
+/// The same input as a FrameSource for the bake: EXR, .vf and .fga frames are
+/// read from their files on demand (memory bounded by the frames in use, every
+/// header checked up front for EXR); other formats are read whole.
+std::unique_ptr<FrameSource> open_input(const InputOptions& options);
 
 }  // namespace loopfield::cli

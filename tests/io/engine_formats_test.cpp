@@ -179,3 +179,50 @@ TEST(Resample, TrilinearReproducesALinearFieldAndKeepsTheBox) {
 
 }  // namespace
 }  // namespace loopfield
+
+#include "loopfield/io/file_source.hpp"
+
+namespace loopfield {
+namespace {
+
+TEST(FileFrameSource, VfSequenceLoadsOnDemandAndChecksEachFile) {
+    const std::string dir = test::scratch_dir("vf_seq");
+    Grid place;
+    place.origin = {1, 2, 3};
+    place.voxel_size = 0.5;
+    Grid g = place;
+    g.dims = {3, 2, 2};
+    for (int i = 0; i < 3; ++i) io::write_vf(dir + "/w." + std::to_string(i) + ".vf", g.dims, test::pattern_frame(g, float(i)));
+    auto source = io::open_vf_sequence(dir + "/w.%d.vf", place, 30.0);
+    EXPECT_EQ(source->frame_count(), 3);
+    EXPECT_EQ(source->grid(), g);
+    EXPECT_EQ(source->fps(), 30.0);
+    EXPECT_EQ(*source->load(2), test::pattern_frame(g, 2.0f));
+    // A file replaced after opening by one of another size is refused when loaded, naming it.
+    Grid other = g;
+    other.dims = {2, 2, 2};
+    io::write_vf(dir + "/w.1.vf", other.dims, test::pattern_frame(other));
+    test::expect_error([&] { source->load(1); }, {"w.1.vf", "differs from", "w.0.vf"});
+    test::expect_error([&] { source->load(3); }, {"frame 3 is outside [0, 3)"});
+    std::filesystem::remove(dir + "/w.2.vf");
+    test::expect_error([&] { source->load(2); }, {"w.2.vf", "cannot open"});
+    test::expect_error([&] { io::read_all(*source); }, {"w.1.vf"});
+}
+
+TEST(FileFrameSource, FgaSequenceTakesItsGridFromTheFiles) {
+    const std::string dir = test::scratch_dir("fga_seq");
+    Grid g;
+    g.dims = {2, 3, 4};
+    g.origin = {-1, 0, 0.5};
+    g.voxel_size = 0.25;
+    for (int i = 0; i < 2; ++i) io::write_fga(dir + "/u" + std::to_string(i) + ".fga", io::box_frame(g, test::pattern_frame(g, float(i))));
+    const Sequence seq = io::read_all(*io::open_fga_sequence(dir, 24.0));
+    ASSERT_EQ(seq.frame_count(), 2);
+    EXPECT_EQ(seq.grid.dims, g.dims);
+    EXPECT_EQ(seq.grid.origin, g.origin);
+    EXPECT_NEAR(seq.grid.voxel_size, 0.25, 1e-15);
+    EXPECT_EQ(seq.frames[1], test::pattern_frame(g, 1.0f));
+}
+
+}  // namespace
+}  // namespace loopfield

@@ -209,3 +209,26 @@ TEST(Exr, SequenceReadsPatternAndRefusesGapsAndGridChanges) {
 
 }  // namespace
 }  // namespace loopfield
+
+namespace loopfield {
+namespace {
+
+TEST(Exr, OpenSequenceChecksEveryHeaderUpFrontAndLoadsLazily) {
+    const std::string dir = test::scratch_dir("exr_open");
+    Grid g;
+    g.dims = {4, 4, 3};
+    for (int i = 0; i < 3; ++i) io::write_exr_frame(dir + "/f" + std::to_string(i) + ".exr", g, test::pattern_frame(g, float(i)), {12.0});
+    auto source = io::open_exr_sequence(dir);
+    EXPECT_EQ(source->frame_count(), 3);
+    EXPECT_EQ(source->fps(), 12.0);
+    std::filesystem::remove(dir + "/f0.exr");  // not read again until asked for
+    EXPECT_EQ(*source->load(2), test::pattern_frame(g, 2.0f));
+    test::expect_error([&] { source->load(0); }, {"f0.exr"});
+    Grid other = g;
+    other.dims = {4, 4, 2};
+    io::write_exr_frame(dir + "/f0.exr", other, test::pattern_frame(other), {12.0});
+    test::expect_error([&] { io::open_exr_sequence(dir); }, {"f1.exr", "differs from", "f0.exr"});
+}
+
+}  // namespace
+}  // namespace loopfield

@@ -23,7 +23,10 @@
 
 #include <string>
 
+#include <memory>
+
 #include "loopfield/grid.hpp"
+#include "loopfield/io/file_source.hpp"
 
 namespace loopfield::io {
 
@@ -88,5 +91,9 @@ Frame read_exr_frame(const std::string& path, const ExrReadOptions& options = {}
 /// find_frame_files). Every frame must have the first frame's grid; a gap in
 /// the numbering, or a frame with another grid, is an error naming the file.
 Sequence read_exr_sequence(const std::string& input, const ExrReadOptions& options = {});
+
+/// The same sequence loaded on demand (for the bake's bounded memory): every
+/// header is read and checked up front, each frame's pixels when it is loaded.
+std::unique_ptr<FileFrameSource> open_exr_sequence(const std::string& input, const ExrReadOptions& options = {});
 
 }  // namespace loopfield::io
