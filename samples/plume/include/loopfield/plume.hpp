@@ -8,8 +8,9 @@
 //   ghost layer above the top voxels, so fluid leaves and ambient air with zero temperature and smoke
 //   enters there).
 // - Each substep: MacCormack advection with min/max clamping (or plain semi-Lagrangian) with RK2
-//   back-traces; a smoke/heat source on a disc at the floor whose temperature and injection velocity are
-//   modulated by seeded space-time value noise; cooling, smoke fading and linear drag; buoyancy
+//   back-traces through the velocity averaged to voxel centres; a smoke/heat source on a disc at the
+//   floor whose temperature, upward injection velocity and horizontal jitter are modulated by seeded
+//   space-time value noise (so the flow never repeats); cooling, smoke fading and linear drag; buoyancy
 //   (buoyancy * T - smoke_weight * density, upward); vorticity confinement; pressure projection by
 //   conjugate gradients preconditioned with one geometric multigrid V-cycle (MGPCG: red-black
 //   Gauss-Seidel, 2 x 2 x 2 coarsening), stopping when ||r||2 <= pcg_tolerance * ||b||2 (r being the
@@ -91,7 +92,9 @@ struct FrameStats {
     double gradient_rms = 0.0;      ///< RMS over interior voxels of the Frobenius norm of the velocity gradient, 1/s
     int pcg_iterations = 0;         ///< most PCG iterations of any substep of this frame
     double pcg_residual = 0.0;      ///< largest final relative residual ||r||2/||b||2 of any substep
-    double smoke = 0.0;             ///< total smoke, sum of density * voxel volume
+    double smoke = 0.0;             ///< total smoke, sum of density * voxel volume. Semi-Lagrangian and
+                                    ///< MacCormack transport are not mass-conservative: on small grids it
+                                    ///< runs up to 1.3 x the cumulative injection (less fading and outflow)
     double smoke_injected = 0.0;    ///< smoke added by the source during this frame
     double max_temperature = 0.0;   ///< hottest voxel
     double top_outflow = 0.0;       ///< volume leaving through the open top, world units^3/s (net)
@@ -123,7 +126,9 @@ struct BoundaryFlux {
     double top_abs = 0.0;     ///< sum of |volume flux| through top faces
 };
 
-/// The solver itself, one output frame at a time (simulate() drives it).
+/// The solver itself, one output frame at a time (simulate() drives it). Use it directly to stream
+/// frames to disk instead of holding the whole Sequence (12 bytes per voxel per frame: 600 MB for the
+/// default 200 frames of 50 x 50 x 100). Not thread-safe; one solver per thread.
 class Solver {
 public:
     explicit Solver(const PlumeParams& params);  ///< validates params
