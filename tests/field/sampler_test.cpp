@@ -203,6 +203,25 @@ TEST(Sampler, SmallCacheStillCorrect) {
     EXPECT_GT(s.unit_decodes(), 16u);
 }
 
+TEST(Sampler, DecodeFrameEqualsTheField) {
+    const Grid g = test::small_grid(19, 9, 6);
+    EncodeOptions o;
+    o.brick = 4;
+    o.frames_per_group = 3;
+    const auto field = encode_field(g, 24.0, synthetic::plume(g, 7), o);
+    SamplerOptions so;
+    so.cache_bytes = 0;  // 16 units: fewer than a group's 30 bricks, so units are evicted and decoded again
+    Sampler s(field, so);
+    std::vector<float> a(g.voxel_count() * 3), b(a.size());
+    for (int k : {0, 1, 2, 3, 6, 5, 0}) {
+        field->decode_frame(k, a.data());
+        s.decode_frame(k, b.data());
+        ASSERT_EQ(a, b) << "frame " << k;
+    }
+    expect_error([&] { s.decode_frame(7, b.data()); }, {"frame 7"});
+    expect_error([&] { s.decode_frame(0, nullptr); }, {"null"});
+}
+
 TEST(Sampler, ManyThreadsOneField) {
     const Grid g = test::small_grid(24, 20, 18);
     EncodeOptions o;

@@ -60,7 +60,7 @@ struct EncodeOptions {
     /// Encoder threads; 0 = hardware concurrency.
     int threads = 0;
     /// zstd level of the entropy stage (pred), in [1, 19].
-    int zstd_level = 6;
+    int zstd_level = 15;
 
     /// Throws Error naming the bad field and value (tolerance <= 0, NaN or >= 1 for a
     /// lossy codec, a brick or group size out of range, negative threads, ...).

@@ -182,6 +182,12 @@ public:
     /// Throws Error on a non-finite t, or a null pointer with count > 0.
     void sample_batch(double t, const float* xyz, std::size_t count, float* out);
 
+    /// Frame k in [0, K) into `out` (3 * voxel_count floats, x fastest), like
+    /// Field::decode_frame, but through this Sampler's unit cache: playing frames in
+    /// order decodes each unit once per frame group instead of once per frame, when the
+    /// cache holds a group's bricks (see SamplerOptions). Throws Error on a bad k or null out.
+    void decode_frame(int k, float* out);
+
     const Field& field() const;
     const std::shared_ptr<const Field>& field_ptr() const;
     Border border() const;

@@ -175,20 +175,17 @@ double code_frame(const float* v, const float* pt, float* rr, float* recon, int 
         double best_q[3] = {q[0], q[1], q[2]};
         bool ok = representable && error_sq(q, f) <= vector_bound_sq;
         if (representable) {
-            // Cheaper choices: each component at its nearest bin or one bin nearer zero.
+            // Cheaper choices: each component at its nearest bin or one bin nearer zero (two
+            // bins nearer are always beyond the bound: at least 3e away).
             double best_cost = ok ? code_cost(q[0]) + code_cost(q[1]) + code_cost(q[2]) : 1e300;
             for (int m = 1; m < 8; ++m) {
                 double t[3];
-                bool differs = false;
+                bool differs = true;
                 for (int c = 0; c < 3; ++c) {
                     t[c] = q[c];
                     if ((m >> c) & 1) {
-                        if (q[c] == 0.0) {
-                            differs = false;
-                            break;
-                        }
+                        if (q[c] == 0.0) differs = false;
                         t[c] -= q[c] > 0 ? 1.0 : -1.0;
-                        differs = true;
                     }
                 }
                 if (!differs) continue;
@@ -366,7 +363,7 @@ void pred_decode(const std::uint8_t* payload, std::size_t size, const UnitShape&
         const float* pt = s.pt.data();
         float* rr = s.rr.data();
         const std::int8_t* ci = codes + code_pos;  // codes are in visiting order
-        traverse_space(rr, shape.nx, shape.ny, shape.nz, [&](std::size_t i, const V3& pred) {
+        auto slow = [&](std::size_t i, const V3& pred) {
             for (int c = 0; c < 3; ++c) {
                 const std::size_t j = 3 * i + std::size_t(c);
                 const std::int8_t code = ci[c];
@@ -385,6 +382,20 @@ void pred_decode(const std::uint8_t* payload, std::size_t size, const UnitShape&
                     recon[j] = e;
                     rr[j] = e - pt[j];
                 }
+            }
+        };
+        traverse_space(rr, shape.nx, shape.ny, shape.nz, [&](std::size_t i, const V3& pred) {
+            const std::int8_t c0 = ci[0], c1 = ci[1], c2 = ci[2];
+            if (c0 > code_exact && c1 > code_exact && c2 > code_exact) {  // the common case
+                float* r3 = rr + 3 * i;
+                float* f3 = recon + 3 * i;
+                const float* p3 = pt + 3 * i;
+                const float v0 = pred.c[0] + float(c0) * twoe, v1 = pred.c[1] + float(c1) * twoe,
+                            v2 = pred.c[2] + float(c2) * twoe;
+                r3[0] = v0, r3[1] = v1, r3[2] = v2;
+                f3[0] = p3[0] + v0, f3[1] = p3[1] + v1, f3[2] = p3[2] + v2;
+            } else {
+                slow(i, pred);
             }
             ci += 3;
         });

@@ -186,6 +186,30 @@ void Sampler::sample_batch(double t, const float* xyz, std::size_t count, float*
     }
 }
 
+void Sampler::decode_frame(int k, float* out) {
+    Impl& m = *impl_;
+    if (k < 0 || k >= m.frame_count)
+        throw Error("sampler decode_frame: frame " + std::to_string(k) + " out of range [0, " +
+                    std::to_string(m.frame_count) + ")");
+    if (out == nullptr) throw Error("sampler decode_frame: null output buffer");
+    const int group = k / m.frames_per_group, j = k % m.frames_per_group;
+    const std::size_t row = 3 * std::size_t(m.dims.x), slice = row * std::size_t(m.dims.y);
+    const std::size_t b3 = std::size_t(m.brick);
+    for (std::size_t b = 0; b < m.brick_count; ++b) {
+        const float* unit = m.unit(b, group) + std::size_t(j) * m.frame_floats;
+        const int bx = int(b % std::size_t(m.bricks.x)) * m.brick;
+        const int by = int((b / std::size_t(m.bricks.x)) % std::size_t(m.bricks.y)) * m.brick;
+        const int bz = int(b / (std::size_t(m.bricks.x) * std::size_t(m.bricks.y))) * m.brick;
+        const int nx = std::min(m.brick, m.dims.x - bx), ny = std::min(m.brick, m.dims.y - by),
+                  nz = std::min(m.brick, m.dims.z - bz);
+        float* base = out + 3 * std::size_t(bx) + row * std::size_t(by) + slice * std::size_t(bz);
+        for (int z = 0; z < nz; ++z)
+            for (int y = 0; y < ny; ++y)
+                std::memcpy(base + slice * std::size_t(z) + row * std::size_t(y),
+                            unit + 3 * b3 * (std::size_t(y) + b3 * std::size_t(z)), 3 * std::size_t(nx) * sizeof(float));
+    }
+}
+
 const Field& Sampler::field() const { return *impl_->field; }
 const std::shared_ptr<const Field>& Sampler::field_ptr() const { return impl_->field; }
 Border Sampler::border() const { return impl_->border; }
