@@ -1,15 +1,13 @@
 # The C ABI (capi/include/loopfield.h): a shared library `loopfield` that engines load.
-find_package(nlohmann_json REQUIRED)
-
-# What the C ABI and the Python module share, so both bake the same bytes from the same input.
+# What the C ABI and the Python module share: frame sources over caller memory, callbacks and
+# fields, a dense bake, metrics over sources, and the sampler pool.
 add_library(loopfield_bridge STATIC
   src/sources.cpp
-  src/pipeline.cpp
+  src/source_pipeline.cpp
   src/sampler_pool.cpp
 )
 target_include_directories(loopfield_bridge PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)
-target_link_libraries(loopfield_bridge PUBLIC loopfield::core PRIVATE nlohmann_json::nlohmann_json)
-target_compile_definitions(loopfield_bridge PRIVATE LOOPFIELD_VERSION_STRING="${PROJECT_VERSION}")
+target_link_libraries(loopfield_bridge PUBLIC loopfield::core)
 target_compile_options(loopfield_bridge PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 set_target_properties(loopfield_bridge PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

@@ -15,7 +15,9 @@
 #include "loopfield/error.hpp"
 #include "loopfield/field.hpp"
 #include "loopfield/metrics.hpp"
-#include "pipeline.hpp"
+#include "loopfield/pipeline.hpp"
+#include "loopfield/version.hpp"
+#include "source_pipeline.hpp"
 #include "sampler_pool.hpp"
 #include "sources.hpp"
 
@@ -257,7 +259,14 @@ std::unique_ptr<FrameSource> loop_source(const py::object& loop, const Grid& gri
 
 PYBIND11_MODULE(_loopfield, m) {
     m.doc() = "loopfield: seamlessly looping 3D velocity fields (the staggered flow-line method), compressed, sampled";
-    m.attr("__version__") = bridge::library_version_string();
+    m.attr("__version__") = version_string();
+
+    // Keyword defaults are the core's own, so the module and the C ABI bake the same bytes.
+    const BakeOptions bd;
+    const ScheduleOptions& sd = bd.schedule;
+    const EncodeOptions ed;
+    const std::string schedule_default = to_string(sd.kind), fill_default = to_string(bd.fill),
+                      codec_default = codec_name(ed.codec);
 
     // Cancelled is registered last, so it is tried before its base Error.
     const py::exception<Error>& error = py::register_exception<Error>(m, "Error", PyExc_ValueError);
@@ -349,19 +358,19 @@ PYBIND11_MODULE(_loopfield, m) {
             {
                 py::gil_scoped_release nogil;
                 try {
-                    field = bridge::bake_field(source, plan, e, p.control());
+                    field = bake_field(source, plan, e, p.control());
                 } catch (const Cancelled&) {
                 }
             }
             p.rethrow();
             return std::make_shared<PyField>(std::move(field), b);
         },
-        py::arg("frames"), py::kw_only(), py::arg("loop") = 60, py::arg("schedule") = "staggered",
-        py::arg("flowline") = py::none(), py::arg("blocks") = 50, py::arg("block_size") = 16,
-        py::arg("fill") = "nearest", py::arg("start") = 0, py::arg("blend") = 0, py::arg("step") = 1.0,
+        py::arg("frames"), py::kw_only(), py::arg("loop") = sd.loop, py::arg("schedule") = schedule_default,
+        py::arg("flowline") = py::none(), py::arg("blocks") = bd.blocks, py::arg("block_size") = bd.block_size,
+        py::arg("fill") = fill_default, py::arg("start") = sd.start, py::arg("blend") = sd.blend, py::arg("step") = sd.step,
         py::arg("threads") = 0, py::arg("origin") = std::vector<double>{0, 0, 0}, py::arg("voxel_size") = 1.0,
-        py::arg("fps") = 24.0, py::arg("codec") = "pred", py::arg("tolerance") = 0.005, py::arg("brick") = 16,
-        py::arg("frames_per_group") = 8, py::arg("zstd_level") = 6, py::arg("progress") = py::none(),
+        py::arg("fps") = 24.0, py::arg("codec") = codec_default, py::arg("tolerance") = ed.tolerance, py::arg("brick") = ed.brick,
+        py::arg("frames_per_group") = ed.frames_per_group, py::arg("zstd_level") = ed.zstd_level, py::arg("progress") = py::none(),
         py::arg("border") = "clamp",
         "Bakes a seamless loop of `loop` frames from frames (F, nz, ny, nx, 3) and compresses it into a Field.");
 
@@ -393,9 +402,9 @@ PYBIND11_MODULE(_loopfield, m) {
             p.rethrow();
             return out;
         },
-        py::arg("frames"), py::kw_only(), py::arg("loop") = 60, py::arg("schedule") = "staggered",
-        py::arg("flowline") = py::none(), py::arg("blocks") = 50, py::arg("block_size") = 16,
-        py::arg("fill") = "nearest", py::arg("start") = 0, py::arg("blend") = 0, py::arg("step") = 1.0,
+        py::arg("frames"), py::kw_only(), py::arg("loop") = sd.loop, py::arg("schedule") = schedule_default,
+        py::arg("flowline") = py::none(), py::arg("blocks") = bd.blocks, py::arg("block_size") = bd.block_size,
+        py::arg("fill") = fill_default, py::arg("start") = sd.start, py::arg("blend") = sd.blend, py::arg("step") = sd.step,
         py::arg("threads") = 0, py::arg("origin") = std::vector<double>{0, 0, 0}, py::arg("voxel_size") = 1.0,
         py::arg("fps") = 24.0, py::arg("progress") = py::none(),
         "Bakes the loop into K dense frames, an array (K, nz, ny, nx, 3) float32 (no compression).");
@@ -417,8 +426,8 @@ PYBIND11_MODULE(_loopfield, m) {
             return std::make_shared<PyField>(std::move(field), b);
         },
         py::arg("frames"), py::kw_only(), py::arg("origin") = std::vector<double>{0, 0, 0},
-        py::arg("voxel_size") = 1.0, py::arg("fps") = 24.0, py::arg("codec") = "pred", py::arg("tolerance") = 0.005,
-        py::arg("brick") = 16, py::arg("frames_per_group") = 8, py::arg("threads") = 0, py::arg("zstd_level") = 6,
+        py::arg("voxel_size") = 1.0, py::arg("fps") = 24.0, py::arg("codec") = codec_default, py::arg("tolerance") = ed.tolerance,
+        py::arg("brick") = ed.brick, py::arg("frames_per_group") = ed.frames_per_group, py::arg("threads") = 0, py::arg("zstd_level") = ed.zstd_level,
         py::arg("border") = "clamp", "Compresses frames (K, nz, ny, nx, 3) that already loop into a Field.");
 
     m.def(
@@ -462,6 +471,6 @@ PYBIND11_MODULE(_loopfield, m) {
             return bridge::measure_sources(*loop_frames, input_source, start, count, periodic);
         },
         py::arg("loop"), py::arg("input"), py::kw_only(), py::arg("origin") = std::vector<double>{0, 0, 0},
-        py::arg("voxel_size") = 1.0, py::arg("start") = 0, py::arg("count") = 0, py::arg("periodic") = true,
+        py::arg("voxel_size") = 1.0, py::arg("start") = sd.start, py::arg("count") = 0, py::arg("periodic") = true,
         "Measures a loop (a Field or frames (K, nz, ny, nx, 3)) against input frames [start, start + count).");
 }

@@ -225,7 +225,7 @@ typedef struct lf_encode_options {
     int32_t brick;             /* brick edge in voxels, [4, 64]; default 16 */
     int32_t frames_per_group;  /* frames per unit, [1, 64]; default 8 */
     int32_t threads;           /* 0 = all hardware threads */
-    int32_t zstd_level;        /* [1, 19]; default 6 */
+    int32_t zstd_level;        /* entropy stage of pred, [1, 19]; default: lf_encode_options_default */
 } lf_encode_options;
 
 /* Fills defaults and sets size. Thread-safe. */

@@ -4,8 +4,9 @@
 #include "errors.hpp"
 #include "handles.hpp"
 #include "loopfield/error.hpp"
+#include "loopfield/pipeline.hpp"
 #include "options.hpp"
-#include "pipeline.hpp"
+#include "source_pipeline.hpp"
 #include "sources.hpp"
 
 using namespace loopfield;
@@ -83,7 +84,7 @@ LF_API lf_result LF_CALL lf_bake(lf_sequence input, const lf_bake_options* optio
     const EncodeOptions e = make_encode_options(encode);
     BakeProgress progress(c);
     std::lock_guard<std::mutex> lock(in.mutex);
-    std::shared_ptr<const Field> field = bridge::bake_field(*in.source, plan, e, progress.control());
+    std::shared_ptr<const Field> field = bake_field(*in.source, plan, e, progress.control(), in.name);
     if (progress.cancelled()) throw Cancelled();
     *out = new_field_handle(std::move(field), to_sampler_options(default_field_options()));
     LF_ENTRY_END(LF_ERROR_INVALID_INPUT)

@@ -16,9 +16,10 @@ using namespace loopfield::capi;
 
 namespace {
 
-lf_sequence new_sequence(std::unique_ptr<FrameSource> source) {
+lf_sequence new_sequence(std::unique_ptr<FrameSource> source, std::string name = {}) {
     auto handle = std::make_unique<lf_sequence_t>();
     handle->source = std::move(source);
+    handle->name = std::move(name);
     return handle.release();
 }
 
@@ -83,7 +84,7 @@ LF_API lf_result LF_CALL lf_sequence_open(uint32_t header_version, const char* p
     check_header_version(header_version);
     require(path, "path");
     const lf_input_options o = read_struct(options, default_input_options(), "lf_input_options");
-    *out = new_sequence(std::make_unique<bridge::OwnedSource>(read_input(path, o)));
+    *out = new_sequence(std::make_unique<bridge::OwnedSource>(read_input(path, o)), path);
     LF_ENTRY_END(LF_ERROR_INVALID_INPUT)
 }
 

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <string>
 
 #include "loopfield.h"
 #include "loopfield/field.hpp"
@@ -15,6 +16,7 @@
 struct lf_sequence_t {
     std::mutex mutex;
     std::unique_ptr<loopfield::FrameSource> source;
+    std::string name;  // the path it was read from, recorded in a baked asset's provenance ("" for memory)
 };
 
 /// A field, reference counted, with the samplers its sampling calls lease.

@@ -486,8 +486,20 @@ def test_field_info_and_provenance(lib, hv, handles, frames):
     check(lib, lib.lf_field_get_provenance(f, ct.byref(js)))
     p = json.loads(js.value)
     assert p["schedule"]["kind"] == "staggered" and p["schedule"]["loop"] == 8
-    assert p["blocks"] == 4 and p["block_size"] == 6 and p["fill"] == "nearest"
-    assert p["input"]["frames"] == 14 and p["flowline"] == FLOWLINE.tolist()
+    assert p["block_count"] == 4 and len(p["blocks"]) == 4 and p["block_size"] == 6 and p["fill"] == "nearest"
+    assert p["input"]["frames"] == 14 and p["input"]["name"] == "" and p["flowline"] == FLOWLINE.tolist()
+
+
+def test_provenance_names_the_input_file(lib, hv, handles, frames, tmp_path):
+    path = str(tmp_path / "plume.npy").encode()
+    check(lib, lib.lf_sequence_save(sequence(lib, hv, handles, frames), path))
+    s = handles.seq()
+    check(lib, lib.lf_sequence_open(hv, path, None, ct.byref(s)))
+    f = handles.field()
+    check(lib, lib.lf_bake(s, ct.byref(bake_options(lib)), ct.byref(encode_options(lib)), ct.byref(f)))
+    js = ct.c_char_p()
+    check(lib, lib.lf_field_get_provenance(f, ct.byref(js)))
+    assert json.loads(js.value)["input"]["name"] == path.decode()
 
 
 # ---------------------------------------------------------------- assets

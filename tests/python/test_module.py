@@ -38,7 +38,7 @@ def test_bake_returns_a_field(field, frames):
     assert lo == GRID["origin"] and np.allclose(hi, np.array(GRID["origin"]) + np.array(GRID["dims"]) * 0.1)
     assert field.max_rel_error == 0.0 and field.byte_size > 0 and field.compression_ratio > 0.5
     p = json.loads(field.provenance)
-    assert p["schedule"]["kind"] == "staggered" and p["blocks"] == 4
+    assert p["schedule"]["kind"] == "staggered" and p["block_count"] == 4 and len(p["blocks"]) == 4
 
 
 def test_reprs(field, frames):
