@@ -43,9 +43,12 @@ if(SKBUILD)
   # In the Python wheel, beside the module, so ctypes users find the C ABI too.
   install(TARGETS loopfield_capi LIBRARY DESTINATION loopfield)
 else()
-  install(TARGETS loopfield_capi
+  # In the project's export set, as loopfield::capi for find_package(loopfield).
+  set_target_properties(loopfield_capi PROPERTIES EXPORT_NAME capi)
+  install(TARGETS loopfield_capi EXPORT loopfieldTargets
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+    INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(FILES include/loopfield.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endif()
