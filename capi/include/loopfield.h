@@ -132,8 +132,9 @@ LF_API lf_result LF_CALL lf_sequence_open(uint32_t header_version, const char* p
 
 /* Frames in caller memory: `frame_count` frames of 3 * nx * ny * nz floats each,
  * contiguous (frame f starts at data + f * 3 * voxels). `float_count` is the number
- * of floats at `data` and must be at least frame_count * 3 * voxels. Frames are
- * validated (no NaN or Inf) when the bake reads them. Thread-safe. */
+ * of floats at `data` and must be at least frame_count * 3 * voxels. NaN and Inf are
+ * refused (LF_ERROR_INVALID_INPUT, naming the frame): at once with LF_BUFFER_COPY, when a
+ * frame is read with LF_BUFFER_BORROW. Thread-safe. */
 LF_API lf_result LF_CALL lf_sequence_from_memory(uint32_t header_version, const lf_grid* grid, double fps,
                                                  const float* data, uint64_t float_count, int32_t frame_count,
                                                  int32_t buffer_mode, lf_sequence* out);
