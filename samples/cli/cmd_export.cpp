@@ -98,8 +98,9 @@ glm::dvec3 json_point(const nlohmann::json& j, const std::string& what) {
     return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
 }
 
-// The bake's flow line and blocks from the asset's provenance: "flowline" as [[x,y,z], ...] or
-// {"points": [...]}, "blocks" as [{"begin": [i,j,k], "end": [i,j,k]}, ...] or a count with "block_size".
+// The bake's flow line and blocks from the asset's provenance (bake_provenance_json in core/pipeline.hpp):
+// "flowline" as [[x,y,z], ...] or {"points": [...]}; "blocks" as [{"begin": [i,j,k], "end": [i,j,k]}, ...],
+// or as a count with "block_size" (then placed again along the line, as the bake placed them).
 void scene_from_provenance(const ExportSource& s, const std::string& path, io::DebugScene& scene) {
     const nlohmann::json p = nlohmann::json::parse(s.provenance_json, nullptr, false);
     if (!p.is_object()) throw Error(path + ": provenance is not a JSON object");

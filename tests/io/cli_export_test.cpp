@@ -105,6 +105,30 @@ TEST(CliExport, GltfDebugSceneDrawsTheBakeFromItsProvenance) {
     EXPECT_LE(streams, 5);
 }
 
+TEST(CliExport, GltfSceneOfARealBakeShowsItsBlocks) {
+    const std::string dir = test::scratch_dir("cli_real_bake");
+    Sequence in;
+    in.grid.dims = {6, 6, 12};
+    in.grid.voxel_size = 0.5;
+    for (int f = 0; f < 8; ++f) in.frames.push_back(test::pattern_frame(in.grid, 0.3f * float(f)));
+    io::write_npy(dir + "/in.npy", in);
+    std::string log;
+    ASSERT_EQ(0, test::run_cli("bake " + dir + "/in.npy --voxel-size 0.5 --out " + dir + "/loop.lfld --loop 4 --blocks 3 "
+                               "--block-size 2 --flowline \"1.5,1.5,0.5 1.5,1.5,5.5\"", &log))
+        << log;
+    ASSERT_EQ(0, test::run_cli("export " + dir + "/loop.lfld --format gltf --glb --out " + dir, &log)) << log;
+    EXPECT_NE(log.find("3 blocks"), std::string::npos) << log;
+    const FlowLine line = io::read_gltf_flowline(dir + "/loop.glb", "flowline");
+    ASSERT_EQ(line.points.size(), 2u);
+    EXPECT_NEAR(line.points[1].z, 5.5, 1e-6);
+    // The exported frames are the asset's decoded frames.
+    ASSERT_EQ(0, test::run_cli("export " + dir + "/loop.lfld --format exr --out " + dir + "/exr", &log)) << log;
+    const std::vector<Frame> decoded = Field::open(dir + "/loop.lfld")->decode_all();
+    ASSERT_EQ(decoded.size(), 4u);
+    for (int k = 0; k < 4; ++k)
+        EXPECT_EQ(io::read_exr_frame(dir + "/exr/loop.000" + std::to_string(k) + ".exr"), decoded[std::size_t(k)]);
+}
+
 TEST(CliExport, RefusalsNameTheFile) {
     const std::string dir = test::scratch_dir("cli_refuse");
     std::string log;
