@@ -209,3 +209,24 @@ def test_fga_warns_over_unreal_limit_and_resample_fits(tmp_path):
     assert [float(v) for v in values[3:9]] == [0, 0, 0, 130, 4, 4]
     err = run_failing("export", tmp_path / "wide.npy", "--format", "exr", "--out", tmp_path / "c", "--resample", "128,4,4")
     assert "not cubes" in err
+
+
+def test_openexr_reads_a_baked_loop_with_its_loop_attributes(tmp_path):
+    data = frames(8, 6, 6, 12, seed=5)
+    np.save(tmp_path / "in.npy", data)
+    run("bake", tmp_path / "in.npy", "--voxel-size", 0.5, "--out", tmp_path / "loop.lfld", "--loop", 4,
+        "--blocks", 3, "--block-size", 2, "--flowline", "1.5,1.5,0.5 1.5,1.5,5.5", "--codec", "raw")
+    run("export", tmp_path / "loop.lfld", "--format", "exr", "--exr-pixel", "half", "--exr-compression", "zip",
+        "--out", tmp_path / "exr")
+    run("export", tmp_path / "loop.lfld", "--format", "npy", "--out", tmp_path / "npy")
+    loop = np.load(tmp_path / "npy" / "loop.npy")
+    assert loop.shape == (4, 12, 6, 6, 3)
+    for k in range(4):
+        with OpenEXR.File(str(tmp_path / "exr" / f"loop.{k:04d}.exr"), separate_channels=True) as f:
+            header, channels = f.header(), f.channels()
+            assert header["loopfield.loopLength"] == 4 and header["loopfield.loopFrame"] == k
+            assert header["compression"] == OpenEXR.ZIP_COMPRESSION
+            want = atlas_of(loop[k], header["loopfield.tilesX"]).astype(np.float16)
+            for c, name in enumerate("RGB"):
+                np.testing.assert_array_equal(channels[name].pixels, want[:, :, c])
+    assert not (tmp_path / "exr" / "loop.0004.exr").exists()
