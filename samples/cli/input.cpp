@@ -10,11 +10,20 @@
 #include "loopfield/io/file_source.hpp"
 #include "loopfield/io/frame_files.hpp"
 #include "loopfield/io/npy.hpp"
+#ifdef LOOPFIELD_HAVE_OPENVDB  // [vdb] OpenVDB caches (io/vdb, issue 7)
+#include <iostream>
+
+#include "loopfield/io/vdb.hpp"
+#endif
 
 namespace loopfield::cli {
 namespace {
 
-const std::vector<std::string> kFormats = {"npy", "exr", "vf", "fga"};
+const std::vector<std::string> kFormats = {"npy", "exr", "vf", "fga",
+#ifdef LOOPFIELD_HAVE_OPENVDB  // [vdb]
+                                           "vdb",
+#endif
+};
 
 std::string lower_extension(const std::string& path) {
     std::string ext = std::filesystem::path(path).extension().string();
@@ -79,6 +88,15 @@ void add_input_options(CLI::App& cmd, InputOptions& o) {
     cmd.add_option("--tiles-x", o.tiles_x, "Plain EXR atlas (no loopfield attributes): tiles per atlas row")
         ->check(CLI::PositiveNumber);
     cmd.add_option("--slices", o.slices, "Plain EXR atlas: number of slices (nz)")->check(CLI::PositiveNumber);
+#ifdef LOOPFIELD_HAVE_OPENVDB  // [vdb] OpenVDB caches (io/vdb, issue 7)
+    cmd.add_option("--grid", o.vdb_grid, "VDB: velocity grid name (default: the first of vel, velocity, v)");
+    cmd.add_flag("--fill-gaps", o.vdb_fill_gaps, "VDB: fill missing frame numbers by linear interpolation");
+    cmd.add_option("--domain", o.vdb_domain,
+                   "VDB: dense domain: auto (file_base_resolution, else active), active (union of active boxes), "
+                   "resolution, or an index box i0,j0,k0,i1,j1,k1")
+        ->capture_default_str();
+    o.fps_option = cmd.get_option("--fps");
+#endif
 }
 
 std::string input_format(const InputOptions& o) {
@@ -101,6 +119,18 @@ Sequence load_input(const InputOptions& o) {
     const std::string format = input_format(o);
     if (format == "npy") return io::read_npy(o.path, o.placement, o.fps);
     if (auto files = open_file_sequence(o, format)) return io::read_all(*files);
+#ifdef LOOPFIELD_HAVE_OPENVDB  // [vdb] the chosen domain and any filled gap go to stderr
+    if (format == "vdb") {
+        io::VdbReadOptions vdb;
+        vdb.grid = o.vdb_grid;
+        vdb.fill_gaps = o.vdb_fill_gaps;
+        io::parse_vdb_domain(o.vdb_domain, vdb);
+        if (o.fps_option && o.fps_option->count() > 0) vdb.fps = o.fps;
+        io::VdbSequence read = io::read_vdb_sequence(o.path, vdb);
+        std::cerr << read.report.describe() << "\nvdb: " << describe(read.sequence.grid) << "\n";
+        return std::move(read.sequence);
+    }
+#endif
     throw Error(o.path + ": unknown input format '" + format + "' (supported: " + input_formats() + ")");
 }
 
