@@ -382,6 +382,24 @@ TEST(VdbRead, BaseResolutionGrowsToHoldActiveVoxelsOutsideIt) {
     EXPECT_NE(cut.report.domain_reason.find("dropped"), std::string::npos) << cut.report.domain_reason;
 }
 
+TEST(VdbRead, StaggeredWallFacesDoNotWidenTheWritersDomain) {
+    // Blender-like: active faces on the domain's lowest wall (index 0) stay inside file_base_resolution.
+    auto grid = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    grid->setName("velocity");
+    grid->setGridClass(openvdb::GRID_STAGGERED);
+    grid->insertMeta("file_base_resolution", openvdb::Vec3IMetadata(openvdb::Vec3i(3, 3, 3)));
+    grid->tree().setValueOn(openvdb::Coord(0, 0, 0), openvdb::Vec3s(2.0f, 4.0f, 6.0f));
+    const std::string dir = scratch("wall");
+    write_raw(dir + "/w.vdb", {grid});
+    const auto read = io::read_vdb_sequence(dir + "/w.vdb");
+    EXPECT_EQ(read.report.domain.min, glm::ivec3(0));
+    EXPECT_EQ(read.report.domain.max, glm::ivec3(2));
+    EXPECT_EQ(read.sequence.frames[0][0], glm::vec3(1.0f, 2.0f, 3.0f));  // half of each face, the other is 0
+    VdbReadOptions active;
+    active.domain = VdbDomainRule::active_union;  // the active rule does widen: voxel -1 sees face 0
+    EXPECT_EQ(io::read_vdb_sequence(dir + "/w.vdb", active).report.domain.min, glm::ivec3(-1));
+}
+
 TEST(VdbRead, RefusesRotatedAndNonUniformTransforms) {
     const std::string dir = scratch("transforms");
     auto make = [](const openvdb::math::Transform::Ptr& xf) {

@@ -189,7 +189,9 @@ DomainChoice choose_domain(const std::vector<FrameHeader>& headers, const VdbRea
                            bool staggered) {
     VoxelBox active;
     for (const auto& h : headers) active = active.united(h.active);
-    // A staggered face at a grid's lowest active voxel also feeds the centre of the voxel below it.
+    // A staggered face at a grid's lowest active voxel also feeds the centre of the voxel below it;
+    // only the active rule widens for it. A writer's box (or the user's) is the simulation's own
+    // domain, whose lowest faces are walls: no voxel is added outside it for them.
     VoxelBox needed = active;
     if (staggered && !active.empty()) needed.min -= 1;
     const std::string active_text = "union of active boxes " + active.describe() +
@@ -210,7 +212,7 @@ DomainChoice choose_domain(const std::vector<FrameHeader>& headers, const VdbRea
         case VdbDomainRule::user_box:
             if (options.box.empty()) throw Error("vdb domain box " + options.box.describe() + " is empty");
             return {VdbDomainRule::user_box, options.box,
-                    "the box given" + std::string(options.box.contains(needed) ? "" : "; active voxels outside it are dropped")};
+                    "the box given" + std::string(options.box.contains(active) ? "" : "; active voxels outside it are dropped")};
         case VdbDomainRule::base_resolution:
             for (const auto& h : headers)
                 if (!h.has_base_resolution)
@@ -220,17 +222,18 @@ DomainChoice choose_domain(const std::vector<FrameHeader>& headers, const VdbRea
                 throw Error("vdb: file_base_resolution differs between the files");
             return {VdbDomainRule::base_resolution, resolution_box(),
                     "file_base_resolution recorded by the writer" +
-                        std::string(resolution_box().contains(needed) ? "" : "; active voxels outside it are dropped")};
+                        std::string(resolution_box().contains(active) ? "" : "; active voxels outside it are dropped")};
         case VdbDomainRule::active_union:
             break;
         case VdbDomainRule::automatic:
             if (all_have_resolution) {
                 const VoxelBox base = resolution_box();
-                if (base.contains(needed))
+                if (base.contains(active))
                     return {VdbDomainRule::base_resolution, base,
                             "file_base_resolution recorded by the writer; every active voxel lies inside"};
-                return {VdbDomainRule::base_resolution, base.united(needed),
-                        "file_base_resolution " + base.describe() + " grown to hold the " + active_text};
+                return {VdbDomainRule::base_resolution, base.united(active),
+                        "file_base_resolution " + base.describe() + " grown to hold the union of active boxes " +
+                            active.describe()};
             }
             break;
     }
