@@ -157,9 +157,10 @@ enum class Border {
 struct SamplerOptions {
     Border border = Border::clamp;
     /// Memory for decoded units (float32, brick^3 voxels x frames_per_group each; 384 KiB
-    /// for the default 16^3 x 8). At least 16 units are always kept. The default holds
-    /// 170 such units, every brick of one frame group of a 64 x 64 x 160 grid, so that
-    /// steady-state sampling decodes each unit about once per frame group.
+    /// for the default 16^3 x 8). The unit count is rounded down to a power of two, at
+    /// least 16: the default 64 MiB holds 128 such units (48 MiB once filled; slots are
+    /// allocated when first used), every brick of one frame group of a 64 x 64 x 128 grid,
+    /// so that steady-state sampling decodes each unit about once per frame group.
     std::size_t cache_bytes = std::size_t(64) << 20;
 };
 
