@@ -283,6 +283,7 @@ std::string format_row(const Row& r) {
     return std::string(head) + " " + num("ratio", "%8.1f") + " " + num("max_rel_error", "%9.2e") + " " +
            num("rms_rel_error", "%9.2e") + " " + num("encode_mb_s", "%7.1f") + " " + num("decode_frame_gb_s", "%7.3f") +
            " " + num("decode_vs_memcpy", "%7.3f") + " " + num("decode_vs_memcpy_2t", "%7.3f") + " " +
+           num("decode_sequential_vs_memcpy", "%7.3f") + " " +
            num("sample_coherent_vs_dense", "%7.2f") + " " + num("sample_random_vs_dense", "%7.2f");
 }
 
@@ -430,6 +431,12 @@ int main(int argc, char** argv) try {
             }) / K;
             lf::Sampler sampler(field);
             sampler_cache_bytes = sampler.cache_bytes();
+            // Frames in order through a Sampler's unit cache (a texture streamed frame after frame):
+            // the second pass over the loop, so each unit is decoded once per group.
+            for (int k = 0; k < K; ++k) sampler.decode_frame(k, frame_out.data());
+            const double sequential_s = best_time(2, [&] {
+                for (int k = 0; k < K; ++k) sampler.decode_frame(k, frame_out.data());
+            }) / K;
             auto field_batch = [&](double t, const float* p, std::size_t n, float* out) { sampler.sample_batch(t, p, n, out); };
             const double coherent_s = std::min(time_workload(coherent, field_batch), time_workload(coherent, field_batch));
             const std::uint64_t decodes_before = sampler.unit_decodes();
@@ -443,6 +450,7 @@ int main(int argc, char** argv) try {
                       {"decode_frame_gb_s", frame_bytes / decode_s / 1e9},
                       {"decode_vs_memcpy", memcpy_s / decode_s},
                       {"decode_vs_memcpy_2t", memcpy_s / decode_2t_s},
+                      {"decode_sequential_vs_memcpy", memcpy_s / sequential_s},
                       {"sample_coherent_vs_dense", dense_coherent_s / coherent_s},
                       {"sample_random_vs_dense", dense_random_s / random_s},
                       {"random_unit_decodes_per_step", double(sampler.unit_decodes() - decodes_before) / double(random.times.size())},
@@ -514,21 +522,20 @@ int main(int argc, char** argv) try {
         }
     }
 
-    if (as_json) {
-        std::cout << report.dump(2) << "\n";
-        return 0;
-    }
-    std::printf("loopfield field benchmark: %s, %d x %d x %d voxels, K = %d (%.1f MB dense float32), brick %d, %d frames/unit\n",
+    // The table goes to stdout, or to stderr when stdout carries the JSON.
+    FILE* table = as_json ? stderr : stdout;
+    if (as_json) std::cout << report.dump(2) << "\n" << std::flush;
+    std::fprintf(table, "loopfield field benchmark: %s, %d x %d x %d voxels, K = %d (%.1f MB dense float32), brick %d, %d frames/unit\n",
                 in.name.c_str(), in.grid.dims.x, in.grid.dims.y, in.grid.dims.z, K, dense_bytes / 1e6, brick, group);
-    std::printf("baselines in this run: memcpy %.2f GB/s per frame; dense trilinear %.1f ns/sample coherent, %.1f random; "
+    std::fprintf(table, "baselines in this run: memcpy %.2f GB/s per frame; dense trilinear %.1f ns/sample coherent, %.1f random; "
                 "%zu particles x %zu steps timed; Sampler cache %.0f MiB\n",
                 memcpy_gb_s, dense_coherent_s / samples * 1e9, dense_random_s / samples * 1e9, particles,
                 coherent.times.size() / 2, double(sampler_cache_bytes) / (1 << 20));
-    std::printf("%-12s %7s %8s %9s %9s %7s %7s %7s %7s %7s %7s\n", "codec", "E", "ratio", "max_err", "rms_err", "enc MB/s",
-                "dec GB/s", "vs cpy", "2 thr", "coher.", "random");
-    for (const Row& r : rows) std::printf("%s\n", format_row(r).c_str());
-    std::printf("(ratio = dense bytes / asset bytes incl. headers; errors relative to max speed, measured; vs cpy = "
-                "decode_frame / memcpy speed, 1 thread; coher./random = Sampler speed / dense float32 sampling)\n");
+    std::fprintf(table, "%-12s %7s %8s %9s %9s %7s %7s %7s %7s %7s %7s %7s\n", "codec", "E", "ratio", "max_err", "rms_err",
+                "enc MB/s", "dec GB/s", "vs cpy", "2 thr", "in seq", "coher.", "random");
+    for (const Row& r : rows) std::fprintf(table, "%s\n", format_row(r).c_str());
+    std::fprintf(table, "(ratio = dense bytes / asset bytes incl. headers; errors relative to max speed, measured; vs cpy = "
+                "Field::decode_frame / memcpy speed, 1 thread (2 thr: 2 threads; in seq: frames in order through a Sampler's cache); coher./random = Sampler speed / dense float32 sampling)\n");
     return 0;
 } catch (const std::exception& e) {
     std::fprintf(stderr, "loopfield_field_bench: %s\n", e.what());
