@@ -428,6 +428,14 @@ TEST(VdbRead, NoVelocityGridListsWhatTheFileHas) {
     write_raw(dir + "/smoke.vdb", {density});
     expect_error_containing([&] { io::read_vdb_sequence(dir + "/smoke.vdb"); },
                             "no velocity grid (looked for vel, velocity, v); the file has density (float, fog volume)");
+    openvdb::GridPtrVec split;
+    for (const char* name : {"vel.x", "vel.y", "vel.z"}) {
+        auto g = openvdb::FloatGrid::create(0.0f);
+        g->setName(name);
+        split.push_back(g);
+    }
+    write_raw(dir + "/split.vdb", split);
+    expect_error_containing([&] { io::read_vdb_sequence(dir + "/split.vdb"); }, "merge them into one vector grid");
 }
 
 TEST(VdbRead, InvalidInputsFailCleanly) {

@@ -62,9 +62,17 @@ openvdb::GridBase::Ptr pick_grid(const std::string& path, const openvdb::GridPtr
     } else {
         for (const char* name : {"vel", "velocity", "v"})
             if ((grid = named(name))) break;
-        if (!grid)
+        if (!grid) {
+            // Houdini volumes converted one component at a time give vel.x, vel.y, vel.z scalar grids.
+            std::string split;
+            for (const char* name : {"vel", "velocity", "v"})
+                if (split.empty() && named(std::string(name) + ".x") && named(std::string(name) + ".y") &&
+                    named(std::string(name) + ".z"))
+                    split = std::string("; the velocity is split into scalar grids ") + name + ".x, " + name + ".y, " +
+                            name + ".z: merge them into one vector grid (Houdini: VDB Vector Merge) first";
             throw Error(path + ": no velocity grid (looked for vel, velocity, v); the file has " + list_grids(grids) +
-                        "; name one with --grid");
+                        (split.empty() ? "; name one with --grid" : split));
+        }
     }
     if (grid->valueType() != "vec3s" && grid->valueType() != "vec3d")
         throw Error(path + ": grid '" + grid->getName() + "' holds " + grid->valueType() +
