@@ -39,3 +39,32 @@ endif()
 if(LOOPFIELD_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# Installation: find_package(loopfield) gives loopfield::core, loopfield::io, loopfield::vdb
+# (when built) and loopfield::capi. The Python wheel installs only its module (SKBUILD).
+if(NOT SKBUILD)
+  include(CMakePackageConfigHelpers)
+  set(LOOPFIELD_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/loopfield)
+  set_target_properties(loopfield_core PROPERTIES EXPORT_NAME core)
+  set_target_properties(loopfield_io PROPERTIES EXPORT_NAME io)
+  set(installed_libraries loopfield_core loopfield_io)
+  install(DIRECTORY core/include/ io/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  set(LOOPFIELD_WITH_VDB_TARGET OFF)
+  if(TARGET loopfield_vdb)
+    set_target_properties(loopfield_vdb PROPERTIES EXPORT_NAME vdb)
+    list(APPEND installed_libraries loopfield_vdb)
+    install(DIRECTORY io/vdb/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+    set(LOOPFIELD_WITH_VDB_TARGET ON)
+  endif()
+  install(TARGETS ${installed_libraries} EXPORT loopfieldTargets
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(EXPORT loopfieldTargets NAMESPACE loopfield:: DESTINATION ${LOOPFIELD_INSTALL_CMAKEDIR})
+  configure_package_config_file(cmake/loopfieldConfig.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/loopfieldConfig.cmake INSTALL_DESTINATION ${LOOPFIELD_INSTALL_CMAKEDIR})
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/loopfieldConfigVersion.cmake
+    COMPATIBILITY SameMajorVersion)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/loopfieldConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/loopfieldConfigVersion.cmake
+    DESTINATION ${LOOPFIELD_INSTALL_CMAKEDIR})
+endif()

@@ -1,0 +1,6 @@
+cmake_minimum_required(VERSION 3.20)
+project(loopfield_consumer LANGUAGES C CXX)
+set(CMAKE_CXX_STANDARD 17)
+find_package(loopfield 0.1 REQUIRED)
+add_executable(consumer consumer.cpp)
+target_link_libraries(consumer PRIVATE loopfield::core loopfield::io loopfield::capi)
