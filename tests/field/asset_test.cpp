@@ -200,3 +200,23 @@ TEST(Asset, OpensWithoutDecoding) {
 
 }  // namespace
 }  // namespace loopfield
+
+namespace loopfield {
+namespace {
+
+// A file written by format 1.0, kept so that every later reader still loads it.
+TEST(Asset, ReadsTheCommittedVersion1File) {
+    const auto f = Field::open(std::string(LOOPFIELD_FIELD_TEST_DATA) + "/turbulent_v1_0.lfld");
+    EXPECT_NO_THROW(f->verify());
+    EXPECT_EQ(f->grid(), test::small_grid(10, 7, 5));
+    EXPECT_EQ(f->frame_count(), 7);
+    EXPECT_EQ(f->codec(), Codec::pred);
+    EXPECT_NE(f->provenance_json().find("golden"), std::string::npos);
+    const std::vector<Frame> original = synthetic::turbulent(f->grid(), 7);
+    // The generator's libm may round differently from the machine that wrote the file: a hair of slack.
+    EXPECT_LE(test::max_error(original, f->decode_all()), f->max_rel_error() * f->max_speed() * (1 + 1e-4) + 1e-5);
+    EXPECT_LE(f->max_rel_error(), 0.01);
+}
+
+}  // namespace
+}  // namespace loopfield
