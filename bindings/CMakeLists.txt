@@ -6,6 +6,10 @@ find_package(pybind11 2.10 CONFIG REQUIRED)
 pybind11_add_module(loopfield_python MODULE src/module.cpp)
 target_link_libraries(loopfield_python PRIVATE loopfield_bridge loopfield::core)
 target_compile_options(loopfield_python PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  target_link_options(loopfield_python PRIVATE "LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/src/module.map")
+  set_target_properties(loopfield_python PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/module.map)
+endif()
 
 # In the build tree the package is assembled in python/loopfield/, so PYTHONPATH=<build>/python imports it.
 set(LOOPFIELD_PYTHON_PACKAGE_DIR ${PROJECT_BINARY_DIR}/python/loopfield)

@@ -1,6 +1,7 @@
 """The pybind11 module `loopfield`: NumPy in and out."""
 import json
 import os
+import sys
 import pickle  # noqa: F401  (documents that Field is not meant to be pickled; not tested)
 import threading
 import time
@@ -274,3 +275,14 @@ def test_type_stubs_match_the_module():
             doc = getattr(ext, name).__doc__  # pybind11 signature line: name(a: ..., *, b: ... = ...)
             for kw in stub_kw:
                 assert f"{kw}:" in doc, (name, kw)
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="ELF dynamic symbols")
+def test_extension_exports_only_its_init():
+    import shutil
+    import subprocess
+    if not shutil.which("nm"):
+        pytest.skip("nm not installed")
+    out = subprocess.run(["nm", "-D", "--defined-only", loopfield._loopfield.__file__], check=True,
+                         capture_output=True, text=True).stdout
+    assert [line.split()[-1] for line in out.splitlines()] == ["PyInit__loopfield"]
