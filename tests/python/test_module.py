@@ -2,7 +2,6 @@
 import json
 import os
 import sys
-import pickle  # noqa: F401  (documents that Field is not meant to be pickled; not tested)
 import threading
 import time
 
