@@ -81,16 +81,17 @@ void run_bake(const BakeArgs& a) {
     if (!to_asset && (!a.codec.empty() || a.tolerance_given()))
         throw Error("bake: --codec and --tolerance apply to .lfld output, not " + a.out);
     const EncodeOptions encode = to_asset ? encode_options(a) : EncodeOptions{};
-    const Sequence input = load_input(a.input);
-    const BakePlan plan(input.grid, options);
-    std::printf("input   %s: %d frames, %s\n", a.input.path.c_str(), input.frame_count(), describe(input.grid).c_str());
+    // Read on demand: the bake holds only the input frames the current output frame reads.
+    const std::unique_ptr<FrameSource> source = open_input(a.input);
+    const BakePlan plan(source->grid(), options);
+    std::printf("input   %s: %d frames, %s\n", a.input.path.c_str(), source->frame_count(),
+                describe(source->grid()).c_str());
     std::printf("plan    %s\n", plan.summary().c_str());
 
-    SequenceSource source(input);
     auto progress = std::make_unique<Progress>("bake");
     const BakeControl control{[&](int done, int total) { progress->update(done, total); }, nullptr};
     if (to_asset) {
-        const std::shared_ptr<const Field> field = bake_field(source, plan, encode, control, a.input.path);
+        const std::shared_ptr<const Field> field = bake_field(*source, plan, encode, control, a.input.path);
         progress.reset();
         field->save(a.out);
         std::printf("wrote   %s: %d frames, codec %s, %.1fx smaller than float32, max error %.3g%% of the top speed\n",
@@ -99,9 +100,9 @@ void run_bake(const BakeArgs& a) {
         return;
     }
     Sequence looped;
-    looped.grid = input.grid;
-    looped.fps = input.fps;
-    bake(source, plan, [&](int, const Frame& f) { looped.frames.push_back(f); }, control);
+    looped.grid = source->grid();
+    looped.fps = source->fps();
+    bake(*source, plan, [&](int, const Frame& f) { looped.frames.push_back(f); }, control);
     progress.reset();
     io::write_npy(a.out, looped);
     std::printf("wrote   %s (%d frames)\n", a.out.c_str(), looped.frame_count());
