@@ -10,6 +10,14 @@ import lf_ctypes  # noqa: E402
 
 REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 
+# The module from a build tree configured with -DLOOPFIELD_BUILD_PYTHON=ON, when it is not installed.
+try:
+    import loopfield  # noqa: F401
+except ImportError:
+    _built = os.path.join(os.path.abspath(os.environ.get("LOOPFIELD_BUILD_DIR", os.path.join(REPO, "build"))), "python")
+    if os.path.isdir(os.path.join(_built, "loopfield")):
+        sys.path.insert(0, _built)
+
 
 def header_version():
     """LF_HEADER_VERSION, read from the header the library was built from."""

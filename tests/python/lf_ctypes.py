@@ -120,10 +120,13 @@ SIGNATURES = {
 
 def load_library():
     """By name, as an engine does (the loader's search path: LD_LIBRARY_PATH on Linux);
-    else LOOPFIELD_CAPI_LIBRARY; else the copy installed beside the Python package."""
+    else LOOPFIELD_CAPI_LIBRARY (a path); else the build tree named by LOOPFIELD_BUILD_DIR;
+    else the copy installed beside the Python package (pip install .)."""
     candidates = ["libloopfield.so", "libloopfield.dylib", "loopfield.dll"]
     if os.environ.get("LOOPFIELD_CAPI_LIBRARY"):
         candidates.insert(0, os.environ["LOOPFIELD_CAPI_LIBRARY"])
+    if os.environ.get("LOOPFIELD_BUILD_DIR"):
+        candidates.append(os.path.join(os.path.abspath(os.environ["LOOPFIELD_BUILD_DIR"]), "capi", "libloopfield.so"))
     errors = []
     for name in candidates:
         try:
