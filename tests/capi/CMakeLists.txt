@@ -4,7 +4,7 @@ if(NOT TARGET loopfield_capi)
 endif()
 
 add_executable(loopfield_capi_c_test capi_test.c)
-target_link_libraries(loopfield_capi_c_test PRIVATE loopfield::capi m)
+target_link_libraries(loopfield_capi_c_test PRIVATE loopfield::capi m Threads::Threads)
 set_target_properties(loopfield_capi_c_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
 target_compile_options(loopfield_capi_c_test PRIVATE $<$<C_COMPILER_ID:GNU,Clang>:-Wall -Wextra -pedantic -Werror>)
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)

@@ -1,4 +1,8 @@
 /* The C ABI from C99: every entry point, its error paths, and the guarantees engines rely on. */
+#if !defined(_WIN32)
+#define _POSIX_C_SOURCE 200112L /* pthreads */
+#include <pthread.h>
+#endif
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -450,6 +454,77 @@ static void test_bake_sample_and_assets(const char* tmp) {
     free(half);
 }
 
+#if !defined(_WIN32)
+/* Concurrent sampling: 4 threads sample one field at 5 times each, in different orders,
+ * and must get exactly the single-threaded results. */
+enum { POINTS = 5000, TIMES = 5, THREADS = 4 };
+static const double sample_times[TIMES] = {0.0, 1.25, 3.5, 6.75, -2.5};
+static float points[POINTS * 3];
+static float reference[TIMES][POINTS * 3];
+
+typedef struct {
+    lf_field field;
+    int index;
+    int mismatches;
+    int errors;
+} sampler_thread;
+
+static void* sample_concurrently(void* arg) {
+    sampler_thread* st = (sampler_thread*)arg;
+    float* out = (float*)malloc(sizeof(float) * POINTS * 3);
+    int round, i;
+    for (round = 0; round < 3 * TIMES; ++round) {
+        const int k = (round + st->index) % TIMES;
+        if (lf_sample_batch(st->field, sample_times[k], points, POINTS, out) != LF_OK) ++st->errors;
+        if (memcmp(out, reference[k], sizeof(float) * POINTS * 3) != 0) ++st->mismatches;
+    }
+    for (i = 0; i < POINTS; i += 97) {
+        float v[3];
+        if (lf_sample(st->field, sample_times[2], &points[3 * i], v) != LF_OK) ++st->errors;
+        if (memcmp(v, &reference[2][3 * i], sizeof v) != 0) ++st->mismatches;
+    }
+    free(out);
+    return NULL;
+}
+
+static void test_concurrent_sampling(void) {
+    lf_grid g = test_grid();
+    lf_sequence s = NULL;
+    lf_field f = NULL;
+    lf_bake_options o = staggered_options();
+    lf_encode_options e;
+    sampler_thread st[THREADS];
+    pthread_t threads[THREADS];
+    uint32_t rng = 12345u;
+    int i, k;
+    lf_encode_options_default(&e);
+    e.brick = 4; /* many small units: threads decode different ones at once */
+    CHECK_OK(lf_sequence_from_memory(LF_HEADER_VERSION, &g, 24.0, input, sizeof input / sizeof input[0], FRAMES,
+                                     LF_BUFFER_BORROW, &s));
+    CHECK_OK(lf_bake(s, &o, &e, &f));
+    if (!f) return;
+    for (i = 0; i < POINTS * 3; ++i) {
+        const double lo[3] = {-0.6, -0.5, 0.0}, size[3] = {NX * 0.1, NY * 0.1, NZ * 0.1};
+        rng = rng * 1664525u + 1013904223u;
+        points[i] = (float)(lo[i % 3] + size[i % 3] * ((rng >> 8) / 16777216.0));
+    }
+    for (k = 0; k < TIMES; ++k) CHECK_OK(lf_sample_batch(f, sample_times[k], points, POINTS, reference[k]));
+    for (i = 0; i < THREADS; ++i) {
+        st[i].field = f;
+        st[i].index = i;
+        st[i].mismatches = st[i].errors = 0;
+        CHECK(pthread_create(&threads[i], NULL, sample_concurrently, &st[i]) == 0);
+    }
+    for (i = 0; i < THREADS; ++i) {
+        pthread_join(threads[i], NULL);
+        CHECK(st[i].errors == 0);
+        CHECK(st[i].mismatches == 0);
+    }
+    CHECK_OK(lf_field_release(f));
+    CHECK_OK(lf_sequence_release(s));
+}
+#endif
+
 int main(int argc, char** argv) {
     const char* tmp = argc > 1 ? argv[1] : ".";
     make_input();
@@ -458,6 +533,9 @@ int main(int argc, char** argv) {
     test_null_arguments();
     test_bad_input();
     test_bake_sample_and_assets(tmp);
+#if !defined(_WIN32)
+    test_concurrent_sampling();
+#endif
     if (failures) {
         fprintf(stderr, "%d checks failed\n", failures);
         return 1;
