@@ -4,9 +4,10 @@
     bench_python.py --bench path/to/loopfield_capi_bench [--points N] [--rounds R]
 
 Runs the C++ benchmark first (it encodes the synthetic asset, saves it, and reports the
-C++ Sampler and C ABI rates on it), then samples the same asset with the same number of
-points from Python: the pybind11 module (Field.sample) and the C ABI through ctypes
-(lf_sample_batch). Rows: points per second and the ratio to the C++ API.
+C ABI's rate relative to the C++ Sampler on it), then samples the same asset with the same
+number of points from Python: the pybind11 module (Field.sample) and the C ABI through
+ctypes (lf_sample_batch), interleaved. Rows: points per second, the ratio to the C ABI
+in this process, and through the C++ benchmark's C ABI / C++ ratio, to the C++ API.
 Needs the module importable (PYTHONPATH) and libloopfield.so loadable (LD_LIBRARY_PATH).
 """
 import argparse
@@ -65,16 +66,18 @@ def main():
     same = np.array_equal(field.sample(t_of(0), pts), (ctypes_batch(0), out)[1])
     lib.lf_field_release(cf)
 
+    # The C++ benchmark interleaves other variants (memcpy, dense) that evict the CPU caches, and
+    # runs in another process: its absolute rates are not comparable with this process's. The
+    # ratios are: Python's rates against the C ABI measured here (same process, same points,
+    # same conditions), times the C ABI's ratio to the C++ API measured there.
     cpp = native["cpp_points_per_s"]
-    rows = [("C++ Sampler::sample_batch (C++ benchmark)", cpp),
-            ("C ABI lf_sample_batch (C++ benchmark)", native["capi_batch_points_per_s"]),
-            ("dense float32 trilinear (C++ benchmark)", native["dense_points_per_s"]),
-            ("Python loopfield Field.sample", a.points / times[0]),
-            ("Python ctypes lf_sample_batch", a.points / times[1])]
+    capi_vs_cpp = native["capi_batch_points_per_s"] / cpp
+    here_capi = a.points / times[1]
     print(f"{a.points} points per batch, codec {native['codec']}, {a.rounds} rounds")
-    print(f"{'':44s} {'points/s':>12s} {'vs C++ API':>11s}")
-    for name, pps in rows:
-        print(f"{name:44s} {pps:12.4g} {pps / cpp:10.3f}x")
+    print(f"C++ benchmark: C ABI lf_sample_batch / C++ Sampler::sample_batch = {capi_vs_cpp:.3f}")
+    print(f"{'':36s} {'points/s':>12s} {'vs C ABI here':>14s} {'vs C++ API':>11s}")
+    for name, pps in (("Python ctypes lf_sample_batch", here_capi), ("Python loopfield Field.sample", a.points / times[0])):
+        print(f"{name:36s} {pps:12.4g} {pps / here_capi:13.3f}x {pps / here_capi * capi_vs_cpp:10.3f}x")
     print("Python module and C ABI outputs are", "bit-identical" if same else "DIFFERENT")
     return 0 if same and native["identical"] else 1
 
