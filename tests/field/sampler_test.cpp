@@ -189,9 +189,9 @@ TEST(Sampler, SmallCacheStillCorrect) {
     const Grid g = test::small_grid(40, 36, 20);
     const auto frames = synthetic::smooth(g, 6);
     SamplerOptions so;
-    so.cache_bytes = 0;  // the minimum: 16 units, far fewer than the field's 900
+    so.cache_bytes = 0;  // the minimum: 2 frames of each of the 450 bricks
     Sampler s(raw_field(g, frames), so);
-    EXPECT_EQ(s.cache_capacity_units(), 16u);
+    EXPECT_EQ(s.cache_capacity_units(), 900u);
     std::mt19937 rng(4);
     std::uniform_real_distribution<double> u(0.0, 40.0);
     for (int i = 0; i < 2000; ++i) {
@@ -200,7 +200,7 @@ TEST(Sampler, SmallCacheStillCorrect) {
         const glm::vec3 v = s.sample(i * 0.37, p);
         for (int k = 0; k < 3; ++k) ASSERT_NEAR(v[k], ref[k], 1e-5);
     }
-    EXPECT_GT(s.unit_decodes(), 16u);
+    EXPECT_GT(s.unit_decodes(), 900u);
 }
 
 TEST(Sampler, DecodeFrameEqualsTheField) {
@@ -210,7 +210,7 @@ TEST(Sampler, DecodeFrameEqualsTheField) {
     o.frames_per_group = 3;
     const auto field = encode_field(g, 24.0, synthetic::plume(g, 7), o);
     SamplerOptions so;
-    so.cache_bytes = 0;  // 16 units: fewer than a group's 30 bricks, so units are evicted and decoded again
+    so.cache_bytes = 0;  // 2 frames per brick: fewer than a group's 3, so frames are evicted and decoded again
     Sampler s(field, so);
     std::vector<float> a(g.voxel_count() * 3), b(a.size());
     for (int k : {0, 1, 2, 3, 6, 5, 0}) {

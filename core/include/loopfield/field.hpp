@@ -156,11 +156,12 @@ enum class Border {
 
 struct SamplerOptions {
     Border border = Border::clamp;
-    /// Memory for decoded units (float32, brick^3 voxels x frames_per_group each; 384 KiB
-    /// for the default 16^3 x 8). The unit count is rounded down to a power of two, at
-    /// least 16: the default 64 MiB holds 128 such units (48 MiB once filled; slots are
-    /// allocated when first used), every brick of one frame group of a 64 x 64 x 128 grid,
-    /// so that steady-state sampling decodes each unit about once per frame group.
+    /// Memory for decoded brick frames (float32, brick^3 voxels x 3 each: 48 KiB for the
+    /// default brick of 16), allocated as first used. The cache keeps the same number of
+    /// frames of every brick, as many as fit, but never fewer than 2 (whatever the budget).
+    /// The default 64 MiB keeps 12 frames of every brick of a 64 x 64 x 112 grid (more than
+    /// a frame group, so playing forward decodes each unit once per group), and 2 frames of
+    /// every brick of a 128 x 128 x 160 grid.
     std::size_t cache_bytes = std::size_t(64) << 20;
 };
 
@@ -192,9 +193,9 @@ public:
     const Field& field() const;
     const std::shared_ptr<const Field>& field_ptr() const;
     Border border() const;
-    std::size_t cache_capacity_units() const;
-    std::size_t cache_bytes() const;  ///< memory the cache holds when full.
-    std::uint64_t unit_decodes() const;  ///< units decoded so far (cache misses).
+    std::size_t cache_capacity_units() const;  ///< brick frames (one brick, one frame) the cache holds.
+    std::size_t cache_bytes() const;           ///< memory the cache holds when full.
+    std::uint64_t unit_decodes() const;        ///< units decoded so far (cache misses).
 
     struct Impl;
 

@@ -1,5 +1,9 @@
-// The Sampler: trilinear in space, linear in time, over a direct-mapped cache of
-// decoded units (brick x frame group, float32, full brick stride).
+// The Sampler: trilinear in space, linear in time, over a cache of decoded brick
+// frames (float32, full brick stride). The cache is a table of `rows` x bricks:
+// frame k of brick b lives in row k mod rows, column b. Frames k and k + 1 are always in
+// different rows, so the two frames a sample blends never evict each other, and time
+// moving forward overwrites the oldest frames. A miss decodes the brick's whole unit
+// once and stores the requested frame and the next ones of its group (up to rows - 1).
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -12,8 +16,9 @@ namespace loopfield {
 namespace {
 
 struct TimeSample {
-    int group0, frame0, group1, frame1;  // frame index within the group
-    float weight;                        // of the later frame
+    int frame0, frame1;        // frames blended, in [0, K)
+    std::size_t row0, row1;    // their cache rows, times the brick count
+    float weight;              // of the later frame
 };
 
 inline glm::vec3 lerp3(const glm::vec3& a, const glm::vec3& b, float w) { return a + (b - a) * w; }
@@ -31,25 +36,42 @@ struct Sampler::Impl {
     int frame_count = 1, frames_per_group = 1, brick = 16, brick_shift = 4;
     glm::ivec3 bricks;
     std::size_t brick_count = 1;
-    std::size_t unit_floats = 0, frame_floats = 0;
-    std::size_t slot_mask = 0;
-    std::vector<std::uint64_t> tags;  // unit id + 1; 0 = empty
-    std::vector<std::unique_ptr<float[]>> slots;
+    std::size_t frame_floats = 0;           // one brick frame
+    std::size_t rows = 2;                   // frames cached per brick
+    struct Slot {
+        std::int64_t tag = 0;  // frame + 1 held; 0 = empty
+        float* data = nullptr;
+    };
+    std::vector<Slot> table;                     // rows x bricks
+    std::vector<std::unique_ptr<float[]>> storage;  // owns each slot's data
+    std::vector<float> unit_scratch;        // one decoded unit, while filling
     std::uint64_t decodes = 0;
 
-    const float* unit(std::size_t brick_index, int group) {
-        const std::uint64_t id = std::uint64_t(group) * brick_count + brick_index;
-        const std::size_t s = std::size_t(id) & slot_mask;
-        if (tags[s] == id + 1) return slots[s].get();
-        return fill(s, id);
+    /// Brick b's frame k, whose cache row (times the brick count) is `row`.
+    const float* frame(std::size_t b, int k, std::size_t row) {
+        const Slot& slot = table[row + b];
+        if (slot.tag == k + 1) return slot.data;
+        return fill(b, k);
     }
-    const float* fill(std::size_t s, std::uint64_t id) {
-        if (!slots[s]) slots[s].reset(new float[unit_floats]);
-        tags[s] = 0;  // stays empty if decoding throws
-        field->decode_unit(std::size_t(id % brick_count), int(id / brick_count), slots[s].get());
-        tags[s] = id + 1;
+    const float* fill(std::size_t b, int k) {
+        const int group = k / frames_per_group, first = group * frames_per_group;
+        const int frames = std::min(frames_per_group, frame_count - first);
+        unit_scratch.resize(frame_floats * std::size_t(frames_per_group));
+        field->decode_unit(b, group, unit_scratch.data());
         ++decodes;
-        return slots[s].get();
+        // Frame k and the next ones of its group, never more than rows - 1 (so k's row survives).
+        const int last = std::min(first + frames - 1, k + int(rows) - 2);
+        for (int f = k; f <= std::max(k, last); ++f) {
+            const std::size_t s = (std::size_t(f) % rows) * brick_count + b;
+            if (!storage[s]) {
+                storage[s].reset(new float[frame_floats]);
+                table[s].data = storage[s].get();
+            }
+            std::memcpy(table[s].data, unit_scratch.data() + std::size_t(f - first) * frame_floats,
+                        frame_floats * sizeof(float));
+            table[s].tag = f + 1;
+        }
+        return table[(std::size_t(k) % rows) * brick_count + b].data;
     }
 
     TimeSample time_sample(double t) const {
@@ -61,7 +83,7 @@ struct Sampler::Impl {
         int f0 = int(tau);
         if (f0 >= frame_count) f0 = frame_count - 1;
         const int f1 = f0 + 1 == frame_count ? 0 : f0 + 1;
-        return {f0 / frames_per_group, f0 % frames_per_group, f1 / frames_per_group, f1 % frames_per_group,
+        return {f0, f1, (std::size_t(f0) % rows) * brick_count, (std::size_t(f1) % rows) * brick_count,
                 float(tau - double(f0))};
     }
 
@@ -98,7 +120,7 @@ struct Sampler::Impl {
             const std::size_t dx = 3 * std::size_t(x1 - x0), dy = 3 * std::size_t(brick) * std::size_t(y1 - y0),
                               dz = 3 * std::size_t(brick) * std::size_t(brick) * std::size_t(z1 - z0);
             for (int k = 0; k < 2; ++k) {
-                const float* p = unit(b, k ? ts.group1 : ts.group0) + std::size_t(k ? ts.frame1 : ts.frame0) * frame_floats + local;
+                const float* p = frame(b, k ? ts.frame1 : ts.frame0, k ? ts.row1 : ts.row0) + local;
                 const glm::vec3 c00 = lerp3(load(p), load(p + dx), fx);
                 const glm::vec3 c10 = lerp3(load(p + dy), load(p + dy + dx), fx);
                 const glm::vec3 c01 = lerp3(load(p + dz), load(p + dz + dx), fx);
@@ -106,20 +128,32 @@ struct Sampler::Impl {
                 v[k] = lerp3(lerp3(c00, c10, fy), lerp3(c01, c11, fy), fz);
             }
         } else {
-            // The stencil straddles bricks: fetch each corner from its own unit.
-            const int xs[2] = {x0, x1}, ys[2] = {y0, y1}, zs[2] = {z0, z1};
+            // The stencil straddles bricks (usually two): look each distinct brick up once.
+            const int bx[2] = {x0 >> brick_shift, x1 >> brick_shift}, by[2] = {y0 >> brick_shift, y1 >> brick_shift},
+                      bz[2] = {z0 >> brick_shift, z1 >> brick_shift};
+            const int sx = bx[0] != bx[1], sy = by[0] != by[1], sz = bz[0] != bz[1];
+            const int xs[2] = {x0 & mask, x1 & mask}, ys[2] = {y0 & mask, y1 & mask}, zs[2] = {z0 & mask, z1 & mask};
             for (int k = 0; k < 2; ++k) {
-                const int group = k ? ts.group1 : ts.group0;
-                const std::size_t frame_offset = std::size_t(k ? ts.frame1 : ts.frame0) * frame_floats;
+                const int f = k ? ts.frame1 : ts.frame0;
+                const std::size_t row = k ? ts.row1 : ts.row0;
+                const float* bricks_data[8];
+                for (int corner = 0; corner < 8; ++corner) {
+                    const int cx = (corner & 1) & sx, cy = ((corner >> 1) & 1) & sy, cz = (corner >> 2) & sz;
+                    const int key = cx | (cy << 1) | (cz << 2);
+                    if (key != corner) {
+                        bricks_data[corner] = bricks_data[key];
+                        continue;
+                    }
+                    const std::size_t b = std::size_t(bx[cx]) +
+                                          std::size_t(bricks.x) * (std::size_t(by[cy]) + std::size_t(bricks.y) * std::size_t(bz[cz]));
+                    bricks_data[corner] = frame(b, f, row);
+                }
                 glm::vec3 c[8];
                 for (int corner = 0; corner < 8; ++corner) {
-                    const int x = xs[corner & 1], y = ys[(corner >> 1) & 1], z = zs[corner >> 2];
-                    const std::size_t b = std::size_t(x >> brick_shift) +
-                                          std::size_t(bricks.x) * (std::size_t(y >> brick_shift) +
-                                                                   std::size_t(bricks.y) * std::size_t(z >> brick_shift));
-                    const std::size_t local = 3 * (std::size_t(x & mask) +
-                                                   std::size_t(brick) * (std::size_t(y & mask) + std::size_t(brick) * std::size_t(z & mask)));
-                    c[corner] = load(unit(b, group) + frame_offset + local);
+                    const int ix = corner & 1, iy = (corner >> 1) & 1, iz = corner >> 2;
+                    const std::size_t local =
+                        3 * (std::size_t(xs[ix]) + std::size_t(brick) * (std::size_t(ys[iy]) + std::size_t(brick) * std::size_t(zs[iz])));
+                    c[corner] = load(bricks_data[corner] + local);
                 }
                 v[k] = lerp3(lerp3(lerp3(c[0], c[1], fx), lerp3(c[2], c[3], fx), fy),
                              lerp3(lerp3(c[4], c[5], fx), lerp3(c[6], c[7], fx), fy), fz);
@@ -149,14 +183,11 @@ Sampler::Sampler(std::shared_ptr<const Field> field, const SamplerOptions& optio
     m.bricks = m.field->brick_counts();
     m.brick_count = std::size_t(m.bricks.x) * std::size_t(m.bricks.y) * std::size_t(m.bricks.z);
     m.frame_floats = std::size_t(m.brick) * std::size_t(m.brick) * std::size_t(m.brick) * 3;
-    m.unit_floats = m.frame_floats * std::size_t(m.frames_per_group);
-    // A power of two of slots (a mask, not a division, per lookup), at least 16, within the budget.
-    const std::size_t budget_units = options.cache_bytes / (m.unit_floats * sizeof(float));
-    std::size_t slots = 16;
-    while (slots * 2 <= budget_units) slots *= 2;
-    m.slot_mask = slots - 1;
-    m.tags.assign(slots, 0);
-    m.slots.resize(slots);
+    // As many frames per brick as the budget allows, at least 2 (the two frames a sample blends).
+    const std::size_t row_bytes = m.frame_floats * sizeof(float) * m.brick_count;
+    m.rows = std::max<std::size_t>(2, std::min<std::size_t>(options.cache_bytes / row_bytes, std::size_t(m.frame_count) + 1));
+    m.table.assign(m.rows * m.brick_count, Impl::Slot{});
+    m.storage.resize(m.table.size());
 }
 
 Sampler::~Sampler() = default;
@@ -192,11 +223,11 @@ void Sampler::decode_frame(int k, float* out) {
         throw Error("sampler decode_frame: frame " + std::to_string(k) + " out of range [0, " +
                     std::to_string(m.frame_count) + ")");
     if (out == nullptr) throw Error("sampler decode_frame: null output buffer");
-    const int group = k / m.frames_per_group, j = k % m.frames_per_group;
+    const std::size_t cache_row = (std::size_t(k) % m.rows) * m.brick_count;
     const std::size_t row = 3 * std::size_t(m.dims.x), slice = row * std::size_t(m.dims.y);
     const std::size_t b3 = std::size_t(m.brick);
     for (std::size_t b = 0; b < m.brick_count; ++b) {
-        const float* unit = m.unit(b, group) + std::size_t(j) * m.frame_floats;
+        const float* unit = m.frame(b, k, cache_row);
         const int bx = int(b % std::size_t(m.bricks.x)) * m.brick;
         const int by = int((b / std::size_t(m.bricks.x)) % std::size_t(m.bricks.y)) * m.brick;
         const int bz = int(b / (std::size_t(m.bricks.x) * std::size_t(m.bricks.y))) * m.brick;
@@ -213,8 +244,8 @@ void Sampler::decode_frame(int k, float* out) {
 const Field& Sampler::field() const { return *impl_->field; }
 const std::shared_ptr<const Field>& Sampler::field_ptr() const { return impl_->field; }
 Border Sampler::border() const { return impl_->border; }
-std::size_t Sampler::cache_capacity_units() const { return impl_->tags.size(); }
-std::size_t Sampler::cache_bytes() const { return impl_->tags.size() * impl_->unit_floats * sizeof(float); }
+std::size_t Sampler::cache_capacity_units() const { return impl_->table.size(); }
+std::size_t Sampler::cache_bytes() const { return impl_->table.size() * impl_->frame_floats * sizeof(float); }
 std::uint64_t Sampler::unit_decodes() const { return impl_->decodes; }
 
 }  // namespace loopfield
