@@ -21,7 +21,6 @@ endif()
 message(STATUS "loopfield: OpenVDB ${OpenVDB_VERSION} found: VDB caches built (loopfield::vdb)")
 
 add_library(loopfield_vdb
-  src/frame_files.cpp
   src/vdb_read.cpp
   src/vdb_report.cpp
   src/vdb_write.cpp
@@ -31,7 +30,8 @@ target_include_directories(loopfield_vdb PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # OpenVDB stays private: the public header is plain C++, so users never compile OpenVDB's headers.
-target_link_libraries(loopfield_vdb PUBLIC loopfield::core PRIVATE OpenVDB::openvdb)
+# loopfield::io finds the files of a sequence (find_frame_files), as for every other reader.
+target_link_libraries(loopfield_vdb PUBLIC loopfield::core PRIVATE loopfield::io OpenVDB::openvdb)
 target_compile_definitions(loopfield_vdb PUBLIC LOOPFIELD_HAVE_OPENVDB)
 target_compile_options(loopfield_vdb PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 

@@ -153,7 +153,7 @@ TEST_F(BlenderFire, FillGapsMakesFrame91TheMeanOf90And92) {
     const auto& r = fire().report;
     ASSERT_EQ(s.frame_count(), 15);  // 88..102
     EXPECT_EQ(r.files.size(), 14u);
-    EXPECT_EQ(r.filled_frames, std::vector<int>{91});
+    EXPECT_EQ(r.filled_frames, std::vector<long long>{91});
     EXPECT_EQ(r.frame_numbers.front(), 88);
     EXPECT_EQ(r.frame_numbers.back(), 102);
     const Frame& f90 = s.frames[at(90)];
@@ -213,7 +213,7 @@ TEST_F(BlenderFire, FrameSourceLoadsTheSameFramesOnDemand) {
     EXPECT_EQ(source.frame_count(), 15);
     EXPECT_EQ(source.grid(), fire().sequence.grid);
     EXPECT_EQ(source.fps(), fire().sequence.fps);
-    EXPECT_EQ(source.report().filled_frames, std::vector<int>{91});
+    EXPECT_EQ(source.report().filled_frames, std::vector<long long>{91});
     // Out of order, the filled frame first: each frame is the one read_vdb_sequence made.
     for (const int n : {91, 102, 88, 90, 92}) EXPECT_EQ(*source.load(at(n)), fire().sequence.frames[at(n)]) << n;
     expect_error_containing([&] { source.load(15); }, "frame 15 requested");
@@ -441,7 +441,7 @@ TEST(VdbRead, NoVelocityGridListsWhatTheFileHas) {
 TEST(VdbRead, InvalidInputsFailCleanly) {
     const std::string dir = scratch("invalid");
     expect_error_containing([&] { io::read_vdb_sequence(dir + "/nothing_%04d.vdb"); }, "no file matches");
-    expect_error_containing([&] { io::read_vdb_sequence(dir + "/absent.vdb"); }, "no such file");
+    expect_error_containing([&] { io::read_vdb_sequence(dir + "/absent.vdb"); }, "absent.vdb: file or directory does not exist");
     expect_error_containing([&] { io::read_vdb_sequence(dir); }, "no .vdb file");
     expect_error_containing([&] { io::read_vdb_sequence(dir + "/a_%4d.vdb"); }, "%d or %0Nd");
     expect_error_containing([&] { io::read_vdb_sequence(""); }, "empty");
@@ -462,6 +462,9 @@ TEST(VdbRead, DirectoryWithTwoSequencesAsksForAPattern) {
     write_raw(dir + "/fire_0001.vdb", {g});
     write_raw(dir + "/smoke_0001.vdb", {g});
     expect_error_containing([&] { io::read_vdb_sequence(dir); }, "more than one sequence");
+    expect_error_containing([&] { io::read_vdb_sequence(dir); }, "fire_%04d.vdb (1 file)");
+    expect_error_containing([&] { io::read_vdb_sequence(dir); }, "smoke_%04d.vdb (1 file)");
+    expect_error_containing([&] { io::read_vdb_sequence(dir); }, "give a pattern such as " + dir + "/");
 }
 
 // ---- writing ----

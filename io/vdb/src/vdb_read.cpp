@@ -11,8 +11,8 @@
 #include <openvdb/openvdb.h>
 #include <tbb/parallel_for.h>
 
-#include "frame_files.hpp"
 #include "loopfield/error.hpp"
+#include "loopfield/io/frame_files.hpp"
 
 namespace loopfield::io {
 
@@ -122,7 +122,7 @@ bool vec3i_meta(const openvdb::MetaMap& meta, const char* name, glm::ivec3& out)
 // What one file says before its voxels are read.
 struct FrameHeader {
     std::string path;
-    int number = 0;
+    long long number = 0;
     std::string grid_name;
     std::string grid_class;
     bool half_float = false;
@@ -139,7 +139,7 @@ VoxelBox active_box_of(const openvdb::GridBase& grid) {
     return {{b.min().x(), b.min().y(), b.min().z()}, {b.max().x(), b.max().y(), b.max().z()}};
 }
 
-FrameHeader read_header(const detail::NumberedFile& nf, const std::string& wanted) {
+FrameHeader read_header(const FrameFile& nf, const std::string& wanted) {
     FrameHeader h;
     h.path = nf.path;
     h.number = nf.number;
@@ -376,15 +376,12 @@ VdbFrameSource::VdbFrameSource(const std::string& input, const VdbReadOptions& o
     : plan_(std::make_unique<Plan>()) {
     if (options.fps != 0.0 && !(std::isfinite(options.fps) && options.fps > 0.0))
         throw Error(input + ": frame rate " + number_text(options.fps) + " must be > 0 (or 0 for the files' own)");
-    const std::vector<detail::NumberedFile> files = detail::find_frame_files(input, ".vdb");
-    const std::vector<int> missing = detail::missing_frame_numbers(files);
-    if (!missing.empty() && !options.fill_gaps) {
-        auto after = std::find_if(files.begin(), files.end(), [&](const auto& f) { return f.number > missing.front(); });
-        throw Error(input + ": frame " + std::to_string(missing.front()) + " is missing (between " + (after - 1)->path +
-                    " and " + after->path + ")" +
-                    (missing.size() > 1 ? "; " + std::to_string(missing.size()) + " frames missing in all" : "") +
-                    "; fill gaps by interpolation with --fill-gaps (fill_gaps)");
-    }
+    FrameFileOptions find;
+    find.allow_gaps = options.fill_gaps;
+    find.gap_advice = "fill gaps by interpolation with --fill-gaps (fill_gaps)";
+    const std::vector<FrameFile> files = find_frame_files(input, "vdb", find);
+    // Empty unless fill_gaps; refuses numbering no fill could bridge before any file is opened.
+    const std::vector<long long> missing = missing_frame_numbers(files);
 
     Plan& p = *plan_;
     p.headers.reserve(files.size());
@@ -425,17 +422,17 @@ VdbFrameSource::VdbFrameSource(const std::string& input, const VdbReadOptions& o
 
     for (std::size_t i = 0; i < p.headers.size(); ++i) {
         if (i > 0) {  // frames between two files exist only with fill_gaps (checked above)
-            const int prev = p.headers[i - 1].number, next = p.headers[i].number;
-            for (int n = prev + 1; n < next; ++n) {
+            const long long prev = p.headers[i - 1].number, next = p.headers[i].number;
+            for (long long n = prev + 1; n < next; ++n) {
                 p.slots.push_back({int(i) - 1, int(i), float(n - prev) / float(next - prev)});
                 r.frame_numbers.push_back(n);
-                r.filled_frames.push_back(n);
             }
         }
         p.slots.push_back({int(i), -1, 0.0f});
         r.frame_numbers.push_back(p.headers[i].number);
         r.files.push_back(p.headers[i].path);
     }
+    r.filled_frames = missing;
 }
 
 VdbFrameSource::~VdbFrameSource() = default;

@@ -97,7 +97,7 @@ std::string VdbReadReport::describe() const {
     s << "\nvdb: domain " << domain.describe() << " by rule '" << to_string(domain_rule) << "': " << domain_reason;
     if (!filled_frames.empty()) {
         s << "\nvdb: filled missing frame" << (filled_frames.size() == 1 ? "" : "s");
-        for (int f : filled_frames) s << " " << f;
+        for (long long f : filled_frames) s << " " << f;
         s << " by linear interpolation of the nearest frames";
     }
     s << "\nvdb: frame rate from " << fps_source;

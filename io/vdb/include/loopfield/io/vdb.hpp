@@ -68,17 +68,17 @@ void parse_vdb_domain(const std::string& text, VdbReadOptions& options);
 
 /// What the reader chose and found, for the terminal (describe()) and for tests.
 struct VdbReadReport {
-    std::vector<std::string> files;   ///< files read, in frame order
-    std::vector<int> frame_numbers;   ///< number of every output frame, filled ones included
-    std::vector<int> filled_frames;   ///< numbers made by interpolation (fill_gaps)
-    std::string grid_name;            ///< the velocity grid used
-    std::string grid_class;           ///< OpenVDB's name: "staggered", "fog volume", "unknown", ...
-    bool staggered = false;           ///< face values converted to voxel centres
-    bool half_float = false;          ///< stored as 16-bit floats in the file
+    std::vector<std::string> files;        ///< files read, in frame order
+    std::vector<long long> frame_numbers;  ///< number of every output frame, filled ones included
+    std::vector<long long> filled_frames;  ///< numbers made by interpolation (fill_gaps)
+    std::string grid_name;                 ///< the velocity grid used
+    std::string grid_class;                ///< OpenVDB's name: "staggered", "fog volume", "unknown", ...
+    bool staggered = false;                ///< face values converted to voxel centres
+    bool half_float = false;               ///< stored as 16-bit floats in the file
     VdbDomainRule domain_rule = VdbDomainRule::automatic;  ///< the rule actually applied
-    VoxelBox domain;                  ///< the dense domain in the files' index space
-    std::string domain_reason;        ///< why this domain, in words
-    std::string fps_source;           ///< "option", "file metadata frame_rate", "default"
+    VoxelBox domain;                       ///< the dense domain in the files' index space
+    std::string domain_reason;             ///< why this domain, in words
+    std::string fps_source;                ///< "option", "file metadata frame_rate", "default"
 
     /// Several lines: files and frames, grid, domain (with the reason), gaps filled.
     std::string describe() const;
@@ -92,7 +92,8 @@ struct VdbSequence {
 /// Reads a velocity cache. `input` is one .vdb file, a directory of .vdb files
 /// (sorted by the frame number in their names; one naming pattern only), or a
 /// pattern with one printf field (`fluid_data_%04d.vdb`, `%d`) or one run of
-/// `#` (`fluid_data_####.vdb`, zero-padded to the run's length).
+/// `#` (`fluid_data_####.vdb`, zero-padded to the run's length); see
+/// find_frame_files in loopfield/io/frame_files.hpp.
 /// The grid's transform must be a uniform, unrotated scale plus translation,
 /// the same in every file. Inactive voxels take the grid's background value.
 /// Throws Error naming the file and problem: no files, no velocity grid (the
