@@ -42,6 +42,9 @@ struct ExportArgs {
     double time = 0.0;
     std::string flowline_file, flowline_node;
     int blocks = 0, block_size = 0;
+    float vdb_tolerance = 0.0f;
+    bool vdb_half = false;
+    std::vector<std::string> vdb_options_given;  // --vdb-* options on the command line, refused for other formats
 };
 
 // The frames to export, whether a baked loop or an input sequence.
@@ -193,6 +196,9 @@ io::ExrWriteOptions exr_options(const ExportArgs& a) {
 
 void run_export(const ExportArgs& a_in) {
     ExportArgs a = a_in;
+    if (a.format != "vdb" && !a.vdb_options_given.empty())
+        throw Error("export: " + a.vdb_options_given.front() + " applies to --format vdb only, not --format " +
+                    a.format);
     const ExportSource s = open_source(a);
     if (a.name.empty()) a.name = is_asset(a.input.path) ? std::filesystem::path(a.input.path).stem().string() : "frame";
     std::error_code ec;
@@ -249,6 +255,8 @@ void run_export(const ExportArgs& a_in) {
             vdb.fps = s.fps;
             vdb.loop_length = s.loop_length;
             vdb.frame_index = k;
+            vdb.tolerance = a.vdb_tolerance;
+            vdb.half_float = a.vdb_half;
             io::write_vdb_frame(path, output_grid(box), box.frame, vdb);
 #else
             throw Error("export: this loopfield was built without OpenVDB; --format vdb is not available");
@@ -298,7 +306,18 @@ void add_export_command(CLI::App& app) {
     cmd->add_option("--flowline-node", a->flowline_node, "glTF: node or mesh name of the line in --flowline-file");
     cmd->add_option("--blocks", a->blocks, "glTF with --flowline-file: blocks to draw along the line");
     cmd->add_option("--block-size", a->block_size, "glTF with --flowline-file: block side in voxels");
-    cmd->callback([a] { run_export(*a); });
+    CLI::Option* vdb_tolerance =
+        cmd->add_option("--vdb-tolerance", a->vdb_tolerance,
+                        "VDB: voxels with |v| <= T stay inactive (background 0); the rest are stored exactly")
+            ->check(CLI::NonNegativeNumber)
+            ->capture_default_str();
+    CLI::Option* vdb_half =
+        cmd->add_flag("--vdb-half", a->vdb_half, "VDB: store 16-bit floats (half the size, ~3 decimal digits)");
+    cmd->callback([a, vdb_tolerance, vdb_half] {
+        for (const CLI::Option* o : {vdb_tolerance, vdb_half})
+            if (o->count() > 0) a->vdb_options_given.push_back(o->get_name());
+        run_export(*a);
+    });
 }
 
 const CommandRegistrar export_registrar{"export", add_export_command};

@@ -15,4 +15,8 @@ if(TARGET loopfield_cli)
     LIBS loopfield::io loopfield::core TinyGLTF::TinyGLTF)
   target_compile_definitions(loopfield_io_cli_tests PRIVATE LOOPFIELD_CLI="$<TARGET_FILE:loopfield_cli>")
   add_dependencies(loopfield_io_cli_tests loopfield_cli)
+  # export --format vdb read back (--vdb-tolerance, --vdb-half), when the OpenVDB part is built.
+  if(TARGET loopfield::vdb)
+    target_link_libraries(loopfield_io_cli_tests PRIVATE loopfield::vdb)
+  endif()
 endif()

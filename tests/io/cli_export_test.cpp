@@ -1,4 +1,5 @@
 // `loopfield export` end to end from a baked .lfld: every format, read back with loopfield::io.
+#include <algorithm>
 #include <filesystem>
 
 #include <tiny_gltf.h>
@@ -8,6 +9,9 @@
 #include "loopfield/io/exr.hpp"
 #include "loopfield/io/gltf.hpp"
 #include "loopfield/io/npy.hpp"
+#ifdef LOOPFIELD_HAVE_OPENVDB
+#include "loopfield/io/vdb.hpp"
+#endif
 #include "test_util.hpp"
 
 namespace loopfield {
@@ -136,6 +140,65 @@ TEST(CliExport, RefusalsNameTheFile) {
     EXPECT_NE(log.find("absent.lfld"), std::string::npos) << log;
     EXPECT_NE(0, test::run_cli("export " + dir + "/absent.npy --format gltf --out " + dir, &log));
     EXPECT_NE(log.find("absent.npy"), std::string::npos) << log;
+}
+
+#ifdef LOOPFIELD_HAVE_OPENVDB
+TEST(CliExport, VdbToleranceLeavesSmallVoxelsInactiveAndHalfStoresHalfFloats) {
+    const std::string dir = test::scratch_dir("cli_vdb");
+    const BakedLoop b = make_loop(dir);
+    std::string log;
+    const float tolerance = 0.6f;
+    ASSERT_EQ(0, test::run_cli("export " + b.path + " --format vdb --vdb-tolerance 0.6 --out " + dir + "/tol", &log))
+        << log;
+    const io::VdbSequence tol = io::read_vdb_sequence(dir + "/tol/fire.%04d.vdb");
+    EXPECT_FALSE(tol.report.half_float);
+    EXPECT_EQ(tol.sequence.fps, 30.0);
+    ASSERT_EQ(tol.sequence.frame_count(), 6);
+    ASSERT_EQ(tol.sequence.grid.dims, b.grid.dims);  // the full domain, however sparse the files
+    int inactive = 0, kept = 0;
+    for (std::size_t k = 0; k < 6; ++k)
+        for (std::size_t i = 0; i < b.frames[k].size(); ++i) {
+            const glm::vec3 v = b.frames[k][i];
+            const float m2 = v.x * v.x + v.y * v.y + v.z * v.z;
+            if (std::abs(m2 - tolerance * tolerance) < 1e-4f) continue;  // too close to call
+            const bool small = m2 <= tolerance * tolerance;
+            ASSERT_EQ(tol.sequence.frames[k][i], small ? glm::vec3(0.0f) : v) << "frame " << k << " voxel " << i;
+            (small ? inactive : kept) += 1;
+        }
+    EXPECT_GT(inactive, 100);  // the tolerance did something ...
+    EXPECT_GT(kept, 100);      // ... and not everything
+
+    ASSERT_EQ(0, test::run_cli("export " + b.path + " --format vdb --vdb-half --out " + dir + "/half", &log)) << log;
+    const io::VdbSequence half = io::read_vdb_sequence(dir + "/half/fire.%04d.vdb");
+    EXPECT_TRUE(half.report.half_float);
+    ASSERT_EQ(half.sequence.frame_count(), 6);
+    bool rounded = false;
+    for (std::size_t k = 0; k < 6; ++k)
+        for (std::size_t i = 0; i < b.frames[k].size(); ++i)
+            for (int c = 0; c < 3; ++c) {
+                const float in = b.frames[k][i][c], out = half.sequence.frames[k][i][c];
+                ASSERT_NEAR(out, in, 1e-3f * std::max(1.0f, std::abs(in))) << "frame " << k << " voxel " << i;
+                rounded = rounded || out != in;
+            }
+    EXPECT_TRUE(rounded);  // really 16-bit, not the exact floats
+    // Without the options every voxel is stored exactly.
+    ASSERT_EQ(0, test::run_cli("export " + b.path + " --format vdb --out " + dir + "/exact", &log)) << log;
+    const io::VdbSequence exact = io::read_vdb_sequence(dir + "/exact/fire.%04d.vdb");
+    EXPECT_EQ(exact.sequence.frames, b.frames);
+    EXPECT_NE(0, test::run_cli("export " + b.path + " --format vdb --vdb-tolerance -1 --out " + dir + "/neg", &log));
+    EXPECT_NE(log.find("--vdb-tolerance"), std::string::npos) << log;
+}
+#endif
+
+TEST(CliExport, VdbOptionsAreRefusedForOtherFormats) {
+    const std::string dir = test::scratch_dir("cli_vdb_options");
+    const BakedLoop b = make_loop(dir);
+    std::string log;
+    EXPECT_NE(0, test::run_cli("export " + b.path + " --format exr --vdb-half --out " + dir + "/exr", &log));
+    EXPECT_NE(log.find("--vdb-half applies to --format vdb only, not --format exr"), std::string::npos) << log;
+    EXPECT_NE(0, test::run_cli("export " + b.path + " --format vf --vdb-tolerance 0.1 --out " + dir + "/vf", &log));
+    EXPECT_NE(log.find("--vdb-tolerance applies to --format vdb only, not --format vf"), std::string::npos) << log;
+    EXPECT_FALSE(std::filesystem::exists(dir + "/vf"));  // refused before anything is written
 }
 
 }  // namespace
