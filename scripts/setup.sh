@@ -15,6 +15,7 @@ DEBIAN_PACKAGES=(
 )
 BUILD_DIR=${LOOPFIELD_BUILD_DIR:-build}
 JOBS=${LOOPFIELD_JOBS:-$(nproc)}
+CMAKE_ARGS=()
 
 missing=()
 for p in "${DEBIAN_PACKAGES[@]}"; do
@@ -41,9 +42,11 @@ if [[ "${1:-}" == "--python" ]]; then
     }
   fi
   .venv/bin/python -m pip install -q --disable-pip-version-check -r scripts/requirements-test.txt
+  # ctest's Python tests (the C ABI through ctypes) run with the venv's interpreter.
+  CMAKE_ARGS+=(-DPython3_EXECUTABLE="$PWD/.venv/bin/python")
 fi
 
-cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release >"$BUILD_DIR.configure.log" 2>&1 || {
+cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release "${CMAKE_ARGS[@]}" >"$BUILD_DIR.configure.log" 2>&1 || {
   cat "$BUILD_DIR.configure.log" >&2
   exit 1
 }
