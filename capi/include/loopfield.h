@@ -115,7 +115,7 @@ typedef struct lf_input_options {
     double origin[3];    /* placement for formats that carry none (.npy, plain EXR atlases): default 0, 0, 0 */
     double voxel_size;   /* default 1 */
     double fps;          /* frame rate for formats that carry none: default 24 */
-    const char* format;  /* "npy" or "exr"; NULL = from the path's extension */
+    const char* format;  /* "npy", "exr", "vf" or "fga"; NULL = from the path's extension */
     int32_t exr_tiles_x; /* plain EXR atlases without loopfield attributes: tiles per row (0 = not stated) */
     int32_t exr_slices;  /* ... and the slice count nz (0 = not stated) */
 } lf_input_options;
@@ -123,10 +123,11 @@ typedef struct lf_input_options {
 /* Fills defaults and sets size. Thread-safe. */
 LF_API lf_result LF_CALL lf_input_options_default(lf_input_options* options);
 
-/* Reads a whole sequence from files the library reads: .npy of shape (frames, nz, ny, nx, 3)
- * float32, or OpenEXR slice-atlas frames (one .exr file, a pattern such as frame.%04d.exr or
- * frame.####.exr, or a directory of .exr files; DESIGN.md "Formats at the edges").
- * `options` may be NULL (defaults). Thread-safe. */
+/* A sequence from files the library reads (DESIGN.md "Formats at the edges"): .npy of shape
+ * (frames, nz, ny, nx, 3) float32, read whole; or one file per frame, read when a frame is
+ * asked for (memory stays bounded): OpenEXR slice atlases, Unity .vf (placed by `origin` and
+ * `voxel_size`), Unreal .fga. Those take one file, a pattern (frame.%04d.exr, frame.####.vf)
+ * or a directory (then state `format`). `options` may be NULL (defaults). Thread-safe. */
 LF_API lf_result LF_CALL lf_sequence_open(uint32_t header_version, const char* path,
                                           const lf_input_options* options, lf_sequence* out);
 

@@ -6,6 +6,7 @@
 #include "handles.hpp"
 #include "loopfield/error.hpp"
 #include "loopfield/io/exr.hpp"
+#include "loopfield/io/file_source.hpp"
 #include "loopfield/io/frame_files.hpp"
 #include "loopfield/io/npy.hpp"
 #include "options.hpp"
@@ -47,22 +48,26 @@ void require_exists(const std::string& path) {
         throw Failure(LF_ERROR_IO, path + ": no such file or directory");
 }
 
-Sequence read_input(const std::string& path, const lf_input_options& o) {
+// .npy is read whole; the one-file-per-frame formats are read frame by frame, when asked.
+std::unique_ptr<FrameSource> open_input(const std::string& path, const lf_input_options& o) {
     require_exists(path);
     Grid placement;
     placement.origin = {o.origin[0], o.origin[1], o.origin[2]};
     placement.voxel_size = o.voxel_size;
     const std::string format = input_format(path, o);
-    if (format == "npy") return io::read_npy(path, placement, o.fps);
+    if (format == "npy") return std::make_unique<bridge::OwnedSource>(io::read_npy(path, placement, o.fps));
     if (format == "exr") {
         io::ExrReadOptions exr;
         exr.tiles_x = o.exr_tiles_x;
         exr.slices = o.exr_slices;
         exr.placement = placement;
         exr.fps = o.fps;
-        return io::read_exr_sequence(path, exr);
+        return io::open_exr_sequence(path, exr);
     }
-    throw Failure(LF_ERROR_INVALID_INPUT, path + ": unknown input format '" + format + "' (supported: npy, exr)");
+    if (format == "vf") return io::open_vf_sequence(path, placement, o.fps);
+    if (format == "fga") return io::open_fga_sequence(path, o.fps);
+    throw Failure(LF_ERROR_INVALID_INPUT,
+                  path + ": unknown input format '" + format + "' (supported: npy, exr, vf, fga)");
 }
 
 }  // namespace
@@ -84,7 +89,7 @@ LF_API lf_result LF_CALL lf_sequence_open(uint32_t header_version, const char* p
     check_header_version(header_version);
     require(path, "path");
     const lf_input_options o = read_struct(options, default_input_options(), "lf_input_options");
-    *out = new_sequence(std::make_unique<bridge::OwnedSource>(read_input(path, o)), path);
+    *out = new_sequence(open_input(path, o), path);
     LF_ENTRY_END(LF_ERROR_INVALID_INPUT)
 }
 

@@ -10,8 +10,8 @@ target_compile_options(loopfield_capi_c_test PRIVATE $<$<C_COMPILER_ID:GNU,Clang
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 add_test(NAME capi.c_test COMMAND loopfield_capi_c_test ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 
-# Input files through the C ABI (EXR sequences written by loopfield::io).
-loopfield_add_gtest(loopfield_capi_exr_input_test SOURCES exr_input_test.cpp LIBS loopfield::capi loopfield::io)
+# Input files through the C ABI: EXR, .fga written by loopfield::io, and Unity's own .vf files.
+loopfield_add_gtest(loopfield_capi_input_files_test SOURCES input_files_test.cpp LIBS loopfield::capi loopfield::io)
 
 # The header compiles as C++ too (engines include it from C++).
 add_executable(loopfield_capi_cxx_include cxx_include.cpp)

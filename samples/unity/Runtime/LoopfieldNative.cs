@@ -46,7 +46,7 @@ namespace Loopfield
         public double OriginX, OriginY, OriginZ;
         public double VoxelSize;
         public double Fps;
-        public IntPtr Format;       // UTF-8 "npy" / "exr", or zero: from the extension
+        public IntPtr Format;       // UTF-8 "npy", "exr", "vf", "fga", or zero: from the extension
         public int ExrTilesX;
         public int ExrSlices;
     }

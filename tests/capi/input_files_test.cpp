@@ -1,5 +1,5 @@
-// lf_sequence_open on OpenEXR slice-atlas sequences written by loopfield::io: the frames and
-// grid come back exactly, by pattern and by directory, and a plain atlas needs its layout stated.
+// lf_sequence_open on the files engines and DCC tools write: OpenEXR slice-atlas sequences (by
+// pattern and by directory), Unity .vf and Unreal .fga; frames and grids come back exactly.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "loopfield.h"
+#include "loopfield/io/box_frame.hpp"
+#include "loopfield/io/engine_formats.hpp"
 #include "loopfield/io/exr.hpp"
 
 namespace {
@@ -100,6 +102,55 @@ TEST(CapiExrInput, RefusalsNameTheProblem) {
     EXPECT_EQ(lf_sequence_open(LF_HEADER_VERSION, garbage.string().c_str(), nullptr, &s), LF_ERROR_INVALID_INPUT);
     EXPECT_NE(std::string(lf_last_error()).find("garbage.exr"), std::string::npos);
     EXPECT_EQ(s, nullptr);
+}
+
+}  // namespace
+
+namespace {
+
+// Unity's own .vf files (../shared/data/vf): one frame each, placed by the options.
+TEST(CapiEngineInput, UnityVfFile) {
+    const std::string path = std::string(LOOPFIELD_SHARED_DATA) + "/vf/Vortex01.vf";
+    lf_input_options o;
+    lf_input_options_default(&o);
+    o.voxel_size = 0.5;
+    lf_sequence s = nullptr;
+    ASSERT_EQ(lf_sequence_open(LF_HEADER_VERSION, path.c_str(), &o, &s), LF_OK) << lf_last_error();
+    const loopfield::io::BoxFrame expected = loopfield::io::read_vf(path);
+    lf_grid grid{};
+    int32_t n = 0;
+    ASSERT_EQ(lf_sequence_get_grid(s, &grid), LF_OK);
+    ASSERT_EQ(lf_sequence_get_frame_count(s, &n), LF_OK);
+    EXPECT_EQ(n, 1);
+    EXPECT_EQ(grid.dims[0], expected.dims.x);
+    EXPECT_EQ(grid.dims[2], expected.dims.z);
+    EXPECT_EQ(grid.voxel_size, 0.5);
+    const std::vector<float> got = read_frame(s, 0, 3 * expected.frame.size());
+    EXPECT_EQ(0, std::memcmp(got.data(), expected.frame.data(), got.size() * sizeof(float)));
+    EXPECT_EQ(lf_sequence_release(s), LF_OK);
+}
+
+// .fga sequences written by loopfield::io, by pattern: the grid comes from the files' box.
+TEST(CapiEngineInput, UnrealFgaPattern) {
+    const fs::path dir = fs::path(LOOPFIELD_TEST_TMP) / "fga_pattern";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const Grid g = test_grid();
+    for (int f = 0; f < 2; ++f)
+        loopfield::io::write_fga((dir / ("wind." + std::to_string(f) + ".fga")).string(),
+                                 loopfield::io::box_frame(g, test_frame(g, f)));
+    lf_sequence s = nullptr;
+    ASSERT_EQ(lf_sequence_open(LF_HEADER_VERSION, (dir / "wind.%d.fga").string().c_str(), nullptr, &s), LF_OK)
+        << lf_last_error();
+    lf_grid grid{};
+    ASSERT_EQ(lf_sequence_get_grid(s, &grid), LF_OK);
+    EXPECT_EQ(grid.dims[1], 5);
+    EXPECT_NEAR(grid.voxel_size, 0.25, 1e-9);
+    EXPECT_NEAR(grid.origin[2], 2.0, 1e-9);
+    const std::vector<float> got = read_frame(s, 1, 3 * g.voxel_count());
+    const Frame expected = test_frame(g, 1);
+    EXPECT_EQ(0, std::memcmp(got.data(), expected.data(), got.size() * sizeof(float)));
+    EXPECT_EQ(lf_sequence_release(s), LF_OK);
 }
 
 }  // namespace
