@@ -30,8 +30,9 @@ def interleaved(rounds, variants):
     total = [0.0] * len(variants)
     for v in variants:
         v(-1)
-    for r in range(rounds):
-        for i, v in enumerate(variants):
+    for r in range(rounds):  # forward, then reverse: no variant always runs after the same one
+        for i in (range(len(variants)) if r % 2 == 0 else reversed(range(len(variants)))):
+            v = variants[i]
             t0 = time.perf_counter()
             v(r)
             total[i] += time.perf_counter() - t0

@@ -27,13 +27,15 @@ using namespace loopfield;
 
 namespace {
 
-// Seconds per round of each variant. Rounds are interleaved (variant 1, 2, ..., then again)
-// so that drift in the machine's load falls on every variant alike; one warm-up round first.
+// Seconds per round of each variant. Rounds are interleaved, in forward order on even rounds
+// and reverse order on odd ones, so that drift in the machine's load and which variant last
+// filled the CPU caches fall on every variant alike; one warm-up round first.
 std::vector<double> seconds_per_round(int rounds, const std::vector<std::function<void(int)>>& variants) {
     std::vector<double> total(variants.size(), 0.0);
     for (const auto& v : variants) v(-1);
     for (int r = 0; r < rounds; ++r)
-        for (std::size_t i = 0; i < variants.size(); ++i) {
+        for (std::size_t j = 0; j < variants.size(); ++j) {
+            const std::size_t i = r % 2 ? variants.size() - 1 - j : j;
             const auto t0 = std::chrono::steady_clock::now();
             variants[i](r);
             total[i] += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
