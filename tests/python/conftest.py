@@ -1,14 +1,12 @@
+"""pytest fixtures for the C ABI (ctypes) and the module; the test data lives in lf_testdata."""
 import os
-import re
 import sys
 
-import numpy as np
 import pytest
 
 sys.path.insert(0, os.path.dirname(__file__))
 import lf_ctypes  # noqa: E402
-
-REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+from lf_testdata import REPO, header_version, make_frames  # noqa: E402
 
 # The module from a build tree configured with -DLOOPFIELD_BUILD_PYTHON=ON, when it is not installed.
 try:
@@ -17,13 +15,6 @@ except ImportError:
     _built = os.path.join(os.path.abspath(os.environ.get("LOOPFIELD_BUILD_DIR", os.path.join(REPO, "build"))), "python")
     if os.path.isdir(os.path.join(_built, "loopfield")):
         sys.path.insert(0, _built)
-
-
-def header_version():
-    """LF_HEADER_VERSION, read from the header the library was built from."""
-    text = open(os.path.join(REPO, "capi", "include", "loopfield.h")).read()
-    part = {k: int(re.search(rf"#define LF_VERSION_{k} (\d+)", text).group(1)) for k in ("MAJOR", "MINOR", "PATCH")}
-    return lf_ctypes.make_version(part["MAJOR"], part["MINOR"], part["PATCH"])
 
 
 @pytest.fixture(scope="session")
@@ -36,33 +27,6 @@ def hv():
     return header_version()
 
 
-# The test input: a smooth field on 12 x 10 x 16 voxels that changes with time (DESIGN.md layout).
-GRID = dict(dims=(12, 10, 16), origin=(-0.6, -0.5, 0.0), voxel_size=0.1)
-FLOWLINE = np.array([[0.0, 0.0, 0.05], [0.0, 0.0, 1.55]])
-BAKE = dict(loop=8, blocks=4, block_size=6)  # needs 4 + 8 - 1 = 11 frames
-
-
-def make_frames(count=14, dims=GRID["dims"]):
-    nx, ny, nz = dims
-    f = np.arange(count)[:, None, None, None]
-    z = np.arange(nz)[None, :, None, None]
-    y = np.arange(ny)[None, None, :, None]
-    x = np.arange(nx)[None, None, None, :]
-    frames = np.zeros((count, nz, ny, nx, 3), np.float32)
-    frames[..., 0] = 0.5 * np.sin(0.3 * x + 0.21 * f) + 0.1 * np.cos(0.4 * z - 0.3 * f)
-    frames[..., 1] = 0.5 * np.cos(0.2 * y - 0.13 * f) + 0.1 * np.sin(0.5 * x + 0.2 * f)
-    frames[..., 2] = 1.0 + 0.3 * np.sin(0.25 * z + 0.17 * f) * np.cos(0.3 * y)
-    return frames
-
-
 @pytest.fixture(scope="session")
 def frames():
     return make_frames()
-
-
-def random_points(count, seed=1, margin=0.3):
-    """World points over the domain and a little outside it (border handling)."""
-    rng = np.random.default_rng(seed)
-    lo = np.array(GRID["origin"]) - margin
-    hi = np.array(GRID["origin"]) + np.array(GRID["dims"]) * GRID["voxel_size"] + margin
-    return (lo + (hi - lo) * rng.random((count, 3))).astype(np.float32)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import lf_ctypes as lf
-from conftest import BAKE, FLOWLINE, GRID, random_points
+from lf_testdata import BAKE, FLOWLINE, GRID, random_points
 from test_capi_ctypes import asset_bytes, bake_options, check, encode_options, sample_batch, sequence
 
 loopfield = pytest.importorskip("loopfield")

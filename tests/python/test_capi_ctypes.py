@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import lf_ctypes as lf
-from conftest import BAKE, FLOWLINE, GRID, make_frames, random_points
+from lf_testdata import BAKE, FLOWLINE, GRID, make_frames, random_points
 
 ct = ctypes
 

@@ -8,7 +8,7 @@ import time
 import numpy as np
 import pytest
 
-from conftest import BAKE, FLOWLINE, GRID, make_frames, random_points
+from lf_testdata import BAKE, FLOWLINE, GRID, make_frames, random_points
 
 loopfield = pytest.importorskip("loopfield")
 
