@@ -204,44 +204,49 @@ def test_concurrent_python_sampling_equals_single_threaded(field):
     assert bad == []
 
 
-def _largest_main_thread_stall(work):
-    """Runs work() in a thread; returns (duration of work, largest gap between two
-    iterations of a pure-Python loop on this thread meanwhile). If work held the GIL,
-    the loop could not run during it and the gap would be about work's duration."""
+def _main_thread_ran_during(work):
+    """True if this thread executed Python while work() was inside its C++ call.
+
+    The switch interval is raised so far that the interpreter never takes the GIL from a
+    thread by itself: it changes hands only when a thread gives it up. This thread gives it
+    up on every iteration (time.sleep(0)) and counts; the worker reads the count just
+    before and just after its call. If the call held the GIL, no iteration can fall between
+    the two reads; if it released it, this thread, waiting for the GIL, runs at once.
+    No clock is involved."""
+    counter = [0]
+    seen = []
     done = threading.Event()
-    span = []
 
     def run():
-        t0 = time.perf_counter()
+        before = counter[0]
         work()
-        span.append(time.perf_counter() - t0)
+        seen.append(counter[0] - before)
         done.set()
-    t = threading.Thread(target=run)
-    last = time.perf_counter()
-    gap = 0.0
-    t.start()
-    while not done.is_set():
-        now = time.perf_counter()
-        gap = max(gap, now - last)
-        last = now
-    t.join()
-    return span[0], gap
+
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1000.0)
+    try:
+        t = threading.Thread(target=run)
+        t.start()
+        while not done.is_set():
+            counter[0] += 1
+            time.sleep(0)
+        t.join()
+    finally:
+        sys.setswitchinterval(interval)
+    return seen[0] > 0
 
 
 def test_gil_is_released_for_batch_sampling(field):
     pts = random_points(1_500_000, seed=5)
-    duration, gap = _largest_main_thread_stall(lambda: [field.sample(t, pts) for t in (0.5, 1.5)])
-    assert duration > 0.2, "the work is too short to tell"
-    assert gap < duration / 2, (gap, duration)
+    assert _main_thread_ran_during(lambda: field.sample(0.5, pts))
 
 
 def test_gil_is_released_for_bake():
     frames = make_frames(count=14, dims=(48, 40, 64))
-    duration, gap = _largest_main_thread_stall(
+    assert _main_thread_ran_during(
         lambda: loopfield.bake(frames, flowline=[[2.4, 2.0, 0.1], [2.4, 2.0, 6.3]], loop=8, blocks=4, block_size=20,
                                threads=1))
-    assert duration > 0.2, "the work is too short to tell"
-    assert gap < duration / 2, (gap, duration)
 
 
 def test_type_stubs_match_the_module():
