@@ -41,7 +41,8 @@ if(LOOPFIELD_BUILD_BENCHMARKS)
 endif()
 
 # Installation: find_package(loopfield) gives loopfield::core, loopfield::io, loopfield::vdb
-# (when built) and loopfield::capi. The Python wheel installs only its module (SKBUILD).
+# (when built) and loopfield::capi. The Python wheel installs only its module and libloopfield.so
+# beside it (SKBUILD).
 if(NOT SKBUILD)
   include(CMakePackageConfigHelpers)
   set(LOOPFIELD_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/loopfield)
