@@ -423,6 +423,14 @@ int main(int argc, char** argv) try {
                 std::fprintf(stderr, "  %s\n", format_row(rows.back()).c_str());
                 continue;
             }
+            // Baselines again beside each measurement: the machine is shared, so a ratio is only
+            // fair between runs made at the same moment.
+            auto memcpy_now = [&] {
+                return best_time(5, [&] {
+                    for (int k = 0; k < K; ++k) std::memcpy(frame_copy.data(), &in.frames[std::size_t(k)][0].x, frame_bytes);
+                }) / K;
+            };
+            const double memcpy_before = memcpy_now();
             const double decode_s = best_time(3, [&] {
                 for (int k = 0; k < K; ++k) field->decode_frame(k, frame_out.data(), 1);
             }) / K;
@@ -438,9 +446,12 @@ int main(int argc, char** argv) try {
                 for (int k = 0; k < K; ++k) sampler.decode_frame(k, frame_out.data());
             }) / K;
             auto field_batch = [&](double t, const float* p, std::size_t n, float* out) { sampler.sample_batch(t, p, n, out); };
+            const double memcpy_here = std::min(memcpy_before, memcpy_now());
             const double coherent_s = std::min(time_workload(coherent, field_batch), time_workload(coherent, field_batch));
+            const double dense_coherent_here = std::min(time_workload(coherent, dense_batch), time_workload(coherent, dense_batch));
             const std::uint64_t decodes_before = sampler.unit_decodes();
             const double random_s = std::min(time_workload(random, field_batch), time_workload(random, field_batch));
+            const double dense_random_here = std::min(time_workload(random, dense_batch), time_workload(random, dense_batch));
             json f = {{"ratio", dense_bytes / double(field->byte_size())},
                       {"bytes", field->byte_size()},
                       {"max_rel_error", e.max_rel},
@@ -448,11 +459,11 @@ int main(int argc, char** argv) try {
                       {"recorded_max_rel_error", field->max_rel_error()},
                       {"encode_mb_s", dense_bytes / 1e6 / encode_s},
                       {"decode_frame_gb_s", frame_bytes / decode_s / 1e9},
-                      {"decode_vs_memcpy", memcpy_s / decode_s},
-                      {"decode_vs_memcpy_2t", memcpy_s / decode_2t_s},
-                      {"decode_sequential_vs_memcpy", memcpy_s / sequential_s},
-                      {"sample_coherent_vs_dense", dense_coherent_s / coherent_s},
-                      {"sample_random_vs_dense", dense_random_s / random_s},
+                      {"decode_vs_memcpy", memcpy_here / decode_s},
+                      {"decode_vs_memcpy_2t", memcpy_here / decode_2t_s},
+                      {"decode_sequential_vs_memcpy", memcpy_here / sequential_s},
+                      {"sample_coherent_vs_dense", dense_coherent_here / coherent_s},
+                      {"sample_random_vs_dense", dense_random_here / random_s},
                       {"random_unit_decodes_per_step", double(sampler.unit_decodes() - decodes_before) / double(random.times.size())},
                       {"units", {{"constant", counts.constant}, {"exact", counts.exact}, {"coded", counts.coded}}}};
             report["codecs"][name][tol > 0 ? std::to_string(tol) : "exact"] = f;
@@ -479,7 +490,7 @@ int main(int argc, char** argv) try {
                         {"accuracy", limit * factor},
                         {"encode_mb_s", dense_bytes / 1e6 / z.encode_s},
                         {"decode_frame_gb_s", dense_bytes / z.decode_s / 1e9},
-                        {"decode_vs_memcpy", memcpy_s * K / z.decode_s}};
+                        {"decode_vs_memcpy", memcpy_s * K / z.decode_s}};  // whole-array decode: no random access
             }
             report["codecs"][name][std::to_string(tol)] = best;
             rows.push_back({name, tol, best});
