@@ -1,6 +1,7 @@
 #include "loopfield/bake.hpp"
 
 #include <algorithm>
+#include <cstring>
 #include <limits>
 #include <map>
 #include <sstream>
@@ -180,6 +181,17 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
     std::map<int, std::shared_ptr<const Frame>> loaded;  // input frames the current output frame reads
     Frame out(voxels);
 
+    // A cover group's voxels lie in runs along x: the unit of work, copied whole where the blocks agree.
+    struct Run {
+        std::size_t begin, end;
+        std::uint32_t group;
+    };
+    std::vector<Run> runs;
+    for (std::size_t v = 0; v < voxels; ++v) {
+        if (runs.empty() || runs.back().group != voxel_group[v]) runs.push_back({v, v, voxel_group[v]});
+        runs.back().end = v + 1;
+    }
+
     for (int t = 0; t < K; ++t) {
         if (control.cancel && control.cancel->load()) throw Cancelled();
         std::vector<std::vector<FrameWeight>> recipes(plan.group_count());
@@ -208,11 +220,19 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
             for (const FrameWeight& fw : recipes[g]) terms[g].push_back({slot_of_frame[fw.frame], fw.weight});
         }
 
-        detail::parallel_for(voxels, plan.options().threads, [&](std::size_t begin, std::size_t end) {
-            for (std::size_t v = begin; v < end; ++v) {
-                glm::vec3 acc(0.0f);
-                for (const Term& term : terms[voxel_group[v]]) acc += term.weight * frames[term.slot][v];
-                out[v] = acc;
+        detail::parallel_for(runs.size(), plan.options().threads, [&](std::size_t first, std::size_t last) {
+            for (std::size_t r = first; r < last; ++r) {
+                const Run& run = runs[r];
+                const std::vector<Term>& ts = terms[run.group];
+                if (ts.size() == 1 && ts[0].weight == 1.0f) {  // the blocks agree: an exact copy
+                    std::memcpy(&out[run.begin], frames[ts[0].slot] + run.begin, (run.end - run.begin) * sizeof(glm::vec3));
+                    continue;
+                }
+                for (std::size_t v = run.begin; v < run.end; ++v) {
+                    glm::vec3 acc(0.0f);
+                    for (const Term& term : ts) acc += term.weight * frames[term.slot][v];
+                    out[v] = acc;
+                }
             }
         });
         sink(t, out);
