@@ -5,7 +5,7 @@ find_package(pybind11 2.10 CONFIG REQUIRED)
 
 pybind11_add_module(loopfield_python MODULE src/module.cpp)
 target_link_libraries(loopfield_python PRIVATE loopfield_bridge loopfield::core)
-target_compile_options(loopfield_python PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+loopfield_warnings(loopfield_python)
 if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
   target_link_options(loopfield_python PRIVATE "LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/src/module.map")
   set_target_properties(loopfield_python PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/module.map)

@@ -8,23 +8,18 @@ add_library(loopfield_bridge STATIC
 )
 target_include_directories(loopfield_bridge PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)
 target_link_libraries(loopfield_bridge PUBLIC loopfield::core)
-target_compile_options(loopfield_bridge PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+loopfield_warnings(loopfield_bridge)
 set_target_properties(loopfield_bridge PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-add_library(loopfield_capi SHARED
+loopfield_add_library(capi SHARED SOURCES
   src/errors.cpp
   src/options.cpp
   src/api_sequence.cpp
   src/api_bake.cpp
   src/api_field.cpp
 )
-add_library(loopfield::capi ALIAS loopfield_capi)
-target_include_directories(loopfield_capi PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(loopfield_capi PRIVATE loopfield_bridge loopfield::core loopfield::io)
 target_compile_definitions(loopfield_capi PRIVATE LOOPFIELD_CAPI_BUILD)
-target_compile_options(loopfield_capi PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 set_target_properties(loopfield_capi PROPERTIES
   OUTPUT_NAME loopfield
   C_VISIBILITY_PRESET hidden CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
@@ -44,7 +39,6 @@ if(SKBUILD)
   install(TARGETS loopfield_capi LIBRARY DESTINATION loopfield)
 else()
   # In the project's export set, as loopfield::capi for find_package(loopfield).
-  set_target_properties(loopfield_capi PROPERTIES EXPORT_NAME capi)
   install(TARGETS loopfield_capi EXPORT loopfieldTargets
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -1,4 +1,4 @@
-add_library(loopfield_core
+loopfield_add_library(core SOURCES
   src/atomic_file.cpp
   src/bake.cpp
   src/flowline.cpp
@@ -7,14 +7,9 @@ add_library(loopfield_core
   src/pipeline.cpp
   src/schedule.cpp
 )
-add_library(loopfield::core ALIAS loopfield_core)
-target_include_directories(loopfield_core PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 find_package(nlohmann_json REQUIRED)
 target_link_libraries(loopfield_core PUBLIC glm::glm PRIVATE Threads::Threads nlohmann_json::nlohmann_json)
 target_compile_definitions(loopfield_core PRIVATE LOOPFIELD_VERSION_STRING="${PROJECT_VERSION}")
-target_compile_options(loopfield_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 set_target_properties(loopfield_core PROPERTIES OUTPUT_NAME loopfield_core
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 

@@ -3,7 +3,7 @@ find_package(OpenEXR REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(nlohmann_json REQUIRED)
 
-add_library(loopfield_io
+loopfield_add_library(io SOURCES
   src/npy.cpp
   src/frame_files.cpp
   src/exr.cpp
@@ -14,13 +14,8 @@ add_library(loopfield_io
   src/gltf_scene.cpp
   src/streamline.cpp
 )
-add_library(loopfield::io ALIAS loopfield_io)
-target_include_directories(loopfield_io PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(loopfield_io PUBLIC loopfield::core
   PRIVATE OpenEXR::OpenEXR TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
-target_compile_options(loopfield_io PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 
 # OpenVDB caches: an optional part with its own switch (LOOPFIELD_WITH_OPENVDB).
 if(LOOPFIELD_WITH_OPENVDB AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/vdb/CMakeLists.txt)

@@ -4,7 +4,7 @@ if(NOT TARGET loopfield_capi)
 endif()
 add_executable(loopfield_capi_bench capi_bench.cpp)
 target_link_libraries(loopfield_capi_bench PRIVATE loopfield::capi loopfield::core)
-target_compile_options(loopfield_capi_bench PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+loopfield_warnings(loopfield_capi_bench)
 
 if(TARGET loopfield_python)
   find_package(Python3 COMPONENTS Interpreter)

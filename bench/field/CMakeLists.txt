@@ -5,4 +5,4 @@ target_include_directories(loopfield_field_bench PRIVATE ${PROJECT_SOURCE_DIR}/t
 target_link_libraries(loopfield_field_bench PRIVATE loopfield::core loopfield::io zfp::zfp nlohmann_json::nlohmann_json)
 target_compile_definitions(loopfield_field_bench PRIVATE
   LOOPFIELD_SZ3_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/sz3_baseline.py")
-target_compile_options(loopfield_field_bench PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+loopfield_warnings(loopfield_field_bench)

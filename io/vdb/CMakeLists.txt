@@ -20,20 +20,15 @@ if(NOT TARGET OpenVDB::openvdb)
 endif()
 message(STATUS "loopfield: OpenVDB ${OpenVDB_VERSION} found: VDB caches built (loopfield::vdb)")
 
-add_library(loopfield_vdb
+loopfield_add_library(vdb SOURCES
   src/vdb_read.cpp
   src/vdb_report.cpp
   src/vdb_write.cpp
 )
-add_library(loopfield::vdb ALIAS loopfield_vdb)
-target_include_directories(loopfield_vdb PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # OpenVDB stays private: the public header is plain C++, so users never compile OpenVDB's headers.
 # loopfield::io finds the files of a sequence (find_frame_files), as for every other reader.
 target_link_libraries(loopfield_vdb PUBLIC loopfield::core PRIVATE loopfield::io OpenVDB::openvdb)
 target_compile_definitions(loopfield_vdb PUBLIC LOOPFIELD_HAVE_OPENVDB)
-target_compile_options(loopfield_vdb PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 
 # OpenVDB as found here, for tests and benchmarks that inspect files with OpenVDB itself
 # (an imported target found in this directory is not visible from tests/ or bench/).

@@ -22,5 +22,5 @@ target_link_libraries(loopfield_cli PRIVATE loopfield::core loopfield::io loopfi
 if(TARGET loopfield::vdb)
   target_link_libraries(loopfield_cli PRIVATE loopfield::vdb)
 endif()
-target_compile_options(loopfield_cli PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+loopfield_warnings(loopfield_cli)
 install(TARGETS loopfield_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
