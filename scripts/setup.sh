@@ -46,8 +46,9 @@ if [[ "${1:-}" == "--python" ]]; then
   CMAKE_ARGS+=(-DPython3_EXECUTABLE="$PWD/.venv/bin/python")
 fi
 
-cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release "${CMAKE_ARGS[@]}" >"$BUILD_DIR.configure.log" 2>&1 || {
-  cat "$BUILD_DIR.configure.log" >&2
+mkdir -p "$BUILD_DIR"
+cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release "${CMAKE_ARGS[@]}" >"$BUILD_DIR/configure.log" 2>&1 || {
+  cat "$BUILD_DIR/configure.log" >&2
   exit 1
 }
 cmake --build "$BUILD_DIR" -j "$JOBS"
