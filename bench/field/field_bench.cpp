@@ -464,7 +464,7 @@ int main(int argc, char** argv) try {
                       {"decode_sequential_vs_memcpy", memcpy_here / sequential_s},
                       {"sample_coherent_vs_dense", dense_coherent_here / coherent_s},
                       {"sample_random_vs_dense", dense_random_here / random_s},
-                      {"random_unit_decodes_per_step", double(sampler.unit_decodes() - decodes_before) / double(random.times.size())},
+                      {"random_unit_decodes_per_step", double(sampler.unit_decodes() - decodes_before) / double(2 * random.times.size())},
                       {"units", {{"constant", counts.constant}, {"exact", counts.exact}, {"coded", counts.coded}}}};
             report["codecs"][name][tol > 0 ? std::to_string(tol) : "exact"] = f;
             rows.push_back({name, tol, f});
