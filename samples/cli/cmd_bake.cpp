@@ -1,8 +1,10 @@
 // `loopfield bake INPUT --out OUTPUT ...` and `loopfield metrics LOOPED --input INPUT`.
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <sstream>
 
+#include "auto_flowline.hpp"
 #include "commands.hpp"
 #include "input.hpp"
 #include "loopfield/bake.hpp"
@@ -42,6 +44,7 @@ struct BakeArgs {
     std::string codec;
     double tolerance = 0.0;
     const CLI::Option* tolerance_option = nullptr;  // tells a given --tolerance from none
+    const CLI::Option* block_size_option = nullptr;
     BakeOptions options;
 
     bool tolerance_given() const { return tolerance_option && tolerance_option->count() > 0; }
@@ -72,8 +75,9 @@ void run_bake(const BakeArgs& a) {
             throw Error("bake: give --flowline or --flowline-file, not both");
         if (a.flowline.empty() && a.flowline_file.empty())
             throw Error("bake: the staggered schedule needs --flowline \"x,y,z x,y,z ...\" or --flowline-file FILE.gltf");
-        options.flowline = a.flowline_file.empty() ? parse_flowline(a.flowline)
-                                                   : io::read_gltf_flowline(a.flowline_file, a.flowline_node);
+        if (a.flowline != "auto")
+            options.flowline = a.flowline_file.empty() ? parse_flowline(a.flowline)
+                                                       : io::read_gltf_flowline(a.flowline_file, a.flowline_node);
     }
     const bool to_asset = ends_with(a.out, ".lfld");
     if (!to_asset && !ends_with(a.out, ".npy"))
@@ -83,6 +87,20 @@ void run_bake(const BakeArgs& a) {
     const EncodeOptions encode = to_asset ? encode_options(a) : EncodeOptions{};
     // Read on demand: the bake holds only the input frames the current output frame reads.
     const std::unique_ptr<FrameSource> source = open_input(a.input);
+    if (options.schedule.kind == ScheduleKind::staggered && a.flowline == "auto") {
+        // From the frames the plan will read (as many as the input has, if it is short: the plan says so).
+        const int span = Schedule(options.schedule, options.blocks).span();
+        const int first = std::min(options.schedule.start, source->frame_count() - 1);
+        const AutoFlowLine picked =
+            pick_flowline(*source, first, std::min(span, source->frame_count() - first), options.blocks);
+        options.flowline = picked.line;
+        if (a.block_size_option->count() == 0) options.block_size = picked.block_size;
+        std::printf("flowline auto: %zu points from (%g, %g, %g) to (%g, %g, %g), blocks of %d voxels cover %.0f%% of "
+                    "the kinetic energy\n",
+                    picked.line.points.size(), picked.line.points.front().x, picked.line.points.front().y,
+                    picked.line.points.front().z, picked.line.points.back().x, picked.line.points.back().y,
+                    picked.line.points.back().z, options.block_size, 100.0 * picked.energy_covered);
+    }
     const BakePlan plan(source->grid(), options);
     std::printf("input   %s: %d frames, %s\n", a.input.path.c_str(), source->frame_count(),
                 describe(source->grid()).c_str());
@@ -123,9 +141,13 @@ void add_bake_command(CLI::App& app) {
     cmd->add_option("--blend", s.blend, "Crossfade length B in frames (default K/2)");
     cmd->add_option("--step", s.step, "Staggered phase step per block")->capture_default_str();
     cmd->add_option("--blocks", args->options.blocks, "Number of blocks n along the flow line")->capture_default_str();
-    cmd->add_option("--block-size", args->options.block_size, "Block side b in voxels")->capture_default_str();
+    args->block_size_option = cmd->add_option("--block-size", args->options.block_size,
+                                              "Block side b in voxels (with --flowline auto: picked to cover the flow)")
+                                  ->capture_default_str();
     cmd->add_option("--fill", args->fill, "Voxels no block covers: zero | simple | nearest")->capture_default_str();
-    cmd->add_option("--flowline", args->flowline, "Flow line, world coordinates: \"x,y,z x,y,z ...\"");
+    cmd->add_option("--flowline", args->flowline,
+                    "Flow line, world coordinates: \"x,y,z x,y,z ...\", or auto: up the centre of the flow's kinetic "
+                    "energy, layer by layer along z");
     cmd->add_option("--flowline-file", args->flowline_file, "Flow line from a glTF line (.gltf or .glb)");
     cmd->add_option("--flowline-node", args->flowline_node, "The glTF node or mesh to take the line from");
     cmd->add_option("--threads", args->options.threads, "Worker threads (0: all cores)")->capture_default_str();

@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "demo_flowline.hpp"
+#include "auto_flowline.hpp"
 #include "loopfield/atomic_file.hpp"
 #include "loopfield/bake.hpp"
 #include "loopfield/error.hpp"
@@ -143,7 +143,8 @@ void run_demo(const DemoArgs& a) {
     const DemoInput input = simulate_or_reuse(a, span);
     const Grid& grid = input.frames.grid;
 
-    const DemoFlowLine auto_line = pick_plume_flowline(input.frames, n);
+    SequenceSource source(input.frames);
+    const AutoFlowLine auto_line = pick_flowline(source, 0, input.frames.frame_count(), n);
     std::printf("flowline  %s (plume centre per layer; blocks of %d voxels cover %.0f%% of its kinetic energy)\n",
                 flowline_text(auto_line.line).c_str(), auto_line.block_size, 100.0 * auto_line.energy_covered);
 
@@ -158,7 +159,6 @@ void run_demo(const DemoArgs& a) {
     std::vector<Loop> loops = {{"simple", ScheduleKind::simple, {214, 39, 40}, {}, {}},
                                {"crossfade", ScheduleKind::crossfade, {255, 127, 14}, {}, {}},
                                {"staggered", ScheduleKind::staggered, {31, 119, 180}, {}, {}}};
-    SequenceSource source(input.frames);
     const std::vector<const Frame*> window = frame_pointers(input.frames);
     MetricsTable table;
     table.add("input", measure_loop(grid, window, window, false));

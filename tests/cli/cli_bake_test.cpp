@@ -68,3 +68,33 @@ TEST(CliBake, MetricsRanksTheSimpleLoopWorst) {
     // The simple loop of a ramp jumps by 3 frames at once: seam ratio 3.
     EXPECT_NE(log.find("3.000"), std::string::npos) << log;
 }
+
+TEST(CliBake, AutoFlowLineFollowsTheFlowAndSizesTheBlocks) {
+    // A rising 3 x 3 column centred on voxel (5, 3) of a 12 x 8 x 16 grid, still air elsewhere.
+    Sequence in;
+    in.grid.dims = {12, 8, 16};
+    for (int f = 0; f < 12; ++f) {
+        Frame frame(in.grid.voxel_count(), glm::vec3(0.0f));
+        for (int z = 0; z < 16; ++z)
+            for (int y = 2; y <= 4; ++y)
+                for (int x = 4; x <= 6; ++x) frame[in.grid.index(x, y, z)] = glm::vec3(0.0f, 0.0f, 1.0f + 0.01f * f);
+        in.frames.push_back(frame);
+    }
+    const std::string input = test_tmp("cli_auto_in.npy");
+    io::write_npy(input, in);
+    std::string log;
+    ASSERT_EQ(0, run_cli("bake " + input + " --out " + test_tmp("cli_auto.npy") + " --loop 4 --blocks 5 --flowline auto",
+                         &log))
+        << log;
+    // The line runs up the column's centre (world x = 5.5, y = 3.5), from the first layer's centre to the last's;
+    // the column fits in a square of radius 1, so b = ceil(2 * 1) + 1 = 3, raised to the minimum of 4.
+    EXPECT_NE(log.find("flowline auto: 9 points from (5.5, 3.5, 0.5) to (5.5, 3.5, 15.5), blocks of 4 voxels"),
+              std::string::npos)
+        << log;
+    // An explicit --block-size wins over the picked one.
+    ASSERT_EQ(0, run_cli("bake " + input + " --out " + test_tmp("cli_auto.npy") +
+                             " --loop 4 --blocks 5 --flowline auto --block-size 6",
+                         &log))
+        << log;
+    EXPECT_NE(log.find("5 blocks of 6 voxels"), std::string::npos) << log;
+}

@@ -1,4 +1,4 @@
-#include "demo_flowline.hpp"
+#include "auto_flowline.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,13 +10,18 @@
 
 namespace loopfield::cli {
 
-DemoFlowLine pick_plume_flowline(const Sequence& seq, int blocks) {
-    const Grid& g = seq.grid;
-    if (seq.frames.empty()) throw Error("demo: no frames to find the plume in");
+AutoFlowLine pick_flowline(FrameSource& frames, int first, int count, int blocks) {
+    const Grid& g = frames.grid();
+    if (count < 1 || first < 0 || first + count > frames.frame_count())
+        throw Error("flowline auto: frames [" + std::to_string(first) + ", " + std::to_string(first + count) +
+                    ") are not inside the input's " + std::to_string(frames.frame_count()));
     const glm::ivec3 d = g.dims;
     std::vector<double> energy(g.voxel_count(), 0.0);
-    for (const Frame& f : seq.frames)
-        for (std::size_t v = 0; v < f.size(); ++v) energy[v] += double(glm::dot(f[v], f[v]));
+    for (int i = first; i < first + count; ++i) {
+        const std::shared_ptr<const Frame> f = frames.load(i);
+        validate_frame(g, *f, "input frame " + std::to_string(i));
+        for (std::size_t v = 0; v < f->size(); ++v) energy[v] += double(glm::dot((*f)[v], (*f)[v]));
+    }
 
     std::vector<double> layer_energy(std::size_t(d.z), 0.0);
     std::vector<glm::dvec2> centroid(std::size_t(d.z), glm::dvec2(0.5 * (d.x - 1), 0.5 * (d.y - 1)));
@@ -31,7 +36,7 @@ DemoFlowLine pick_plume_flowline(const Sequence& seq, int blocks) {
         if (layer_energy[std::size_t(z)] > 0) centroid[std::size_t(z)] = sum / layer_energy[std::size_t(z)];
     }
     const double busiest = *std::max_element(layer_energy.begin(), layer_energy.end());
-    if (!(busiest > 0)) throw Error("demo: the plume has no motion to follow");
+    if (!(busiest > 0)) throw Error("flowline auto: the input frames hold no motion to follow");
     int z0 = 0, z1 = d.z - 1;
     while (layer_energy[std::size_t(z0)] < 0.05 * busiest) ++z0;
     while (layer_energy[std::size_t(z1)] < 0.05 * busiest) --z1;
@@ -45,7 +50,7 @@ DemoFlowLine pick_plume_flowline(const Sequence& seq, int blocks) {
         smooth[std::size_t(z)] = s / double(count);
     }
 
-    DemoFlowLine out;
+    AutoFlowLine out;
     const int points = std::min(9, z1 - z0 + 1);
     for (int i = 0; i < std::max(points, 2); ++i) {
         const int z = points > 1 ? z0 + int(std::lround(double(i) * (z1 - z0) / double(points - 1))) : z0 + i;
