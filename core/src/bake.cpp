@@ -240,16 +240,19 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
     }
 }
 
+Sequence bake_sequence(FrameSource& input, const BakePlan& plan, const BakeControl& control) {
+    Sequence out;
+    out.grid = input.grid();
+    out.fps = input.fps();
+    out.frames.reserve(std::size_t(plan.loop()));
+    bake(input, plan, [&](int, const Frame& frame) { out.frames.push_back(frame); }, control);
+    return out;
+}
+
 Sequence bake_sequence(const Sequence& input, const BakeOptions& options, const BakeControl& control) {
     input.grid.validate();
-    const BakePlan plan(input.grid, options);
     SequenceSource source(input);
-    Sequence out;
-    out.grid = input.grid;
-    out.fps = input.fps;
-    out.frames.reserve(std::size_t(plan.loop()));
-    bake(source, plan, [&](int, const Frame& frame) { out.frames.push_back(frame); }, control);
-    return out;
+    return bake_sequence(source, BakePlan(input.grid, options), control);
 }
 
 }  // namespace loopfield

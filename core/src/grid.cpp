@@ -59,12 +59,16 @@ void Sequence::validate() const {
     for (std::size_t f = 0; f < frames.size(); ++f) validate_frame(grid, frames[f], "frame " + std::to_string(f));
 }
 
+SequenceSource::SequenceSource(const Sequence& sequence)
+    : sequence_(std::shared_ptr<const Sequence>{}, &sequence) {}  // non-owning: the caller keeps it alive
+
+SequenceSource::SequenceSource(Sequence&& sequence) : sequence_(std::make_shared<const Sequence>(std::move(sequence))) {}
+
 std::shared_ptr<const Frame> SequenceSource::load(int index) {
     if (index < 0 || index >= frame_count())
         throw Error("input frame " + std::to_string(index) + " requested, the sequence has " +
                     std::to_string(frame_count()) + " frames");
-    // Non-owning: the sequence outlives the source by contract.
-    return std::shared_ptr<const Frame>(std::shared_ptr<const Frame>{}, &sequence_.frames[std::size_t(index)]);
+    return std::shared_ptr<const Frame>(sequence_, &sequence_->frames[std::size_t(index)]);
 }
 
 }  // namespace loopfield

@@ -15,10 +15,12 @@ void check_frames(const Grid& grid, const std::vector<const Frame*>& frames, con
     if (frames.size() < min_count)
         throw Error(std::string("metrics: ") + what + " has " + std::to_string(frames.size()) + " frames, needs at least " +
                     std::to_string(min_count));
-    for (std::size_t f = 0; f < frames.size(); ++f)
+    for (std::size_t f = 0; f < frames.size(); ++f) {
         if (!frames[f] || frames[f]->size() != grid.voxel_count())
             throw Error(std::string("metrics: ") + what + " frame " + std::to_string(f) + " does not match the grid (" +
                         describe(grid) + ")");
+        validate_frame(grid, *frames[f], std::string("metrics: ") + what + " frame " + std::to_string(f));
+    }
 }
 
 double median(std::vector<double> v) {

@@ -117,10 +117,7 @@ void run_bake(const BakeArgs& a) {
                     100.0 * field->max_rel_error());
         return;
     }
-    Sequence looped;
-    looped.grid = source->grid();
-    looped.fps = source->fps();
-    bake(*source, plan, [&](int, const Frame& f) { looped.frames.push_back(f); }, control);
+    const Sequence looped = bake_sequence(*source, plan, control);
     progress.reset();
     io::write_npy(a.out, looped);
     std::printf("wrote   %s (%d frames)\n", a.out.c_str(), looped.frame_count());

@@ -178,11 +178,8 @@ void run_demo(const DemoArgs& a) {
         o.threads = a.threads;
         const BakePlan plan(grid, o);
         std::printf("bake      %s\n", plan.summary().c_str());
-        l.looped.grid = grid;
-        l.looped.fps = input.frames.fps;
         Progress progress(l.name);
-        bake(source, plan, [&](int, const Frame& f) { l.looped.frames.push_back(f); },
-             {[&](int done, int total) { progress.update(done, total); }, nullptr});
+        l.looped = bake_sequence(source, plan, {[&](int done, int total) { progress.update(done, total); }, nullptr});
         l.provenance = bake_provenance_json(plan, source, "loopfield demo plume, seed " + std::to_string(a.seed));
         // Each loop against the input frames its own bake read.
         l.metrics = measure_loop(grid, frame_pointers(l.looped), frame_pointers(input.frames, 0, plan.required_frames()));

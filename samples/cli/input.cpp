@@ -46,20 +46,6 @@ std::unique_ptr<io::FileFrameSource> open_file_sequence(const InputOptions& o, c
     return nullptr;
 }
 
-// A sequence read whole (npy, vdb), owned by its source.
-class OwnedSequenceSource final : public FrameSource {
-public:
-    explicit OwnedSequenceSource(Sequence s) : sequence_(std::move(s)), view_(sequence_) {}
-    const Grid& grid() const override { return sequence_.grid; }
-    double fps() const override { return sequence_.fps; }
-    int frame_count() const override { return sequence_.frame_count(); }
-    std::shared_ptr<const Frame> load(int index) override { return view_.load(index); }
-
-private:
-    Sequence sequence_;
-    SequenceSource view_;
-};
-
 }  // namespace
 
 std::string input_formats() {
@@ -136,7 +122,7 @@ Sequence load_input(const InputOptions& o) {
 
 std::unique_ptr<FrameSource> open_input(const InputOptions& o) {
     if (auto files = open_file_sequence(o, input_format(o))) return files;
-    return std::make_unique<OwnedSequenceSource>(load_input(o));
+    return std::make_unique<SequenceSource>(load_input(o));  // read whole, owned by its source
 }
 
 }  // namespace loopfield::cli

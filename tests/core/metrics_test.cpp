@@ -56,4 +56,8 @@ TEST(Metrics, RefusesBadInput) {
     const Sequence other = uniform_sequence({2, 2, 3}, {{0, 0, 0}, {1, 0, 0}});
     EXPECT_ERROR_WITH(measure_loop(in.grid, frame_pointers(in), frame_pointers(other)), "input frame 0 does not match");
     EXPECT_ERROR_WITH(frame_pointers(in, 1, 5), "are not inside");
+    Sequence nan = in;
+    nan.frames[1][3].y = std::nanf("");
+    EXPECT_ERROR_WITH(measure_loop(in.grid, frame_pointers(in), frame_pointers(nan)),
+                      "metrics: input frame 1: voxel (1, 1, 0) has vy = nan");
 }

@@ -98,7 +98,9 @@ public:
 /// input frame it reads (no NaN or Inf).
 void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const BakeControl& control = {});
 
-/// Convenience: bake a sequence in memory into K frames (grid and fps of the input).
+/// Bakes into K dense frames in memory (the input's grid and fps).
+Sequence bake_sequence(FrameSource& input, const BakePlan& plan, const BakeControl& control = {});
+/// The same for a sequence in memory, planning with `options`.
 Sequence bake_sequence(const Sequence& input, const BakeOptions& options, const BakeControl& control = {});
 
 }  // namespace loopfield

@@ -83,17 +83,19 @@ public:
     virtual std::shared_ptr<const Frame> load(int index) = 0;
 };
 
-/// A FrameSource over a Sequence held in memory (no copies).
+/// A FrameSource over a Sequence in memory: viewed (the sequence must outlive the
+/// source) or owned (moved in; frames handed out keep it alive). No frame is copied.
 class SequenceSource final : public FrameSource {
 public:
-    explicit SequenceSource(const Sequence& sequence) : sequence_(sequence) {}
-    const Grid& grid() const override { return sequence_.grid; }
-    double fps() const override { return sequence_.fps; }
-    int frame_count() const override { return sequence_.frame_count(); }
+    explicit SequenceSource(const Sequence& sequence);
+    explicit SequenceSource(Sequence&& sequence);
+    const Grid& grid() const override { return sequence_->grid; }
+    double fps() const override { return sequence_->fps; }
+    int frame_count() const override { return sequence_->frame_count(); }
     std::shared_ptr<const Frame> load(int index) override;
 
 private:
-    const Sequence& sequence_;
+    std::shared_ptr<const Sequence> sequence_;
 };
 
 }  // namespace loopfield
