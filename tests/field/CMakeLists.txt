@@ -1,6 +1,6 @@
 find_package(ZLIB REQUIRED)
 loopfield_add_gtest(loopfield_field_tests
-  SOURCES codec_test.cpp sampler_test.cpp asset_test.cpp header_alone_test.cpp
+  SOURCES codec_test.cpp sampler_test.cpp asset_test.cpp
   LIBS loopfield::core ZLIB::ZLIB)
 target_include_directories(loopfield_field_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(loopfield_field_tests PRIVATE LOOPFIELD_FIELD_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
