@@ -7,7 +7,6 @@
 #include "loopfield/pipeline.hpp"
 #include "options.hpp"
 #include "source_pipeline.hpp"
-#include "sources.hpp"
 
 using namespace loopfield;
 using namespace loopfield::capi;
@@ -85,7 +84,7 @@ LF_API lf_result LF_CALL lf_bake(lf_sequence input, const lf_bake_options* optio
     BakeProgress progress(c);
     std::lock_guard<std::mutex> lock(in.mutex);
     std::shared_ptr<const Field> field = bake_field(*in.source, plan, e, progress.control(), in.name);
-    if (progress.cancelled()) throw Cancelled();
+    progress.throw_if_cancelled();
     *out = new_field_handle(std::move(field), to_sampler_options(default_field_options()));
     LF_ENTRY_END(LF_ERROR_INVALID_INPUT)
 }
@@ -99,10 +98,10 @@ LF_API lf_result LF_CALL lf_bake_to_sequence(lf_sequence input, const lf_bake_op
     const BakePlan plan = make_plan(in, c);
     BakeProgress progress(c);
     std::lock_guard<std::mutex> lock(in.mutex);
-    Sequence looped = bridge::bake_dense(*in.source, plan, progress.control());
-    if (progress.cancelled()) throw Cancelled();
+    Sequence looped = bake_sequence(*in.source, plan, progress.control());
+    progress.throw_if_cancelled();
     auto handle = std::make_unique<lf_sequence_t>();
-    handle->source = std::make_unique<bridge::OwnedSource>(std::move(looped));
+    handle->source = std::make_unique<SequenceSource>(std::move(looped));
     *out = handle.release();
     LF_ENTRY_END(LF_ERROR_INVALID_INPUT)
 }

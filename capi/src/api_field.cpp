@@ -1,6 +1,8 @@
 // loopfield C ABI — baked fields: open, save, query, sample, decode.
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cmath>
-#include <cstdio>
 #include <string>
 
 #include "errors.hpp"
@@ -18,14 +20,32 @@ lf_field_t& deref(lf_field field) {
     return *field;
 }
 
-void require_readable(const char* path) {
-    std::FILE* f = std::fopen(path, "rb");
-    if (!f) throw Failure(LF_ERROR_IO, std::string(path) + ": cannot be opened for reading");
-    std::fclose(f);
-}
+// "nan", "inf" or "-inf", for messages about a non-finite value.
+std::string non_finite_name(double v) { return std::isnan(v) ? "nan" : v < 0 ? "-inf" : "inf"; }
 
 void require_finite_time(double t) {
-    if (!std::isfinite(t)) throw Failure(LF_ERROR_INVALID_ARGUMENT, "t is " + std::to_string(t) + ", not finite");
+    if (!std::isfinite(t)) throw Failure(LF_ERROR_INVALID_ARGUMENT, "t is " + non_finite_name(t) + ", not finite");
+}
+
+void require_finite_point(const float* xyz) {
+    for (int i = 0; i < 3; ++i)
+        if (!std::isfinite(xyz[i]))
+            throw Failure(LF_ERROR_INVALID_ARGUMENT,
+                          "xyz[" + std::to_string(i) + "] is " + non_finite_name(xyz[i]) + ", not a finite coordinate");
+}
+
+// Field::open reports every failure as Error. One it met opening the file (missing, unreadable)
+// is LF_ERROR_IO, anything past that INVALID_ASSET: the file is probed again only after a failure,
+// to classify it, never to decide whether to open it.
+std::shared_ptr<const Field> open_field_file(const char* path) {
+    try {
+        return Field::open(path);
+    } catch (const Error& e) {
+        const int fd = ::open(path, O_RDONLY | O_CLOEXEC);
+        if (fd < 0) throw Failure(LF_ERROR_IO, e.what());
+        ::close(fd);
+        throw;
+    }
 }
 
 // Frame k and a caller buffer of `count` elements for 3 * voxels values.
@@ -59,8 +79,7 @@ LF_API lf_result LF_CALL lf_field_open(uint32_t header_version, const char* path
     check_header_version(header_version);
     require(path, "path");
     const SamplerOptions s = to_sampler_options(read_struct(options, default_field_options(), "lf_field_options"));
-    require_readable(path);
-    *out = new_field_handle(Field::open(path), s);
+    *out = new_field_handle(open_field_file(path), s);
     LF_ENTRY_END(LF_ERROR_INVALID_ASSET)
 }
 
@@ -72,14 +91,7 @@ LF_API lf_result LF_CALL lf_field_open_memory(uint32_t header_version, const voi
     check_header_version(header_version);
     require(data, "data");
     const SamplerOptions s = to_sampler_options(read_struct(options, default_field_options(), "lf_field_options"));
-    BufferMode mode;
-    if (buffer_mode == LF_BUFFER_COPY)
-        mode = BufferMode::copy;
-    else if (buffer_mode == LF_BUFFER_BORROW)
-        mode = BufferMode::borrow;
-    else
-        throw Failure(LF_ERROR_INVALID_ARGUMENT, "buffer_mode is " + std::to_string(buffer_mode) +
-                                                     ", not LF_BUFFER_COPY (0) or LF_BUFFER_BORROW (1)");
+    const BufferMode mode = to_buffer_mode(buffer_mode);
     if (mode == BufferMode::borrow && reinterpret_cast<std::uintptr_t>(data) % 8 != 0)
         throw Failure(LF_ERROR_INVALID_ARGUMENT, "a borrowed asset must be 8-byte aligned");
     *out = new_field_handle(Field::from_memory(data, std::size_t(bytes), mode), s);
@@ -141,6 +153,7 @@ LF_API lf_result LF_CALL lf_sample(lf_field field, double t, const float* xyz, f
     require(xyz, "xyz");
     require(out, "out");
     require_finite_time(t);
+    require_finite_point(xyz);
     bridge::SamplerPool::Lease sampler(f.samplers);
     const glm::vec3 v = sampler->sample(t, glm::dvec3(xyz[0], xyz[1], xyz[2]));
     out[0] = v.x;

@@ -55,7 +55,7 @@ std::unique_ptr<FrameSource> open_input(const std::string& path, const lf_input_
     placement.origin = {o.origin[0], o.origin[1], o.origin[2]};
     placement.voxel_size = o.voxel_size;
     const std::string format = input_format(path, o);
-    if (format == "npy") return std::make_unique<bridge::OwnedSource>(io::read_npy(path, placement, o.fps));
+    if (format == "npy") return std::make_unique<SequenceSource>(io::read_npy(path, placement, o.fps));
     if (format == "exr") {
         io::ExrReadOptions exr;
         exr.tiles_x = o.exr_tiles_x;
@@ -101,26 +101,15 @@ LF_API lf_result LF_CALL lf_sequence_from_memory(uint32_t header_version, const 
     *out = nullptr;
     check_header_version(header_version);
     require(data, "data");
-    if (buffer_mode != LF_BUFFER_COPY && buffer_mode != LF_BUFFER_BORROW)
-        throw Failure(LF_ERROR_INVALID_ARGUMENT, "buffer_mode is " + std::to_string(buffer_mode) +
-                                                     ", not LF_BUFFER_COPY (0) or LF_BUFFER_BORROW (1)");
-    const Grid g = to_grid(grid);
-    try {
-        g.validate();
-    } catch (const Error& e) {
-        throw Failure(LF_ERROR_INVALID_ARGUMENT, e.what());
-    }
-    const std::size_t needed = std::size_t(frame_count > 0 ? frame_count : 0) * 3 * g.voxel_count();
-    if (frame_count >= 1 && float_count < needed)
-        throw Failure(LF_ERROR_BUFFER_TOO_SMALL, "float_count is " + std::to_string(float_count) + ", " +
-                                                     std::to_string(frame_count) + " frames of " + describe(g) +
-                                                     " need " + std::to_string(needed));
-    auto borrowed = std::make_unique<bridge::BorrowedSource>(g, fps, data, std::size_t(float_count), frame_count);
-    if (buffer_mode == LF_BUFFER_BORROW) {
+    const BufferMode mode = to_buffer_mode(buffer_mode);
+    // Grid, fps, frame count and float_count are checked by the source (float_count: BufferTooSmall).
+    auto borrowed =
+        std::make_unique<bridge::BorrowedSource>(to_grid(grid), fps, data, std::size_t(float_count), frame_count);
+    if (mode == BufferMode::borrow) {
         *out = new_sequence(std::move(borrowed));
     } else {
         Sequence copy;
-        copy.grid = g;
+        copy.grid = borrowed->grid();
         copy.fps = fps;
         copy.frames.reserve(std::size_t(frame_count));
         for (int i = 0; i < frame_count; ++i) copy.frames.push_back(*borrowed->load(i));
@@ -129,7 +118,7 @@ LF_API lf_result LF_CALL lf_sequence_from_memory(uint32_t header_version, const 
         } catch (const Error& e) {
             throw Failure(LF_ERROR_INVALID_INPUT, e.what());
         }
-        *out = new_sequence(std::make_unique<bridge::OwnedSource>(std::move(copy)));
+        *out = new_sequence(std::make_unique<SequenceSource>(std::move(copy)));
     }
     LF_ENTRY_END(LF_ERROR_INVALID_ARGUMENT)
 }

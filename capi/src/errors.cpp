@@ -4,6 +4,7 @@
 
 #include "loopfield/bake.hpp"
 #include "loopfield/error.hpp"
+#include "sources.hpp"
 
 namespace loopfield::capi {
 namespace {
@@ -24,6 +25,9 @@ lf_result fail_from_exception(const char* function, lf_result error_code) noexce
         message = e.what();
     } catch (const Cancelled& e) {
         code = LF_ERROR_CANCELLED;
+        message = e.what();
+    } catch (const bridge::BufferTooSmall& e) {
+        code = LF_ERROR_BUFFER_TOO_SMALL;
         message = e.what();
     } catch (const Error& e) {
         code = error_code;

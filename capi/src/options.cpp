@@ -132,6 +132,13 @@ SamplerOptions to_sampler_options(const lf_field_options& o) {
     return s;
 }
 
+BufferMode to_buffer_mode(std::int32_t buffer_mode) {
+    if (buffer_mode == LF_BUFFER_COPY) return BufferMode::copy;
+    if (buffer_mode == LF_BUFFER_BORROW) return BufferMode::borrow;
+    throw Failure(LF_ERROR_INVALID_ARGUMENT, "buffer_mode is " + std::to_string(buffer_mode) +
+                                                 ", not LF_BUFFER_COPY (0) or LF_BUFFER_BORROW (1)");
+}
+
 lf_metrics from_metrics(const LoopMetrics& m) {
     lf_metrics o{};
     o.size = sizeof(o);

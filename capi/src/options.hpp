@@ -25,6 +25,8 @@ lf_field_options default_field_options();
 BakeOptions to_bake_options(const lf_bake_options& options);
 EncodeOptions to_encode_options(const lf_encode_options& options);
 SamplerOptions to_sampler_options(const lf_field_options& options);
+/// LF_BUFFER_COPY or LF_BUFFER_BORROW; throws Failure(LF_ERROR_INVALID_ARGUMENT) on any other value.
+BufferMode to_buffer_mode(std::int32_t buffer_mode);
 
 lf_metrics from_metrics(const LoopMetrics& metrics);
 
@@ -32,8 +34,11 @@ lf_metrics from_metrics(const LoopMetrics& metrics);
 struct BakeProgress {
     explicit BakeProgress(const lf_bake_options& options);
     BakeControl control();
-    /// True once the callback asked to stop (also after the last frame: the bake then counts as cancelled).
-    bool cancelled() const { return cancel_.load(); }
+    /// After the bake: throws Cancelled if the callback asked to stop. bake() checks only before
+    /// each frame, so a stop asked for by the last frame's callback is honoured here.
+    void throw_if_cancelled() const {
+        if (cancel_.load()) throw Cancelled();
+    }
 
 private:
     lf_progress_fn callback_;

@@ -4,15 +4,6 @@
 
 namespace loopfield::bridge {
 
-Sequence bake_dense(FrameSource& input, const BakePlan& plan, const BakeControl& control) {
-    Sequence out;
-    out.grid = input.grid();
-    out.fps = input.fps();
-    out.frames.reserve(std::size_t(plan.loop()));
-    bake(input, plan, [&](int, const Frame& frame) { out.frames.push_back(frame); }, control);
-    return out;
-}
-
 std::shared_ptr<const Field> encode_source(FrameSource& frames, const EncodeOptions& encode) {
     FieldEncoder encoder(frames.grid(), frames.frame_count(), frames.fps(), encode);
     for (int i = 0; i < frames.frame_count(); ++i) encoder.add_frame(*frames.load(i));

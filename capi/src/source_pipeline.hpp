@@ -1,19 +1,15 @@
-// loopfield C ABI / Python — what both front ends need beyond core's bake_field
-// (loopfield/pipeline.hpp): a dense bake, encoding a source, metrics over sources.
+// loopfield C ABI / Python — what both front ends need beyond core's bake_field and
+// bake_sequence (loopfield/pipeline.hpp, bake.hpp): encoding a source, metrics over sources.
 #pragma once
 
 #include <memory>
 #include <string>
 
-#include "loopfield/bake.hpp"
 #include "loopfield/codec.hpp"
 #include "loopfield/field.hpp"
 #include "loopfield/metrics.hpp"
 
 namespace loopfield::bridge {
-
-/// Bakes into K dense frames (the input's grid and fps).
-Sequence bake_dense(FrameSource& input, const BakePlan& plan, const BakeControl& control);
 
 /// Encodes every frame of `frames` (K = its frame count); provenance "{}".
 std::shared_ptr<const Field> encode_source(FrameSource& frames, const EncodeOptions& encode);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "loopfield/error.hpp"
 
@@ -31,24 +32,19 @@ std::vector<std::shared_ptr<const Frame>> load_frames(FrameSource& source, int f
     return frames;
 }
 
-OwnedSource::OwnedSource(Sequence sequence) : sequence_(std::make_shared<const Sequence>(std::move(sequence))) {}
-
-std::shared_ptr<const Frame> OwnedSource::load(int index) {
-    check_frame_index(*this, index);
-    // Aliasing: the frame shares ownership of the whole sequence, no copy.
-    return std::shared_ptr<const Frame>(sequence_, &sequence_->frames[std::size_t(index)]);
-}
-
 BorrowedSource::BorrowedSource(const Grid& grid, double fps, const float* data, std::size_t float_count,
                                int frame_count)
     : grid_(grid), fps_(fps), data_(data), frame_count_(frame_count) {
     validate_grid_and_fps(grid, fps);
     if (frame_count < 1) throw Error("frame_count: " + std::to_string(frame_count) + ", must be at least 1");
     if (!data) throw Error("frame data: null pointer");
-    const std::size_t needed = std::size_t(frame_count) * 3 * grid.voxel_count();
-    if (float_count < needed)
-        throw Error("frame data: " + std::to_string(float_count) + " floats given, " + std::to_string(frame_count) +
-                    " frames of " + describe(grid) + " need " + std::to_string(needed));
+    const std::size_t per_frame = 3 * grid.voxel_count();  // fits: Grid::validate bounds the bytes of a frame
+    const std::string given = "float_count is " + std::to_string(float_count) + ", " + std::to_string(frame_count) +
+                              " frames of " + describe(grid) + " need ";
+    if (per_frame > std::numeric_limits<std::size_t>::max() / std::size_t(frame_count))
+        throw BufferTooSmall(given + "more than " + std::to_string(std::numeric_limits<std::size_t>::max()));
+    const std::size_t needed = std::size_t(frame_count) * per_frame;
+    if (float_count < needed) throw BufferTooSmall(given + std::to_string(needed));
 }
 
 std::shared_ptr<const Frame> BorrowedSource::load(int index) {

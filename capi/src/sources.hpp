@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "loopfield/error.hpp"
 #include "loopfield/field.hpp"
 #include "loopfield/grid.hpp"
 
@@ -14,25 +15,19 @@ namespace loopfield::bridge {
 /// Throws Error naming the problem: an invalid grid, or an fps that is not finite and > 0.
 void validate_grid_and_fps(const Grid& grid, double fps);
 
-/// A sequence held by the source itself; frames are handed out without copies.
-class OwnedSource final : public FrameSource {
+/// A caller's array that holds fewer values than the call needs (the C ABI's LF_ERROR_BUFFER_TOO_SMALL).
+class BufferTooSmall : public Error {
 public:
-    explicit OwnedSource(Sequence sequence);
-    const Grid& grid() const override { return sequence_->grid; }
-    double fps() const override { return sequence_->fps; }
-    int frame_count() const override { return sequence_->frame_count(); }
-    std::shared_ptr<const Frame> load(int index) override;
-
-private:
-    std::shared_ptr<const Sequence> sequence_;
+    using Error::Error;
 };
 
 /// `frame_count` contiguous frames of 3 * voxels floats at `data`, read in place: the
 /// caller keeps them alive and unchanged. Each load copies one frame.
 class BorrowedSource final : public FrameSource {
 public:
-    /// Throws Error if the grid or fps is invalid, frame_count < 1, data is null, or
-    /// `float_count` is less than frame_count * 3 * voxels (naming both numbers).
+    /// Throws Error if the grid or fps is invalid, frame_count < 1 or data is null, and
+    /// BufferTooSmall if `float_count` is less than frame_count * 3 * voxels (naming both
+    /// numbers; a product past SIZE_MAX fits no buffer).
     BorrowedSource(const Grid& grid, double fps, const float* data, std::size_t float_count, int frame_count);
     const Grid& grid() const override { return grid_; }
     double fps() const override { return fps_; }

@@ -174,6 +174,18 @@ static void test_bad_input(void) {
     CHECK_RESULT(lf_sequence_from_memory(LF_HEADER_VERSION, &g, 24.0, input, 100, FRAMES, LF_BUFFER_COPY, &s),
                  LF_ERROR_BUFFER_TOO_SMALL);
     CHECK(strstr(lf_last_error(), "float_count is 100") != NULL);
+    {
+        /* 2^24 frames of 2^40 voxels: 3 * 2^64 floats, which wraps to 0 in size_t unless checked. */
+        lf_grid huge = test_grid();
+        huge.dims[0] = 1 << 14;
+        huge.dims[1] = 1 << 14;
+        huge.dims[2] = 1 << 12;
+        CHECK_RESULT(lf_sequence_from_memory(LF_HEADER_VERSION, &huge, 24.0, input, 1, 1 << 24, LF_BUFFER_BORROW, &s),
+                     LF_ERROR_BUFFER_TOO_SMALL);
+        CHECK(s == NULL);
+        CHECK(strstr(lf_last_error(), "float_count is 1, 16777216 frames") != NULL);
+        CHECK(strstr(lf_last_error(), "need more than") != NULL);
+    }
     CHECK_RESULT(lf_sequence_from_memory(LF_HEADER_VERSION, &g, 24.0, input, sizeof input / sizeof input[0], FRAMES, 7,
                                          &s),
                  LF_ERROR_INVALID_ARGUMENT);
@@ -262,6 +274,14 @@ static void test_bake_sample_and_assets(const char* tmp) {
     CHECK_RESULT(lf_bake(s, &o, &e, &f2), LF_ERROR_CANCELLED);
     CHECK(f2 == NULL);
     CHECK(progress.calls == 3);
+    /* A stop asked for by the last frame's callback still cancels, with no field or sequence. */
+    progress.calls = 0;
+    progress.cancel_at = K;
+    CHECK_RESULT(lf_bake(s, &o, &e, &f2), LF_ERROR_CANCELLED);
+    CHECK(f2 == NULL && progress.calls == K);
+    progress.calls = 0;
+    CHECK_RESULT(lf_bake_to_sequence(s, &o, &looped), LF_ERROR_CANCELLED);
+    CHECK(looped == NULL && progress.calls == K);
     o.progress = NULL;
 
     info.size = sizeof info;
@@ -330,6 +350,23 @@ static void test_bake_sample_and_assets(const char* tmp) {
         CHECK_RESULT(lf_sample_batch(f, 2.0, NULL, 1, batch), LF_ERROR_NULL_POINTER);
         CHECK_RESULT(lf_sample(f, NAN, p, v), LF_ERROR_INVALID_ARGUMENT);
         CHECK_RESULT(lf_sample(f, INFINITY, p, v), LF_ERROR_INVALID_ARGUMENT);
+        CHECK(strstr(lf_last_error(), "t is inf") != NULL);
+        /* A non-finite point is the caller's argument, named by its index; the batch gives NaN for it. */
+        {
+            float bad[3];
+            memcpy(bad, p, sizeof bad);
+            bad[1] = NAN;
+            CHECK_RESULT(lf_sample(f, 2.0, bad, w), LF_ERROR_INVALID_ARGUMENT);
+            CHECK(strstr(lf_last_error(), "lf_sample: xyz[1] is nan") != NULL);
+            bad[1] = p[1];
+            bad[2] = -INFINITY;
+            CHECK_RESULT(lf_sample(f, 2.0, bad, w), LF_ERROR_INVALID_ARGUMENT);
+            CHECK(strstr(lf_last_error(), "xyz[2] is -inf") != NULL);
+            points[4] = INFINITY;
+            CHECK_OK(lf_sample_batch(f, 2.0, points, 2, batch));
+            CHECK(memcmp(batch, v, sizeof v) == 0);
+            CHECK(isnan(batch[3]) && isnan(batch[4]) && isnan(batch[5]));
+        }
     }
 
     /* Save, open from a path and from memory (copied and borrowed): the same asset bytes. */
@@ -376,6 +413,24 @@ static void test_bake_sample_and_assets(const char* tmp) {
                      LF_ERROR_INVALID_ARGUMENT);
     }
     CHECK_RESULT(lf_field_open(LF_HEADER_VERSION, "/nonexistent/x.lfld", NULL, &f3), LF_ERROR_IO);
+    CHECK(strstr(lf_last_error(), "/nonexistent/x.lfld") != NULL);
+    CHECK(strstr(lf_last_error(), "No such file or directory") != NULL); /* the system's reason is kept */
+    CHECK(f3 == NULL);
+    {
+        /* A file that opens but holds no asset is the asset's fault, not I/O. */
+        FILE* garbage;
+        snprintf(path, sizeof path, "%s/capi_c_test_garbage.lfld", tmp);
+        garbage = fopen(path, "wb");
+        CHECK(garbage != NULL);
+        if (garbage) {
+            fwrite(input, sizeof(float), 1024, garbage);
+            fclose(garbage);
+        }
+        CHECK_RESULT(lf_field_open(LF_HEADER_VERSION, path, NULL, &f3), LF_ERROR_INVALID_ASSET);
+        CHECK(strstr(lf_last_error(), path) != NULL);
+        CHECK(f3 == NULL);
+        remove(path);
+    }
     CHECK_RESULT(lf_field_save(f, "/nonexistent/dir/x.lfld"), LF_ERROR_IO);
 
     /* Retain / release: the field lives until the last release. */
