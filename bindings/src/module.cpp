@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cerrno>
+#include <climits>
 #include <cstring>
 #include <optional>
 #include <sstream>
@@ -45,12 +46,20 @@ struct FrameArray {
 
 FrameArray frame_array(const py::handle& frames, const std::string& what, const std::vector<double>& origin,
                        double voxel_size) {
-    FrameArray f;
-    f.array = FloatArray::ensure(frames);
-    if (!f.array) throw Error(what + ": expected a float32 array of shape (frames, nz, ny, nx, 3)");
-    if (f.array.ndim() != 5 || f.array.shape(4) != 3)
-        throw Error(what + ": expected shape (frames, nz, ny, nx, 3), got " + shape_string(f.array));
+    // The shape is checked on the array as given, before a conversion could copy a huge one.
+    const py::array given = py::array::ensure(frames);
+    if (!given) throw Error(what + ": expected a float32 array of shape (frames, nz, ny, nx, 3)");
+    if (given.ndim() != 5 || given.shape(4) != 3)
+        throw Error(what + ": expected shape (frames, nz, ny, nx, 3), got " + shape_string(given));
+    const char* axis_names[4] = {"frames", "nz", "ny", "nx"};
+    for (int i = 0; i < 4; ++i)
+        if (given.shape(i) > INT_MAX)
+            throw Error(what + ": axis " + std::to_string(i) + " (" + axis_names[i] + ") has " +
+                        std::to_string(given.shape(i)) + " entries, more than " + std::to_string(INT_MAX));
     if (origin.size() != 3) throw Error("origin: expected 3 values (x, y, z), got " + std::to_string(origin.size()));
+    FrameArray f;
+    f.array = FloatArray::ensure(given);
+    if (!f.array) throw Error(what + ": expected a float32 array of shape (frames, nz, ny, nx, 3)");
     f.frames = int(f.array.shape(0));
     f.grid.dims = {int(f.array.shape(3)), int(f.array.shape(2)), int(f.array.shape(1))};
     f.grid.origin = {origin[0], origin[1], origin[2]};
@@ -221,13 +230,23 @@ private:
     bridge::SamplerPool samplers_;
 };
 
+// The border modes by name, in enum order (core names Fill and Codec, not Border).
+const std::pair<Border, const char*> border_names[] = {{Border::clamp, "clamp"}, {Border::zero, "zero"}};
+
 Border parse_border(const std::string& name) {
-    if (name == "clamp") return Border::clamp;
-    if (name == "zero") return Border::zero;
-    throw Error("border: '" + name + "' is not one of clamp, zero");
+    std::string known;
+    for (const auto& [border, text] : border_names) {
+        if (name == text) return border;
+        known += (known.empty() ? "" : ", ") + std::string(text);
+    }
+    throw Error("border: '" + name + "' is not one of " + known);
 }
 
-const char* border_name(Border b) { return b == Border::clamp ? "clamp" : "zero"; }
+const char* border_name(Border b) {
+    for (const auto& [border, text] : border_names)
+        if (border == b) return text;
+    throw Error("border: unknown mode " + std::to_string(int(b)));
+}
 
 std::string repr_field(const PyField& f) {
     const Field& x = f.field();
@@ -265,8 +284,12 @@ PYBIND11_MODULE(_loopfield, m) {
     const BakeOptions bd;
     const ScheduleOptions& sd = bd.schedule;
     const EncodeOptions ed;
+    const Grid gd;
+    const Sequence qd;
+    const SamplerOptions samd;
     const std::string schedule_default = to_string(sd.kind), fill_default = to_string(bd.fill),
-                      codec_default = codec_name(ed.codec);
+                      codec_default = codec_name(ed.codec), border_default = border_name(samd.border);
+    const std::vector<double> origin_default{gd.origin.x, gd.origin.y, gd.origin.z};
 
     // Cancelled is registered last, so it is tried before its base Error.
     const py::exception<Error>& error = py::register_exception<Error>(m, "Error", PyExc_ValueError);
@@ -368,10 +391,10 @@ PYBIND11_MODULE(_loopfield, m) {
         py::arg("frames"), py::kw_only(), py::arg("loop") = sd.loop, py::arg("schedule") = schedule_default,
         py::arg("flowline") = py::none(), py::arg("blocks") = bd.blocks, py::arg("block_size") = bd.block_size,
         py::arg("fill") = fill_default, py::arg("start") = sd.start, py::arg("blend") = sd.blend, py::arg("step") = sd.step,
-        py::arg("threads") = 0, py::arg("origin") = std::vector<double>{0, 0, 0}, py::arg("voxel_size") = 1.0,
-        py::arg("fps") = 24.0, py::arg("codec") = codec_default, py::arg("tolerance") = ed.tolerance, py::arg("brick") = ed.brick,
+        py::arg("threads") = bd.threads, py::arg("origin") = origin_default, py::arg("voxel_size") = gd.voxel_size,
+        py::arg("fps") = qd.fps, py::arg("codec") = codec_default, py::arg("tolerance") = ed.tolerance, py::arg("brick") = ed.brick,
         py::arg("frames_per_group") = ed.frames_per_group, py::arg("zstd_level") = ed.zstd_level, py::arg("progress") = py::none(),
-        py::arg("border") = "clamp",
+        py::arg("border") = border_default,
         "Bakes a seamless loop of `loop` frames from frames (F, nz, ny, nx, 3) and compresses it into a Field.");
 
     m.def(
@@ -405,8 +428,8 @@ PYBIND11_MODULE(_loopfield, m) {
         py::arg("frames"), py::kw_only(), py::arg("loop") = sd.loop, py::arg("schedule") = schedule_default,
         py::arg("flowline") = py::none(), py::arg("blocks") = bd.blocks, py::arg("block_size") = bd.block_size,
         py::arg("fill") = fill_default, py::arg("start") = sd.start, py::arg("blend") = sd.blend, py::arg("step") = sd.step,
-        py::arg("threads") = 0, py::arg("origin") = std::vector<double>{0, 0, 0}, py::arg("voxel_size") = 1.0,
-        py::arg("fps") = 24.0, py::arg("progress") = py::none(),
+        py::arg("threads") = bd.threads, py::arg("origin") = origin_default, py::arg("voxel_size") = gd.voxel_size,
+        py::arg("fps") = qd.fps, py::arg("progress") = py::none(),
         "Bakes the loop into K dense frames, an array (K, nz, ny, nx, 3) float32 (no compression).");
 
     m.def(
@@ -425,10 +448,10 @@ PYBIND11_MODULE(_loopfield, m) {
             }
             return std::make_shared<PyField>(std::move(field), b);
         },
-        py::arg("frames"), py::kw_only(), py::arg("origin") = std::vector<double>{0, 0, 0},
-        py::arg("voxel_size") = 1.0, py::arg("fps") = 24.0, py::arg("codec") = codec_default, py::arg("tolerance") = ed.tolerance,
-        py::arg("brick") = ed.brick, py::arg("frames_per_group") = ed.frames_per_group, py::arg("threads") = 0, py::arg("zstd_level") = ed.zstd_level,
-        py::arg("border") = "clamp", "Compresses frames (K, nz, ny, nx, 3) that already loop into a Field.");
+        py::arg("frames"), py::kw_only(), py::arg("origin") = origin_default, py::arg("voxel_size") = gd.voxel_size,
+        py::arg("fps") = qd.fps, py::arg("codec") = codec_default, py::arg("tolerance") = ed.tolerance,
+        py::arg("brick") = ed.brick, py::arg("frames_per_group") = ed.frames_per_group, py::arg("threads") = ed.threads,
+        py::arg("zstd_level") = ed.zstd_level, py::arg("border") = border_default, "Compresses frames (K, nz, ny, nx, 3) that already loop into a Field.");
 
     m.def(
         "open",
@@ -449,28 +472,40 @@ PYBIND11_MODULE(_loopfield, m) {
             }
             return std::make_shared<PyField>(Field::open(py::str(path)), b);
         },
-        py::arg("source"), py::kw_only(), py::arg("border") = "clamp",
+        py::arg("source"), py::kw_only(), py::arg("border") = border_default,
         "Opens an .lfld asset from a path (str or os.PathLike) or from its bytes.");
 
     m.def(
         "metrics",
-        [](const py::object& loop, const py::handle& input, const std::vector<double>& origin, double voxel_size,
-           int start, int count, bool periodic) {
-            std::vector<double> o = origin;
-            double h = voxel_size;
+        [gd, qd](const py::object& loop, const py::handle& input, const std::optional<std::vector<double>>& origin,
+                 const std::optional<double>& voxel_size, int start, int count, bool periodic) {
+            Grid place = gd;  // where the input lies: the field's grid, else the caller's placement
+            if (origin) {
+                if (origin->size() != 3)
+                    throw Error("origin: expected 3 values (x, y, z), got " + std::to_string(origin->size()));
+                place.origin = {(*origin)[0], (*origin)[1], (*origin)[2]};
+            }
+            if (voxel_size) place.voxel_size = *voxel_size;
             if (py::isinstance<PyField>(loop)) {  // measure a field against input on the field's grid
                 const Grid& g = loop.cast<PyField&>().field().grid();
-                o = {g.origin.x, g.origin.y, g.origin.z};
-                h = g.voxel_size;
+                if (origin && place.origin != g.origin)
+                    throw Error("metrics: origin differs from the field's (" + describe(g) +
+                                "); leave origin out to measure on the field's grid");
+                if (voxel_size && place.voxel_size != g.voxel_size)
+                    throw Error("metrics: voxel_size " + std::to_string(*voxel_size) + " differs from the field's (" +
+                                describe(g) + "); leave voxel_size out to measure on the field's grid");
+                place = g;
             }
-            const FrameArray in = frame_array(input, "input", o, h);
-            bridge::BorrowedSource input_source = borrowed_source(in, 24.0);
+            const FrameArray in =
+                frame_array(input, "input", {place.origin.x, place.origin.y, place.origin.z}, place.voxel_size);
+            const double fps = qd.fps;  // metrics do not depend on the rate
+            bridge::BorrowedSource input_source = borrowed_source(in, fps);
             FrameArray keep;
-            std::unique_ptr<FrameSource> loop_frames = loop_source(loop, in.grid, 24.0, keep);
+            std::unique_ptr<FrameSource> loop_frames = loop_source(loop, in.grid, fps, keep);
             py::gil_scoped_release nogil;
             return bridge::measure_sources(*loop_frames, input_source, start, count, periodic);
         },
-        py::arg("loop"), py::arg("input"), py::kw_only(), py::arg("origin") = std::vector<double>{0, 0, 0},
-        py::arg("voxel_size") = 1.0, py::arg("start") = sd.start, py::arg("count") = 0, py::arg("periodic") = true,
+        py::arg("loop"), py::arg("input"), py::kw_only(), py::arg("origin") = py::none(),
+        py::arg("voxel_size") = py::none(), py::arg("start") = sd.start, py::arg("count") = 0, py::arg("periodic") = true,
         "Measures a loop (a Field or frames (K, nz, ny, nx, 3)) against input frames [start, start + count).");
 }

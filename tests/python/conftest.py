@@ -6,7 +6,7 @@ import pytest
 
 sys.path.insert(0, os.path.dirname(__file__))
 import lf_ctypes  # noqa: E402
-from lf_testdata import REPO, header_version, make_frames  # noqa: E402
+from lf_testdata import REPO, make_frames  # noqa: E402
 
 # The module from a build tree configured with -DLOOPFIELD_BUILD_PYTHON=ON, when it is not installed.
 try:
@@ -24,7 +24,7 @@ def lib():
 
 @pytest.fixture(scope="session")
 def hv():
-    return header_version()
+    return lf_ctypes.header_version()
 
 
 @pytest.fixture(scope="session")

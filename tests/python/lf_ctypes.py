@@ -4,6 +4,7 @@ the structs with the C field order (capi/include/loopfield.h)."""
 import ctypes
 import ctypes.util
 import os
+import re
 
 c_int32, c_uint32, c_uint64, c_double, c_float, c_void_p = (
     ctypes.c_int32, ctypes.c_uint32, ctypes.c_uint64, ctypes.c_double, ctypes.c_float, ctypes.c_void_p)
@@ -151,9 +152,20 @@ def declare(lib):
     return lib
 
 
-def header_version(lib=None):
-    """The version this binding was written against: the header's."""
-    return make_version(0, 1, 0)
+HEADER = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "capi", "include", "loopfield.h")
+
+
+def header_version_parts():
+    """(major, minor, patch): LF_VERSION_* of the header this binding declares (capi/include/loopfield.h)."""
+    with open(HEADER) as f:
+        text = f.read()
+    return tuple(int(re.search(rf"^#define LF_VERSION_{k} (\d+)", text, re.M).group(1))
+                 for k in ("MAJOR", "MINOR", "PATCH"))
+
+
+def header_version():
+    """LF_HEADER_VERSION: the version this binding was written against, the header's."""
+    return make_version(*header_version_parts())
 
 
 def float_ptr(array):

@@ -1,19 +1,9 @@
 """Test data shared by the Python tests: a small time-varying field, its grid and bake settings."""
 import os
-import re
 
 import numpy as np
 
-import lf_ctypes
-
 REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-
-
-def header_version():
-    """LF_HEADER_VERSION, read from the header the library was built from."""
-    text = open(os.path.join(REPO, "capi", "include", "loopfield.h")).read()
-    part = {k: int(re.search(rf"#define LF_VERSION_{k} (\d+)", text).group(1)) for k in ("MAJOR", "MINOR", "PATCH")}
-    return lf_ctypes.make_version(part["MAJOR"], part["MINOR"], part["PATCH"])
 
 
 # A smooth field on 12 x 10 x 16 voxels that changes with time (DESIGN.md layout).

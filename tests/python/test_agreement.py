@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import lf_ctypes as lf
-from lf_testdata import BAKE, FLOWLINE, GRID, random_points
+from lf_testdata import BAKE, FLOWLINE, GRID, make_frames, random_points
 from test_capi_ctypes import asset_bytes, bake_options, check, encode_options, sample_batch, sequence
 
 loopfield = pytest.importorskip("loopfield")
@@ -46,3 +46,17 @@ def test_bake_and_sampling_agree_to_the_bit(lib, hv, frames, codec, schedule):
             m.seam_ratio, m.worst_step, m.energy_retention, m.divergence_ratio)
     finally:
         handles.close()
+
+
+def test_the_module_defaults_are_the_c_abis(lib):
+    # Both take their defaults from the core's structs (Grid, Sequence, SamplerOptions, BakeOptions).
+    io = lf.InputOptions()
+    check(lib, lib.lf_input_options_default(ct.byref(io)))
+    fo = lf.FieldOptions()
+    check(lib, lib.lf_field_options_default(ct.byref(fo)))
+    bo = lf.BakeOptions()
+    check(lib, lib.lf_bake_options_default(ct.byref(bo)))
+    f = loopfield.encode(make_frames(count=8), codec="raw")
+    assert f.origin == tuple(io.origin) and f.voxel_size == io.voxel_size and f.fps == io.fps
+    assert f.border == ["clamp", "zero"][fo.border] == loopfield.open(f.to_bytes()).border
+    assert loopfield.bake.__doc__.splitlines()[0].count(f"threads: int = {bo.threads}") == 1

@@ -123,7 +123,13 @@ def test_version_and_result_names(lib, hv):
     assert lib.lf_result_string(len(lf.RESULTS)) == b"LF_ERROR_UNKNOWN"
 
 
-@pytest.mark.parametrize("version", [lf.make_version(1, 0, 0), lf.make_version(0, 2, 0), lf.make_version(7, 1, 0)])
+MAJOR, MINOR, PATCH = lf.header_version_parts()
+
+
+# Another major (older or newer), or a newer minor of this major.
+@pytest.mark.parametrize("version", [lf.make_version(MAJOR + 1, 0, 0), lf.make_version(MAJOR, MINOR + 1, 0),
+                                     lf.make_version(MAJOR + 7, MINOR, PATCH)] +
+                         ([lf.make_version(MAJOR - 1, MINOR, PATCH)] if MAJOR > 0 else []))
 def test_wrong_header_version_is_refused_everywhere(lib, frames, version, tmp_path):
     g = grid_struct()
     s, f = lf.Seq(1), lf.Fld(1)
@@ -597,6 +603,13 @@ def test_sampling(lib, hv, handles, frames):
     for t in (float("nan"), float("inf"), -float("inf")):
         check(lib, lib.lf_sample(f, t, lf.float_ptr(p), lf.float_ptr(v)), lf.LF_ERROR_INVALID_ARGUMENT)
         check(lib, lib.lf_sample_batch(f, t, lf.float_ptr(pts), 5, lf.float_ptr(ref)), lf.LF_ERROR_INVALID_ARGUMENT)
+    # One non-finite point is the caller's argument, named by its coordinate's index.
+    for i, bad in ((0, float("nan")), (1, float("inf")), (2, -float("inf"))):
+        q = pts[0].copy()
+        q[i] = bad
+        check(lib, lib.lf_sample(f, 1.0, lf.float_ptr(q), lf.float_ptr(one)), lf.LF_ERROR_INVALID_ARGUMENT)
+        name = "nan" if i == 0 else "inf" if i == 1 else "-inf"
+        assert last_error(lib) == f"lf_sample: xyz[{i}] is {name}, not a finite coordinate"
     # A non-finite point gives NaN, not a failure of the whole batch.
     odd = pts[:3].copy()
     odd[1, 0] = np.nan

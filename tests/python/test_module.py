@@ -1,6 +1,7 @@
 """The pybind11 module `loopfield`: NumPy in and out."""
 import json
 import os
+import re
 import sys
 import threading
 import time
@@ -8,6 +9,7 @@ import time
 import numpy as np
 import pytest
 
+import lf_ctypes
 from lf_testdata import BAKE, FLOWLINE, GRID, make_frames, random_points
 
 loopfield = pytest.importorskip("loopfield")
@@ -27,7 +29,7 @@ def field():
 
 
 def test_version():
-    assert loopfield.__version__ == "0.1.0"
+    assert loopfield.__version__ == "%d.%d.%d" % lf_ctypes.header_version_parts()
 
 
 def test_bake_returns_a_field(field, frames):
@@ -86,8 +88,25 @@ def test_sample_refuses_wrong_shapes(field, shape):
 
 
 def test_sample_refuses_non_finite_time(field):
-    with pytest.raises(ValueError):
+    with pytest.raises(loopfield.Error, match=r"time nan is not finite"):
         field.sample(float("nan"), np.zeros((1, 3)))
+    with pytest.raises(loopfield.Error, match=r"time inf is not finite"):
+        field.sample(float("inf"), np.zeros((1, 3)))
+
+
+@pytest.mark.parametrize("axis, name", [(0, "frames"), (1, "nz"), (2, "ny"), (3, "nx")])
+def test_an_axis_past_int_max_is_refused_before_any_copy(axis, name):
+    # A zero-stride view: 2^31 entries along one axis without the memory (a copy would need 24 GiB).
+    shape = [1, 1, 1, 1, 3]
+    shape[axis] = 2**31
+    huge = np.lib.stride_tricks.as_strided(np.zeros(3, np.float32), shape=shape, strides=(0, 0, 0, 0, 4))
+    message = rf"frames: axis {axis} \({name}\) has 2147483648 entries, more than 2147483647"
+    with pytest.raises(loopfield.Error, match=message):
+        loopfield.bake(huge)
+    with pytest.raises(loopfield.Error, match=message):
+        loopfield.encode(huge)
+    with pytest.raises(loopfield.Error, match=message.replace("frames:", "input:", 1)):
+        loopfield.metrics(make_frames(), huge)
 
 
 @pytest.mark.parametrize("shape", [(14, 16, 10, 12), (14, 16, 10, 12, 2), (16, 10, 12, 3), (1, 2, 3, 4, 5, 3)])
@@ -184,8 +203,16 @@ def test_metrics(field, frames):
         loopfield.metrics(field, frames[0])
     with pytest.raises(ValueError, match="grid"):
         loopfield.metrics(field, make_frames(dims=(6, 5, 8)))
-    with pytest.raises(ValueError):
+    with pytest.raises(loopfield.Error, match=r"frames \[10, 21\) are outside the 14 frames"):
         loopfield.metrics(field, frames, start=10, count=11)
+    # A field is measured on its own grid: a placement that agrees is accepted, one that differs refused.
+    assert loopfield.metrics(field, frames, count=11, **PLACE).as_dict() == a.as_dict()
+    with pytest.raises(loopfield.Error, match=r"metrics: origin differs from the field's"):
+        loopfield.metrics(field, frames, count=11, origin=(0.0, 0.0, 0.0))
+    with pytest.raises(loopfield.Error, match=r"metrics: voxel_size 0\.200000 differs from the field's"):
+        loopfield.metrics(field, frames, count=11, voxel_size=0.2)
+    with pytest.raises(loopfield.Error, match=r"origin: expected 3 values"):
+        loopfield.metrics(frames, frames, origin=(0.0, 0.0))
 
 
 def test_concurrent_python_sampling_equals_single_threaded(field):
@@ -277,8 +304,11 @@ def test_type_stubs_match_the_module():
         elif isinstance(node, ast.FunctionDef):
             stub_kw = [a.arg for a in node.args.args + node.args.kwonlyargs]
             doc = getattr(ext, name).__doc__  # pybind11 signature line: name(a: ..., *, b: ... = ...)
-            for kw in stub_kw:
-                assert f"{kw}:" in doc, (name, kw)
+            # The first line names each parameter as "name: type" after "(", ", " or "*, ".
+            signature = doc.splitlines()[0]
+            assert signature.startswith(name + "("), (name, signature)
+            documented = re.findall(r"(?:^[^(]*\(|, )(?:\*, )?(\w+):", signature)
+            assert documented == stub_kw, (name, documented, stub_kw)
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="ELF dynamic symbols")
