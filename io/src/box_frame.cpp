@@ -7,13 +7,11 @@
 #include <glm/common.hpp>
 
 #include "loopfield/error.hpp"
+#include "io_util.hpp"
 
 namespace loopfield::io {
+using detail::dims_text;
 namespace {
-
-std::string dims_text(const glm::ivec3& d) {
-    return std::to_string(d.x) + " x " + std::to_string(d.y) + " x " + std::to_string(d.z);
-}
 
 // Trilinear interpolation at continuous index u, clamped to [0, n - 1] per axis.
 glm::vec3 trilinear_at_index(const Grid& grid, const Frame& frame, const glm::dvec3& u) {

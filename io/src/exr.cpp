@@ -19,9 +19,11 @@
 
 #include "loopfield/atomic_file.hpp"
 #include "loopfield/error.hpp"
+#include "io_util.hpp"
 #include "loopfield/io/frame_files.hpp"
 
 namespace loopfield::io {
+using detail::fail;
 namespace {
 
 constexpr const char* kDims = "loopfield.dims";
@@ -32,8 +34,6 @@ constexpr const char* kFps = "loopfield.fps";
 constexpr const char* kLoopLength = "loopfield.loopLength";
 constexpr const char* kLoopFrame = "loopfield.loopFrame";
 constexpr const char* kChannels[3] = {"R", "G", "B"};
-
-[[noreturn]] void fail(const std::string& path, const std::string& what) { throw Error(path + ": " + what); }
 
 // OpenEXR writes through its own stream type; this one forwards to the atomic writer's stream.
 class OStreamAdapter final : public Imf::OStream {

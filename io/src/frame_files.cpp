@@ -182,7 +182,7 @@ std::vector<FrameFile> files_in_directory(const std::string& input, const std::s
     std::map<std::pair<std::string, std::string>, NameGroup> groups;  // by (prefix, suffix)
     std::vector<fs::path> unnumbered;
     for (const fs::path& file : directory_files(input, input)) {
-        if (lower(file.extension().string()) != want) continue;
+        if (lower_extension(file.string()) != extension) continue;
         Pattern p;
         std::string digits;
         if (!split_at_number(file, p, digits)) {
@@ -218,6 +218,11 @@ std::vector<FrameFile> files_in_directory(const std::string& input, const std::s
 }
 
 }  // namespace
+
+std::string lower_extension(const std::string& path) {
+    const std::string ext = fs::path(path).extension().string();
+    return ext.empty() ? ext : lower(ext.substr(1));
+}
 
 bool is_frame_pattern(const std::string& input) {
     Pattern p;

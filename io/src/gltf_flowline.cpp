@@ -13,9 +13,11 @@
 
 #include "gltf_model.hpp"
 #include "loopfield/error.hpp"
+#include "io_util.hpp"
 #include "loopfield/io/gltf.hpp"
 
 namespace loopfield::io {
+using detail::fail;
 namespace gltf_detail {
 
 namespace {
@@ -48,8 +50,6 @@ tinygltf::Model load_model(const std::string& path) {
 }  // namespace gltf_detail
 
 namespace {
-
-[[noreturn]] void fail(const std::string& path, const std::string& what) { throw Error(path + ": " + what); }
 
 std::string quoted(const std::string& s) { return "'" + s + "'"; }
 

@@ -1,21 +1,19 @@
 #include <algorithm>
 #include <array>
-#include <cctype>
 #include <cstring>
 #include <limits>
 
 #include "gltf_model.hpp"
 #include "loopfield/atomic_file.hpp"
 #include "loopfield/error.hpp"
+#include "loopfield/io/frame_files.hpp"
 #include "loopfield/io/gltf.hpp"
 
 namespace loopfield::io {
 namespace gltf_detail {
 
 void save_model(const std::string& path, const tinygltf::Model& model) {
-    std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    const bool binary = ext == ".glb";
+    const bool binary = lower_extension(path) == "glb";
     write_file_atomically(path, [&](std::ostream& out) {
         tinygltf::TinyGLTF writer;
         if (!writer.WriteGltfSceneToStream(&model, out, !binary, binary)) throw Error(path + ": glTF serialization failed");

@@ -25,12 +25,6 @@ const std::vector<std::string> kFormats = {"npy", "exr", "vf", "fga",
 #endif
 };
 
-std::string lower_extension(const std::string& path) {
-    std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    return ext.empty() ? ext : ext.substr(1);
-}
-
 // EXR, .vf and .fga: one file per frame, read on demand. Null for the other formats.
 std::unique_ptr<io::FileFrameSource> open_file_sequence(const InputOptions& o, const std::string& format) {
     if (format == "exr") {
@@ -91,14 +85,14 @@ std::string input_format(const InputOptions& o) {
     if (std::filesystem::is_directory(o.path, ec)) {
         std::set<std::string> found;
         for (const auto& entry : std::filesystem::directory_iterator(o.path, ec)) {
-            const std::string ext = lower_extension(entry.path().string());
+            const std::string ext = io::lower_extension(entry.path().string());
             if (std::find(kFormats.begin(), kFormats.end(), ext) != kFormats.end() && ext != "npy") found.insert(ext);
         }
         if (found.size() == 1) return *found.begin();
         throw Error(o.path + ": directory holds " + (found.empty() ? "no frame files" : "several kinds of frame files") +
                     "; state --input-format (" + input_formats() + ")");
     }
-    return lower_extension(o.path);
+    return io::lower_extension(o.path);
 }
 
 Sequence load_input(const InputOptions& o) {

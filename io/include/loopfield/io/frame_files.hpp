@@ -8,6 +8,12 @@
 namespace loopfield::io {
 
 /// One file of a numbered frame sequence.
+/// The extension of the file name in `path`, lower case, without the dot:
+/// "exr" for "shots/Fire.0001.EXR", "" for "README" or "dir.d/". The one
+/// case-insensitive extension test every reader, writer and the CLI use.
+std::string lower_extension(const std::string& path);
+
+/// One file of a numbered frame sequence.
 struct FrameFile {
     std::string path;
     long long number = 0;  // the frame number in the file name
