@@ -15,15 +15,12 @@
 
 #include "loopfield/atomic_file.hpp"
 #include "loopfield/error.hpp"
+#include "io_util.hpp"
 
 namespace loopfield::io {
+using detail::dims_text;
+using detail::fail;
 namespace {
-
-[[noreturn]] void fail(const std::string& path, const std::string& what) { throw Error(path + ": " + what); }
-
-std::string dims_text(const glm::ivec3& d) {
-    return std::to_string(d.x) + " x " + std::to_string(d.y) + " x " + std::to_string(d.z);
-}
 
 void check_box_frame(const std::string& path, const BoxFrame& f) {
     for (int a = 0; a < 3; ++a) {
@@ -35,9 +32,9 @@ void check_box_frame(const std::string& path, const BoxFrame& f) {
     if (double(f.frame.size()) != voxels)
         fail(path, "frame holds " + std::to_string(f.frame.size()) + " voxels, size " + dims_text(f.dims) + " needs " +
                        std::to_string(std::size_t(voxels)));
-    for (std::size_t i = 0; i < f.frame.size(); ++i)
-        for (int c = 0; c < 3; ++c)
-            if (!std::isfinite(f.frame[i][c])) fail(path, "voxel " + std::to_string(i) + " holds NaN or Inf");
+    Grid grid;  // only the dims matter: the message names the voxel (x, y, z) and the component
+    grid.dims = f.dims;
+    validate_frame(grid, f.frame, path);
 }
 
 std::string read_whole_file(const std::string& path) {
@@ -46,6 +43,19 @@ std::string read_whole_file(const std::string& path) {
     std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     if (in.bad()) fail(path, "read failed");
     return bytes;
+}
+
+bool is_separator(char c) { return c == ',' || std::isspace(static_cast<unsigned char>(c)); }
+
+// Comma/whitespace-separated tokens in [p, end).
+std::size_t count_values(const char* p, const char* end) {
+    std::size_t n = 0;
+    for (bool in_token = false; p < end; ++p) {
+        const bool separator = is_separator(*p);
+        if (!separator && !in_token) ++n;
+        in_token = !separator;
+    }
+    return n;
 }
 
 bool host_is_little_endian() {
@@ -142,14 +152,14 @@ BoxFrame read_fga(const std::string& path) {
     std::size_t index = 0;  // position of the value being read, for messages
     // Next comma/whitespace-separated token as a number; false at the end of the file.
     auto next = [&](double& value, const char* what) {
-        while (p < end && (*p == ',' || std::isspace(static_cast<unsigned char>(*p)))) ++p;
+        while (p < end && is_separator(*p)) ++p;
         if (p == end) return false;
         char* stop = nullptr;
         errno = 0;
         value = index < 9 ? std::strtod(p, &stop) : double(std::strtof(p, &stop));
-        if (stop == p || (stop < end && *stop != ',' && !std::isspace(static_cast<unsigned char>(*stop)))) {
+        if (stop == p || (stop < end && !is_separator(*stop))) {
             const char* e = p;
-            while (e < end && *e != ',' && !std::isspace(static_cast<unsigned char>(*e))) ++e;
+            while (e < end && !is_separator(*e)) ++e;
             fail(path, std::string(what) + " (value " + std::to_string(index + 1) + ") is not a number: '" +
                            std::string(p, std::size_t(std::min<std::ptrdiff_t>(e - p, 40))) + "'");
         }
@@ -170,18 +180,22 @@ BoxFrame read_fga(const std::string& path) {
         if (!next(v, "bounds")) fail(path, "ends before the bounding box (min x y z, max x y z)");
         (a < 3 ? f.bounds_min[a] : f.bounds_max[a - 3]) = v;
     }
+    // Count the values the text holds before allocating for the declared size: a few bytes
+    // declaring a huge grid are refused, not allocated (the count is bounded by the text's size).
     const std::size_t voxels = std::size_t(f.dims.x) * std::size_t(f.dims.y) * std::size_t(f.dims.z);
+    const std::size_t held = count_values(p, end);
+    if (held < voxels * 3)
+        fail(path, "holds " + std::to_string(held) + " velocity values; size " + dims_text(f.dims) + " needs " +
+                       std::to_string(voxels * 3));
+    if (held > voxels * 3)
+        fail(path, "holds more than the " + std::to_string(voxels * 3) + " velocity values that size " +
+                       dims_text(f.dims) + " needs");
     f.frame.resize(voxels);
     for (std::size_t i = 0; i < voxels; ++i)
         for (int c = 0; c < 3; ++c) {
-            if (!next(v, "velocity"))
-                fail(path, "holds " + std::to_string(i * 3 + std::size_t(c)) + " velocity values; size " +
-                               dims_text(f.dims) + " needs " + std::to_string(voxels * 3));
+            next(v, "velocity");  // present: counted above
             f.frame[i][c] = float(v);
         }
-    if (next(v, "extra value"))
-        fail(path, "holds more than the " + std::to_string(voxels * 3) + " velocity values that size " +
-                       dims_text(f.dims) + " needs");
     check_box_frame(path, f);
     return f;
 }

@@ -79,9 +79,9 @@ TEST(Vf, Refusals) {
     test::expect_error([&] { io::read_vf(dir + "/zero.vf"); }, {"zero.vf", "axis of 0"});
     std::string nan = good;
     const float q = std::nanf("");
-    std::memcpy(&nan[10 + 12 * 5], &q, 4);
+    std::memcpy(&nan[10 + 12 * (5 + 32 * 2) + 4], &q, 4);  // vy of voxel (5, 2, 0) of 32 x 32 x 32
     write_bytes(dir + "/nan.vf", nan);
-    test::expect_error([&] { io::read_vf(dir + "/nan.vf"); }, {"nan.vf", "voxel 5", "NaN"});
+    test::expect_error([&] { io::read_vf(dir + "/nan.vf"); }, {"nan.vf", "voxel (5, 2, 0) has vy = nan"});
     test::expect_error([&] { io::read_vf(dir + "/absent.vf"); }, {"absent.vf", "cannot open"});
     test::expect_error([&] { io::write_vf(dir + "/huge.vf", {65536, 1, 1}, Frame(65536)); },
                        {"huge.vf", "65536 x 1 x 1", "65535"});
@@ -139,6 +139,12 @@ TEST(Fga, Refusals) {
     test::expect_error([&] { io::read_fga(dir + "/box.fga"); }, {"box.fga", "axis y"});
     write_bytes(dir + "/inf.fga", "1,1,1,0,0,0,1,1,1,0,inf,0,");
     test::expect_error([&] { io::read_fga(dir + "/inf.fga"); }, {"inf.fga", "not finite"});
+    // Three short lines declaring 2^60 voxels: refused by counting the values, never allocated.
+    write_bytes(dir + "/huge.fga", "1048576,1048576,1048576,\n0,0,0,\n1,1,1,\n0.5,1,1,\n");
+    test::expect_error([&] { io::read_fga(dir + "/huge.fga"); },
+                       {"huge.fga", "holds 3 velocity values", "1048576 x 1048576 x 1048576", "needs 3458764513820540928"});
+    write_bytes(dir + "/nan.fga", "2,1,1,0,0,0,1,1,1,0,0,0,1,nan,0,");
+    test::expect_error([&] { io::read_fga(dir + "/nan.fga"); }, {"nan.fga", "value 14", "not finite"});
     write_bytes(dir + "/empty.fga", "");
     test::expect_error([&] { io::read_fga(dir + "/empty.fga"); }, {"empty.fga", "sizes"});
     io::BoxFrame bad{{1, 1, 1}, glm::dvec3(0.0), glm::dvec3(0.0), Frame(1)};
