@@ -1,5 +1,6 @@
 #include "loopfield/io/npy.hpp"
 
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -9,16 +10,14 @@
 #include <vector>
 
 #include "loopfield/error.hpp"
+#include "io_util.hpp"
 #include "loopfield/atomic_file.hpp"
 
 namespace loopfield::io {
+using detail::fail;
 namespace {
 
 constexpr char kMagic[] = "\x93NUMPY";
-
-[[noreturn]] void fail(const std::string& path, const std::string& what) {
-    throw Error(path + ": " + what);
-}
 
 // Parses the header dict, e.g. {'descr': '<f4', 'fortran_order': False, 'shape': (60, 100, 50, 50, 3), }
 std::vector<std::int64_t> parse_header(const std::string& path, const std::string& header) {
@@ -50,6 +49,7 @@ std::vector<std::int64_t> parse_header(const std::string& path, const std::strin
 }  // namespace
 
 Sequence read_npy(const std::string& path, const Grid& placement, double fps) {
+    if (!(std::isfinite(fps) && fps > 0.0)) fail(path, "frame rate " + std::to_string(fps) + " must be finite and > 0");
     std::ifstream in(path, std::ios::binary);
     if (!in) fail(path, "cannot open for reading");
     char magic[6] = {};
@@ -88,7 +88,11 @@ Sequence read_npy(const std::string& path, const Grid& placement, double fps) {
     seq.grid = placement;
     seq.grid.dims = {int(shape[3]), int(shape[2]), int(shape[1])};
     seq.fps = fps;
-    seq.grid.validate();
+    try {  // the placement's origin and voxel size, with the array's dims
+        seq.grid.validate();
+    } catch (const Error& e) {
+        fail(path, e.what());
+    }
     const std::size_t voxels = seq.grid.voxel_count();
 
     // Check the payload's size against the file before allocating for it.

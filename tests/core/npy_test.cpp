@@ -94,6 +94,29 @@ TEST(Npy, RefusesNaNNamingTheFrame) {
     EXPECT_ERROR_WITH(io::read_npy(tmp("nan.npy")), "nan.npy: frame 1: voxel (1, 0, 0) has vx = nan");
 }
 
+TEST(Npy, RefusesABadFrameRateOrPlacementNamingTheFile) {
+    const std::string p = tmp("placement.npy");
+    write_raw_npy(p, "{'descr': '<f4', 'fortran_order': False, 'shape': (1, 1, 1, 2, 3), }", 24);
+    EXPECT_ERROR_WITH(io::read_npy(p, {}, 0.0), "placement.npy: frame rate 0.000000 must be finite and > 0");
+    EXPECT_ERROR_WITH(io::read_npy(p, {}, -24.0), "placement.npy: frame rate -24");
+    EXPECT_ERROR_WITH(io::read_npy(p, {}, std::nan("")), "placement.npy: frame rate nan");
+    EXPECT_ERROR_WITH(io::read_npy(p, {}, INFINITY), "placement.npy: frame rate inf");
+    Grid zero_voxel;
+    zero_voxel.voxel_size = 0.0;
+    EXPECT_ERROR_WITH(io::read_npy(p, zero_voxel), "placement.npy: grid: voxel size is 0");
+    Grid far;
+    far.origin.y = INFINITY;
+    EXPECT_ERROR_WITH(io::read_npy(p, far), "placement.npy: grid: origin.y is not finite");
+    // The placement's dims are the array's, whatever the caller's say.
+    Grid any_dims;
+    any_dims.dims = {0, 0, 0};
+    any_dims.voxel_size = 0.5;
+    const Sequence s = io::read_npy(p, any_dims, 30.0);
+    EXPECT_EQ(s.grid.dims, glm::ivec3(2, 1, 1));
+    EXPECT_EQ(s.grid.voxel_size, 0.5);
+    EXPECT_EQ(s.fps, 30.0);
+}
+
 TEST(Npy, FailedWriteLeavesTheOldFile) {
     Sequence s;
     s.grid.dims = {2, 1, 1};

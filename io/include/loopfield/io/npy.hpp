@@ -13,7 +13,8 @@ namespace loopfield::io {
 
 /// Reads frames from `path`. The file carries no grid placement, so origin and
 /// voxel size come from `placement` (its dims are replaced by the file's); the
-/// frame rate is `fps`. Every frame is validated (no NaN or Inf).
+/// frame rate is `fps` (finite, > 0). Every frame is validated (no NaN or Inf);
+/// every error, the placement's included, names the file.
 Sequence read_npy(const std::string& path, const Grid& placement = {}, double fps = 24.0);
 
 /// Writes the sequence's frames as (frames, nz, ny, nx, 3) float32; written to
