@@ -1,16 +1,11 @@
 // Writing one dense frame as a sparse OpenVDB vector grid. One of the two files that include OpenVDB.
 #include "loopfield/io/vdb.hpp"
 
-#include <atomic>
 #include <cmath>
-#include <cstdio>
-#include <filesystem>
-#include <system_error>
-
-#include <unistd.h>
 
 #include <openvdb/openvdb.h>
 
+#include "loopfield/atomic_file.hpp"
 #include "loopfield/error.hpp"
 
 namespace loopfield::io {
@@ -64,13 +59,6 @@ openvdb::Vec3SGrid::Ptr make_grid(const Grid& grid, const Frame& frame, const Vd
     return vdb;
 }
 
-// io::File writes to a path (it seeks back to record grid offsets), so the
-// temporary-then-rename step is done here rather than through a stream.
-std::string temporary_beside(const std::string& path) {
-    static std::atomic<unsigned> counter{0};
-    return path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
-}
-
 }  // namespace
 
 void write_vdb_frame(const std::string& path, const Grid& grid, const Frame& frame, const VdbWriteOptions& options) {
@@ -78,26 +66,21 @@ void write_vdb_frame(const std::string& path, const Grid& grid, const Frame& fra
     openvdb::initialize();
     const openvdb::Vec3SGrid::Ptr vdb = make_grid(grid, frame, options);
 
-    const std::string tmp = temporary_beside(path);
-    try {
-        openvdb::io::File file(tmp);
-        const uint32_t codec = openvdb::io::Archive::hasBloscCompression() ? openvdb::io::COMPRESS_BLOSC
-                                                                           : openvdb::io::COMPRESS_ZIP;
-        file.setCompression(codec | openvdb::io::COMPRESS_ACTIVE_MASK);
-        file.write(openvdb::GridCPtrVec{vdb});
-        file.close();
-    } catch (const std::exception& e) {
-        std::error_code ec;
-        std::filesystem::remove(tmp, ec);
-        throw Error(path + ": writing the VDB file failed (" + e.what() + ")");
-    }
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) {
-        const std::string why = ec.message();
-        std::filesystem::remove(tmp, ec);
-        throw Error(path + ": could not rename the temporary file into place (" + why + ")");
-    }
+    // io::File opens the file itself (it seeks back to record grid offsets): the path form of the atomic write.
+    write_file_atomically_to_path(path, [&](const std::string& temp) {
+        try {
+            openvdb::io::File file(temp);
+            const uint32_t codec = openvdb::io::Archive::hasBloscCompression() ? openvdb::io::COMPRESS_BLOSC
+                                                                               : openvdb::io::COMPRESS_ZIP;
+            file.setCompression(codec | openvdb::io::COMPRESS_ACTIVE_MASK);
+            file.write(openvdb::GridCPtrVec{vdb});
+            file.close();
+        } catch (const Error&) {
+            throw;
+        } catch (const std::exception& e) {
+            throw Error(path + ": writing the VDB file failed (" + e.what() + ")");
+        }
+    });
 }
 
 }  // namespace loopfield::io
