@@ -58,11 +58,7 @@ struct ExportSource {
     std::string provenance_json;
 };
 
-bool is_asset(const std::string& path) {
-    std::string ext = std::filesystem::path(path).extension().string();
-    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-    return ext == ".lfld";
-}
+bool is_asset(const std::string& path) { return io::lower_extension(path) == "lfld"; }
 
 ExportSource open_source(const ExportArgs& a) {
     ExportSource s;
@@ -87,50 +83,66 @@ ExportSource open_source(const ExportArgs& a) {
     s.fps = seq->fps;
     s.count = seq->frame_count();
     s.frame = [seq](int k) { return seq->frames[std::size_t(k)]; };
-    const int k = std::clamp(int(std::floor(a.time)), 0, s.count - 1);
-    s.velocity_at_time = [seq, k](const glm::dvec3& p) {
-        return glm::dvec3(io::sample_trilinear(seq->grid, seq->frames[std::size_t(k)], p));
+    // Frames floor(t) and floor(t) + 1 blended linearly, like a loop's time sampling, but clamped at the
+    // ends rather than wrapped: an input sequence does not loop.
+    const double t = std::clamp(a.time, 0.0, double(s.count - 1));
+    const int k0 = int(std::floor(t)), k1 = std::min(k0 + 1, s.count - 1);
+    const double w = t - double(k0);
+    s.velocity_at_time = [seq, k0, k1, w](const glm::dvec3& p) {
+        const glm::dvec3 v0(io::sample_trilinear(seq->grid, seq->frames[std::size_t(k0)], p));
+        if (w == 0.0) return v0;
+        const glm::dvec3 v1(io::sample_trilinear(seq->grid, seq->frames[std::size_t(k1)], p));
+        return (1.0 - w) * v0 + w * v1;
     };
     return s;
 }
 
 // --- glTF debug scene ---------------------------------------------------------------------------
 
-glm::dvec3 json_point(const nlohmann::json& j, const std::string& what) {
-    if (!j.is_array() || j.size() != 3) throw Error("provenance: " + what + " is not [x, y, z]");
+glm::dvec3 json_point(const nlohmann::json& j, const std::string& path, const std::string& what) {
+    if (!j.is_array() || j.size() != 3 || !j[0].is_number() || !j[1].is_number() || !j[2].is_number())
+        throw Error(path + ": provenance " + what + " is not [x, y, z]: " + j.dump());
     return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
 }
 
-// The bake's flow line and blocks from the asset's provenance (bake_provenance_json in core/pipeline.hpp):
-// "flowline" as [[x,y,z], ...] or {"points": [...]}; "blocks" as [{"begin": [i,j,k], "end": [i,j,k]}, ...],
-// or as a count with "block_size" (then placed again along the line, as the bake placed them).
-void scene_from_provenance(const ExportSource& s, const std::string& path, io::DebugScene& scene) {
+glm::ivec3 json_voxel(const nlohmann::json& j, const std::string& path, const std::string& what) {
+    if (!j.is_array() || j.size() != 3 || !j[0].is_number_integer() || !j[1].is_number_integer() ||
+        !j[2].is_number_integer())
+        throw Error(path + ": provenance " + what + " is not [i, j, k]: " + j.dump());
+    return {j[0].get<int>(), j[1].get<int>(), j[2].get<int>()};
+}
+
+int json_count(const nlohmann::json& p, const char* key, const std::string& path) {
+    if (!p.contains(key) || !p[key].is_number_integer() || p[key].get<long long>() < 1)
+        throw Error(path + ": provenance " + key + " is missing or not a positive integer");
+    return p[key].get<int>();
+}
+
+// The bake's flow line and blocks, as bake_provenance_json (core/pipeline.hpp) records a staggered bake:
+// "flowline": [[x, y, z], ...], "blocks": [{"center": [x, y, z], "begin": [i, j, k], "end": [i, j, k]}, ...],
+// "block_count" (the number of blocks) and "block_size" (their side in voxels, returned).
+int scene_from_provenance(const ExportSource& s, const std::string& path, io::DebugScene& scene) {
     const nlohmann::json p = nlohmann::json::parse(s.provenance_json, nullptr, false);
     if (!p.is_object()) throw Error(path + ": provenance is not a JSON object");
-    const nlohmann::json* root = &p;
-    for (const char* nested : {"bake", "plan"})
-        if (!root->contains("flowline") && p.contains(nested) && p[nested].is_object()) root = &p[nested];
-    if (!root->contains("flowline"))
+    if (!p.contains("flowline"))
         throw Error(path + ": the asset's provenance holds no flow line (a simple or crossfade bake?); give "
                            "--flowline-file to draw one");
-    const nlohmann::json& fl = (*root)["flowline"].is_object() ? (*root)["flowline"].at("points") : (*root)["flowline"];
-    for (const auto& q : fl) scene.flowline.points.push_back(json_point(q, "flowline point"));
-    if (root->contains("blocks")) {
-        const nlohmann::json& b = (*root)["blocks"];
-        if (b.is_array()) {
-            for (const auto& block : b) {
-                Block blk;
-                const glm::dvec3 begin = json_point(block.at("begin"), "block begin");
-                const glm::dvec3 end = json_point(block.at("end"), "block end");
-                blk.begin = glm::ivec3(begin);
-                blk.end = glm::ivec3(end);
-                if (block.contains("center")) blk.center = json_point(block["center"], "block center");
-                scene.blocks.push_back(blk);
-            }
-        } else if (b.is_number_integer() && root->contains("block_size")) {
-            scene.blocks = place_blocks(s.grid, scene.flowline, b.get<int>(), (*root)["block_size"].get<int>());
-        }
+    if (!p["flowline"].is_array()) throw Error(path + ": provenance flowline is not a list of [x, y, z] points");
+    for (const auto& q : p["flowline"]) scene.flowline.points.push_back(json_point(q, path, "flowline point"));
+    const int count = json_count(p, "block_count", path), size = json_count(p, "block_size", path);
+    if (!p.contains("blocks") || !p["blocks"].is_array() || p["blocks"].size() != std::size_t(count))
+        throw Error(path + ": provenance blocks is not a list of the " + std::to_string(count) +
+                    " blocks block_count gives");
+    for (const auto& block : p["blocks"]) {
+        if (!block.is_object() || !block.contains("center") || !block.contains("begin") || !block.contains("end"))
+            throw Error(path + ": provenance block " + block.dump() + " lacks center, begin or end");
+        Block b;
+        b.center = json_point(block["center"], path, "block center");
+        b.begin = json_voxel(block["begin"], path, "block begin");
+        b.end = json_voxel(block["end"], path, "block end");
+        scene.blocks.push_back(b);
     }
+    return size;
 }
 
 // Seeds spread around the flow line: n points along it, each pushed off the line by `radius`
@@ -155,20 +167,20 @@ void export_gltf(const ExportArgs& a, const ExportSource& s, const std::string& 
     io::DebugScene scene;
     scene.grid = s.grid;
     scene.title = "loopfield: " + a.input.path;
+    int block_size = 0;  // 0: no blocks drawn
     if (!a.flowline_file.empty()) {
         scene.flowline = io::read_gltf_flowline(a.flowline_file, a.flowline_node);
-        if (a.blocks > 0) scene.blocks = place_blocks(s.grid, scene.flowline, a.blocks, std::max(1, a.block_size));
+        if (a.blocks > 0) {
+            block_size = std::max(1, a.block_size);
+            scene.blocks = place_blocks(s.grid, scene.flowline, a.blocks, block_size);
+        }
     } else if (!s.provenance_json.empty()) {
-        scene_from_provenance(s, a.input.path, scene);
+        block_size = scene_from_provenance(s, a.input.path, scene);
     } else {
         throw Error("export: --format gltf from input frames needs --flowline-file (and --blocks, --block-size)");
     }
     // Seeds sit half a block (or two voxels) off the line, so the streamlines show the flow around it.
-    double radius = 2.0 * s.grid.voxel_size;
-    if (!scene.blocks.empty()) {
-        const Block& b = scene.blocks[scene.blocks.size() / 2];
-        radius = 0.5 * double(b.end.x - b.begin.x) * s.grid.voxel_size;
-    }
+    const double radius = (block_size > 0 ? 0.5 * double(block_size) : 2.0) * s.grid.voxel_size;
     const glm::dvec3 lo = s.grid.bounds_min(), hi = s.grid.bounds_max();
     for (const glm::dvec3& seed : streamline_seeds(scene.flowline, a.streamlines, radius)) {
         if (glm::any(glm::lessThan(seed, lo)) || glm::any(glm::greaterThan(seed, hi))) continue;
@@ -300,7 +312,9 @@ void add_export_command(CLI::App& app) {
     cmd->add_option("--streamlines", a->streamlines, "glTF: streamlines traced from seeds along the flow line")
         ->check(CLI::NonNegativeNumber)
         ->capture_default_str();
-    cmd->add_option("--time", a->time, "glTF: the loop time (frames) whose field the streamlines follow")
+    cmd->add_option("--time", a->time, "glTF: the time (frames) whose field the streamlines follow: a baked loop wraps it and blends "
+                    "its two nearest frames; input frames blend frames floor(t) and floor(t) + 1, clamped to the "
+                    "first and last")
         ->capture_default_str();
     cmd->add_option("--flowline-file", a->flowline_file, "glTF: the flow line (.gltf/.glb), instead of the bake's");
     cmd->add_option("--flowline-node", a->flowline_node, "glTF: node or mesh name of the line in --flowline-file");

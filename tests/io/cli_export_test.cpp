@@ -4,11 +4,13 @@
 
 #include <tiny_gltf.h>
 
+#include "loopfield/bake.hpp"
 #include "loopfield/field.hpp"
 #include "loopfield/io/engine_formats.hpp"
 #include "loopfield/io/exr.hpp"
 #include "loopfield/io/gltf.hpp"
 #include "loopfield/io/npy.hpp"
+#include "loopfield/pipeline.hpp"
 #ifdef LOOPFIELD_HAVE_OPENVDB
 #include "loopfield/io/vdb.hpp"
 #endif
@@ -32,12 +34,18 @@ BakedLoop make_loop(const std::string& dir) {
     for (int k = 0; k < 6; ++k) b.frames.push_back(test::pattern_frame(b.grid, 0.5f * float(k)));
     EncodeOptions enc;
     enc.codec = Codec::raw;
-    std::string line = "[";
-    for (const glm::dvec3& p : b.line.points)
-        line += (line.size() > 1 ? "," : "") + std::string("[") + std::to_string(p.x) + "," + std::to_string(p.y) +
-                "," + std::to_string(p.z) + "]";
-    const std::string provenance = R"({"tool": "test", "schedule": {"kind": "staggered", "loop": 6}, "flowline": )" +
-                                   line + R"(], "blocks": 4, "block_size": 4})";
+    // The provenance exactly as a staggered bake writes it (4 blocks of 4 voxels along the line).
+    BakeOptions bake;
+    bake.schedule.loop = 6;
+    bake.flowline = b.line;
+    bake.blocks = 4;
+    bake.block_size = 4;
+    Sequence input;
+    input.grid = b.grid;
+    input.fps = 30.0;
+    input.frames = b.frames;
+    const SequenceSource source(input);
+    const std::string provenance = bake_provenance_json(BakePlan(b.grid, bake), source, "fire.npy");
     b.path = dir + "/fire.lfld";
     encode_field(b.grid, 30.0, b.frames, enc, provenance)->save(b.path);
     return b;
@@ -107,6 +115,68 @@ TEST(CliExport, GltfDebugSceneDrawsTheBakeFromItsProvenance) {
     EXPECT_EQ(blocks, 4);
     EXPECT_GE(streams, 1);
     EXPECT_LE(streams, 5);
+}
+
+TEST(CliExport, GltfSceneRefusesProvenanceTheBakeNeverWrites) {
+    const std::string dir = test::scratch_dir("cli_gltf_provenance");
+    Grid g;
+    g.dims = {4, 4, 4};
+    const std::vector<Frame> frames(2, Frame(g.voxel_count(), glm::vec3(0, 0, 1)));
+    EncodeOptions enc;
+    enc.codec = Codec::raw;
+    const std::string line = "[[1, 1, 0.5], [1, 1, 3.5]]";
+    const struct {
+        const char* name;
+        std::string provenance;
+        const char* message;
+    } cases[] = {
+        {"points", R"({"flowline": {"points": )" + line + "}}", "provenance flowline is not a list"},
+        {"nested", R"({"bake": {"flowline": )" + line + "}}", "holds no flow line"},
+        {"count", R"({"flowline": )" + line + R"(, "blocks": 4, "block_size": 2})", "block_count is missing"},
+        {"listed", R"({"flowline": )" + line + R"(, "block_count": 2, "block_size": 2, "blocks": [)" +
+                       R"({"center": [1, 1, 1], "begin": [0, 0, 0], "end": [2, 2, 2]}]})",
+         "not a list of the 2 blocks"},
+        {"center", R"({"flowline": )" + line + R"(, "block_count": 1, "block_size": 2, "blocks": [)" +
+                       R"({"begin": [0, 0, 0], "end": [2, 2, 2]}]})",
+         "lacks center, begin or end"},
+        {"voxel", R"({"flowline": )" + line + R"(, "block_count": 1, "block_size": 2, "blocks": [)" +
+                      R"({"center": [1, 1, 1], "begin": [0, 0, 0.5], "end": [2, 2, 2]}]})",
+         "block begin is not [i, j, k]"},
+    };
+    for (const auto& c : cases) {
+        const std::string path = dir + "/" + c.name + ".lfld";
+        encode_field(g, 24.0, frames, enc, c.provenance)->save(path);
+        std::string log;
+        EXPECT_NE(0, test::run_cli("export " + path + " --format gltf --out " + dir, &log)) << c.name;
+        EXPECT_NE(log.find(std::string(c.name) + ".lfld: "), std::string::npos) << log;
+        EXPECT_NE(log.find(c.message), std::string::npos) << c.name << ": " << log;
+    }
+}
+
+// Streamlines of input frames at --time t follow frames floor(t) and floor(t) + 1 blended, clamped at the ends.
+TEST(CliExport, GltfStreamlinesOfInputFramesBlendTheTwoFramesAroundTheTime) {
+    const std::string dir = test::scratch_dir("cli_gltf_time");
+    Sequence in;
+    in.grid.dims = {8, 8, 16};
+    in.grid.voxel_size = 0.125;
+    for (const glm::vec3& v : {glm::vec3(0, 0, 1), glm::vec3(1, 0, 1), glm::vec3(-1, 0, 1)})
+        in.frames.push_back(Frame(in.grid.voxel_count(), v));
+    io::write_npy(dir + "/in.npy", in);
+    io::write_gltf_flowline(dir + "/line.gltf", FlowLine{{{0.5, 0.5, 0.2}, {0.5, 0.5, 1.8}}});
+    // --time -> the slope dx/dz of the (straight) streamline: frame 0 has 0, frame 1 has 1, frame 2 has -1.
+    const std::pair<const char*, double> times[] = {{"0", 0.0}, {"0.5", 0.5}, {"1.5", 0.0}, {"1.75", -0.5},
+                                                    {"2.5", -1.0}, {"-3", 0.0}};
+    for (const auto& [time, slope] : times) {
+        std::string log;
+        ASSERT_EQ(0, test::run_cli("export " + dir + "/in.npy --voxel-size 0.125 --format gltf --streamlines 1 "
+                                   "--flowline-file " + dir + "/line.gltf --time=" + time + " --out " + dir, &log))
+            << log;
+        const FlowLine s = io::read_gltf_flowline(dir + "/frame.gltf", "streamline 0");
+        ASSERT_GE(s.points.size(), 2u) << "--time " << time;
+        const glm::dvec3 d = s.points.back() - s.points.front();
+        EXPECT_NEAR(d.y, 0.0, 1e-4) << "--time " << time;
+        EXPECT_NEAR(d.x / d.z, slope, 1e-3) << "--time " << time;
+    }
 }
 
 TEST(CliExport, GltfSceneOfARealBakeShowsItsBlocks) {
