@@ -5,7 +5,7 @@ writes and write plain atlases loopfield reads; pygltflib writes a flow line
 loopfield reads and reads the debug scene loopfield writes; numpy reads .vf and
 .fga by their documented byte layouts.
 
-Run:  pip install openexr pygltflib numpy pytest
+Run:  pip install -r scripts/requirements-test.txt   (openexr, pygltflib, numpy, pytest: all required)
       LOOPFIELD_CLI=build/samples/cli/loopfield python -m pytest tests/io/test_formats_interop.py
 (LOOPFIELD_CLI defaults to build/samples/cli/loopfield under the repository.)
 """
@@ -14,18 +14,25 @@ import pathlib
 import struct
 import subprocess
 
+# Plain imports: scripts/requirements-test.txt installs these, so a missing one is a broken set-up
+# and must fail the run, not skip it.
 import numpy as np
+import OpenEXR
+import pygltflib
 import pytest
-
-OpenEXR = pytest.importorskip("OpenEXR")
-pygltflib = pytest.importorskip("pygltflib")
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 CLI = pathlib.Path(os.environ.get("LOOPFIELD_CLI", ROOT / "build" / "samples" / "cli" / "loopfield"))
 
 
+@pytest.fixture(autouse=True)
+def cli_is_built():
+    """Every test here drives the CLI: without it each one fails (none is skipped)."""
+    if not CLI.is_file():
+        pytest.fail(f"loopfield CLI not found at {CLI}; build it or set LOOPFIELD_CLI")
+
+
 def run(*args):
-    assert CLI.exists(), f"loopfield CLI not found at {CLI}; build it or set LOOPFIELD_CLI"
     done = subprocess.run([str(CLI), *map(str, args)], capture_output=True, text=True)
     assert done.returncode == 0, f"loopfield {' '.join(map(str, args))} failed:\n{done.stdout}\n{done.stderr}"
     return done

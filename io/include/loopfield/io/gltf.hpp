@@ -19,8 +19,9 @@
 namespace loopfield::io {
 
 /// A line read from glTF, with the custom per-vertex scalar attributes (names
-/// starting with '_', float SCALAR, e.g. "_BLOCK_SIZE") that may carry hints,
-/// one value per point in path order.
+/// starting with '_', float SCALAR, e.g. "_BLOCK_SIZE"), one value per point in
+/// path order. loopfield reads these hints and returns them for tools to use;
+/// it does not act on them itself: the bake, its blocks and the CLI ignore them.
 struct GltfFlowLine {
     FlowLine line;
     std::string node;  // the node's name (may be empty)
