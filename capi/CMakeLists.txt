@@ -1,7 +1,8 @@
 # The C ABI (capi/include/loopfield.h): a shared library `loopfield` that engines load.
 # What the C ABI and the Python module share: frame sources over caller memory, callbacks and
-# fields, a dense bake, metrics over sources, and the sampler pool.
+# fields, opening a field file, encoding and metrics over sources, and the sampler pool.
 add_library(loopfield_bridge STATIC
+  src/field_file.cpp
   src/sources.cpp
   src/source_pipeline.cpp
   src/sampler_pool.cpp

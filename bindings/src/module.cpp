@@ -4,7 +4,6 @@
 #include <pybind11/stl.h>
 
 #include <atomic>
-#include <cerrno>
 #include <climits>
 #include <cstring>
 #include <optional>
@@ -18,6 +17,7 @@
 #include "loopfield/metrics.hpp"
 #include "loopfield/pipeline.hpp"
 #include "loopfield/version.hpp"
+#include "field_file.hpp"
 #include "source_pipeline.hpp"
 #include "sampler_pool.hpp"
 #include "sources.hpp"
@@ -463,14 +463,15 @@ PYBIND11_MODULE(_loopfield, m) {
                 const std::size_t size = std::size_t(info.size) * std::size_t(info.itemsize);
                 return std::make_shared<PyField>(Field::from_memory(info.ptr, size, BufferMode::copy), b);
             }
-            const py::module_ os = py::module_::import("os");
-            const py::object path = os.attr("fspath")(source);
-            if (!py::bool_(os.attr("path").attr("exists")(path))) {  // a missing file is an OSError, as open() raises
-                PyErr_SetObject(PyExc_FileNotFoundError,
-                                py::make_tuple(ENOENT, "No such file or directory", path).ptr());
+            const py::object path = py::module_::import("os").attr("fspath")(source);
+            try {
+                return std::make_shared<PyField>(bridge::open_field_file(py::str(path)), b);
+            } catch (const bridge::FileError& e) {
+                // As Python's open() raises: OSError(errno, strerror, path), so FileNotFoundError when missing.
+                PyErr_SetObject(PyExc_OSError,
+                                py::make_tuple(e.error_number(), std::strerror(e.error_number()), path).ptr());
                 throw py::error_already_set();
             }
-            return std::make_shared<PyField>(Field::open(py::str(path)), b);
         },
         py::arg("source"), py::kw_only(), py::arg("border") = border_default,
         "Opens an .lfld asset from a path (str or os.PathLike) or from its bytes.");

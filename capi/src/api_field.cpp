@@ -1,11 +1,9 @@
 // loopfield C ABI — baked fields: open, save, query, sample, decode.
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <cmath>
 #include <string>
 
 #include "errors.hpp"
+#include "field_file.hpp"
 #include "handles.hpp"
 #include "loopfield/error.hpp"
 #include "options.hpp"
@@ -32,20 +30,6 @@ void require_finite_point(const float* xyz) {
         if (!std::isfinite(xyz[i]))
             throw Failure(LF_ERROR_INVALID_ARGUMENT,
                           "xyz[" + std::to_string(i) + "] is " + non_finite_name(xyz[i]) + ", not a finite coordinate");
-}
-
-// Field::open reports every failure as Error. One it met opening the file (missing, unreadable)
-// is LF_ERROR_IO, anything past that INVALID_ASSET: the file is probed again only after a failure,
-// to classify it, never to decide whether to open it.
-std::shared_ptr<const Field> open_field_file(const char* path) {
-    try {
-        return Field::open(path);
-    } catch (const Error& e) {
-        const int fd = ::open(path, O_RDONLY | O_CLOEXEC);
-        if (fd < 0) throw Failure(LF_ERROR_IO, e.what());
-        ::close(fd);
-        throw;
-    }
 }
 
 // Frame k and a caller buffer of `count` elements for 3 * voxels values.
@@ -79,7 +63,7 @@ LF_API lf_result LF_CALL lf_field_open(uint32_t header_version, const char* path
     check_header_version(header_version);
     require(path, "path");
     const SamplerOptions s = to_sampler_options(read_struct(options, default_field_options(), "lf_field_options"));
-    *out = new_field_handle(open_field_file(path), s);
+    *out = new_field_handle(bridge::open_field_file(path), s);
     LF_ENTRY_END(LF_ERROR_INVALID_ASSET)
 }
 

@@ -4,6 +4,7 @@
 
 #include "loopfield/bake.hpp"
 #include "loopfield/error.hpp"
+#include "field_file.hpp"
 #include "sources.hpp"
 
 namespace loopfield::capi {
@@ -28,6 +29,9 @@ lf_result fail_from_exception(const char* function, lf_result error_code) noexce
         message = e.what();
     } catch (const bridge::BufferTooSmall& e) {
         code = LF_ERROR_BUFFER_TOO_SMALL;
+        message = e.what();
+    } catch (const bridge::FileError& e) {
+        code = LF_ERROR_IO;
         message = e.what();
     } catch (const Error& e) {
         code = error_code;

@@ -429,6 +429,11 @@ static void test_bake_sample_and_assets(const char* tmp) {
         CHECK_RESULT(lf_field_open(LF_HEADER_VERSION, path, NULL, &f3), LF_ERROR_INVALID_ASSET);
         CHECK(strstr(lf_last_error(), path) != NULL);
         CHECK(f3 == NULL);
+        /* A path through a regular file fails to open: I/O, with the system's reason. */
+        strncat(path, "/inside.lfld", sizeof path - strlen(path) - 1);
+        CHECK_RESULT(lf_field_open(LF_HEADER_VERSION, path, NULL, &f3), LF_ERROR_IO);
+        CHECK(strstr(lf_last_error(), "Not a directory") != NULL);
+        snprintf(path, sizeof path, "%s/capi_c_test_garbage.lfld", tmp);
         remove(path);
     }
     CHECK_RESULT(lf_field_save(f, "/nonexistent/dir/x.lfld"), LF_ERROR_IO);

@@ -1,4 +1,5 @@
 """The pybind11 module `loopfield`: NumPy in and out."""
+import errno
 import json
 import os
 import re
@@ -170,8 +171,17 @@ def test_save_and_open(field, tmp_path):
     z = loopfield.open(data, border="zero")
     assert z.border == "zero"
     assert np.array_equal(z.sample(0.0, [[99.0, 99.0, 99.0]]), np.zeros((1, 3), np.float32))
-    with pytest.raises(FileNotFoundError, match="missing.lfld"):
+    with pytest.raises(FileNotFoundError, match="missing.lfld") as missing:
         loopfield.open(tmp_path / "missing.lfld")
+    assert missing.value.errno == errno.ENOENT and missing.value.filename == str(tmp_path / "missing.lfld")
+    # The system's own reason, not a guess: a path through a regular file is not a directory.
+    with pytest.raises(NotADirectoryError) as through_a_file:
+        loopfield.open(path / "inside.lfld")
+    assert through_a_file.value.errno == errno.ENOTDIR
+    garbage = tmp_path / "garbage.lfld"
+    garbage.write_bytes(b"\0" * 4096)
+    with pytest.raises(loopfield.Error, match="garbage.lfld"):  # it opens: the asset is at fault, not I/O
+        loopfield.open(garbage)
     with pytest.raises(ValueError):
         loopfield.open(data[: len(data) // 2])
     with pytest.raises(ValueError):
