@@ -508,5 +508,6 @@ PYBIND11_MODULE(_loopfield, m) {
         },
         py::arg("loop"), py::arg("input"), py::kw_only(), py::arg("origin") = py::none(),
         py::arg("voxel_size") = py::none(), py::arg("start") = sd.start, py::arg("count") = 0, py::arg("periodic") = true,
-        "Measures a loop (a Field or frames (K, nz, ny, nx, 3)) against input frames [start, start + count).");
+        "Measures a loop (a Field or frames (K, nz, ny, nx, 3)) against input frames [start, start + count). "
+        "A Field is measured on its own grid (origin and voxel_size, if given, must match it).");
 }

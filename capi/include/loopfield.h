@@ -298,7 +298,9 @@ typedef struct lf_field_options {
 LF_API lf_result LF_CALL lf_field_options_default(lf_field_options* options);
 
 /* Opens an .lfld asset by memory-mapping it; validates every header, table and
- * checksum before trusting it. `options` may be NULL. Thread-safe. */
+ * checksum before trusting it. A file that cannot be opened is LF_ERROR_IO (the message
+ * gives the system's reason), one that is no valid asset LF_ERROR_INVALID_ASSET.
+ * `options` may be NULL. Thread-safe. */
 LF_API lf_result LF_CALL lf_field_open(uint32_t header_version, const char* path,
                                        const lf_field_options* options, lf_field* out);
 
@@ -337,7 +339,8 @@ LF_API lf_result LF_CALL lf_field_get_info(lf_field field, lf_field_info* out);
 LF_API lf_result LF_CALL lf_field_get_provenance(lf_field field, const char** json);
 
 /* Velocity at time t (frames; any finite real, taken mod K) and world point xyz[0..2],
- * into out[0..2]: trilinear in space, linear in time. Thread-safe: any number of
+ * into out[0..2]: trilinear in space, linear in time. A non-finite t or coordinate is
+ * LF_ERROR_INVALID_ARGUMENT, naming it ("xyz[1] is nan"). Thread-safe: any number of
  * threads may sample one field at once (each thread gets its own decode cache). */
 LF_API lf_result LF_CALL lf_sample(lf_field field, double t, const float* xyz, float* out);
 

@@ -1,6 +1,7 @@
 """The Python module and the C ABI, on the same input, agree to the bit: the same asset
 bytes from a bake, the same samples, the same decoded frames, the same metrics."""
 import ctypes as ct
+import re
 
 import numpy as np
 import pytest
@@ -59,4 +60,8 @@ def test_the_module_defaults_are_the_c_abis(lib):
     f = loopfield.encode(make_frames(count=8), codec="raw")
     assert f.origin == tuple(io.origin) and f.voxel_size == io.voxel_size and f.fps == io.fps
     assert f.border == ["clamp", "zero"][fo.border] == loopfield.open(f.to_bytes()).border
-    assert loopfield.bake.__doc__.splitlines()[0].count(f"threads: int = {bo.threads}") == 1
+    # threads does not change the result, so its default is read from the signature ("threads: <type> = 0").
+    eo = lf.EncodeOptions()
+    check(lib, lib.lf_encode_options_default(ct.byref(eo)))
+    for fn, threads in ((loopfield.bake, bo.threads), (loopfield.bake_frames, bo.threads), (loopfield.encode, eo.threads)):
+        assert re.search(rf"[(,] threads: [^=]+ = {threads}[,)]", fn.__doc__.splitlines()[0]), fn.__name__
