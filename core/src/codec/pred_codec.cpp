@@ -23,6 +23,10 @@
 // [nt flag bytes][codes, 1 byte per value, components of a voxel together][varints][exact float32s].
 #include <zstd.h>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -304,6 +308,188 @@ void pred_encode(const float* in, const UnitShape& shape, float abs_bound, int z
     out.resize(start + z);
 }
 
+namespace {
+
+/// Interpolation kinds along one axis (see interpolate): copy, linear, cubic.
+enum class Kind { copy, linear, cubic };
+
+inline Kind kind_at(int i, int s, int n) {
+    if (i + s >= n) return Kind::copy;
+    return i >= 3 * s && i + 3 * s < n ? Kind::cubic : Kind::linear;
+}
+
+/// Runs of equal interpolation kind among the positions first, first + 2s, ... < n.
+struct Segment {
+    int start, count;
+    Kind kind;
+};
+struct Segments {
+    Segment seg[8];
+    int count = 0;
+    Segments(int first, int s, int n) {
+        for (int i = first; i < n; i += 2 * s) {
+            const Kind k = kind_at(i, s, n);
+            if (count > 0 && seg[count - 1].kind == k)
+                ++seg[count - 1].count;
+            else
+                seg[count++] = {i, 1, k};
+        }
+    }
+};
+
+/// The same arithmetic as interpolate(), for one component, with the kind known.
+template <Kind K>
+inline float predict_one(const float* a, std::ptrdiff_t step) {
+    if constexpr (K == Kind::cubic)
+        return (-a[-3 * step] + 9.0f * a[-step] + 9.0f * a[step] - a[3 * step]) * 0.0625f;
+    else if constexpr (K == Kind::linear)
+        return 0.5f * (a[-step] + a[step]);
+    else
+        return a[-step];
+}
+
+#if defined(__SSE2__)
+// Lane c holds component c of a voxel; lane 3 is the next float, ignored (the buffers
+// are padded so that it can be read at the last voxel).
+template <Kind K>
+inline __m128 predict_sse(const float* a, std::ptrdiff_t step) {
+    if constexpr (K == Kind::cubic) {
+        const __m128 nine = _mm_set1_ps(9.0f);
+        // Three floats only: along x, the fourth is the voxel stored just before, and a load
+        // overlapping a recent store would wait for it (store forwarding fails).
+        const float* far = a - 3 * step;
+        const __m128 far3 = _mm_movelh_ps(_mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(far))),
+                                          _mm_load_ss(far + 2));
+        __m128 t = _mm_xor_ps(far3, _mm_set1_ps(-0.0f));  // exact negation
+        t = _mm_add_ps(t, _mm_mul_ps(nine, _mm_loadu_ps(a - step)));
+        t = _mm_add_ps(t, _mm_mul_ps(nine, _mm_loadu_ps(a + step)));
+        t = _mm_sub_ps(t, _mm_loadu_ps(a + 3 * step));
+        return _mm_mul_ps(t, _mm_set1_ps(0.0625f));
+    } else if constexpr (K == Kind::linear) {
+        return _mm_mul_ps(_mm_set1_ps(0.5f), _mm_add_ps(_mm_loadu_ps(a - step), _mm_loadu_ps(a + step)));
+    } else {
+        return _mm_loadu_ps(a - step);
+    }
+}
+
+/// Four int8 codes (the last one ignored) as floats.
+inline __m128 codes_to_floats(const std::int8_t* c) {
+    int bytes;
+    std::memcpy(&bytes, c, 4);
+    __m128i b = _mm_cvtsi32_si128(bytes);
+    b = _mm_unpacklo_epi8(b, b);
+    b = _mm_unpacklo_epi16(b, b);
+    return _mm_cvtepi32_ps(_mm_srai_epi32(b, 24));
+}
+#endif
+
+/// Spatial reconstruction of one frame's residual (AoS) from its codes, in the order of
+/// traverse_space, with the branches on the interpolation kind hoisted out of the rows.
+/// `Checked`: the frame has codes that go to the side streams, handled by special(value
+/// pointer, prediction, code); otherwise every code is a bin index.
+template <bool Checked, class Special>
+class SpaceDecoder {
+public:
+    SpaceDecoder(float* rr, const std::int8_t* codes, float twoe, Special& special)
+        : rr_(rr), ci_(codes), twoe_(twoe), special_(special) {}
+
+    void run(int nx, int ny, int nz) {
+        for (int c = 0; c < 3; ++c) value(rr_ + c, 0.0f, ci_[c]);
+        ci_ += 3;
+        const std::ptrdiff_t sy = 3 * std::ptrdiff_t(nx), sz = sy * ny;
+        for (int s = top_stride(std::max({nx, ny, nz})); s >= 1; s /= 2) {
+            const int row_count = (nx - 1) / (2 * s) + 1;  // x = 0, 2s, ...
+            const std::ptrdiff_t vstep = 6 * std::ptrdiff_t(s);
+            const Segments zs(s, s, nz);
+            for (int g = 0; g < zs.count; ++g)
+                for (int z = zs.seg[g].start, i = 0; i < zs.seg[g].count; ++i, z += 2 * s)
+                    for (int y = 0; y < ny; y += 2 * s)
+                        rows(zs.seg[g].kind, rr_ + y * sy + z * sz, vstep, row_count, s * sz);
+            const Segments ys(s, s, ny);
+            for (int z = 0; z < nz; z += s)
+                for (int g = 0; g < ys.count; ++g)
+                    for (int y = ys.seg[g].start, i = 0; i < ys.seg[g].count; ++i, y += 2 * s)
+                        rows(ys.seg[g].kind, rr_ + y * sy + z * sz, vstep, row_count, s * sy);
+            const Segments xs(s, s, nx);
+            for (int z = 0; z < nz; z += s)
+                for (int y = 0; y < ny; y += s)
+                    for (int g = 0; g < xs.count; ++g)
+                        rows(xs.seg[g].kind, rr_ + y * sy + z * sz + 3 * std::ptrdiff_t(xs.seg[g].start), vstep,
+                             xs.seg[g].count, 3 * std::ptrdiff_t(s));
+        }
+    }
+
+private:
+    void value(float* a, float pred, std::int8_t code) {
+        if (!Checked || code > code_exact)
+            *a = pred + float(code) * twoe_;
+        else
+            special_(a, pred, code);
+    }
+    void rows(Kind k, float* a, std::ptrdiff_t vstep, int count, std::ptrdiff_t step) {
+        switch (k) {
+            case Kind::cubic: row<Kind::cubic>(a, vstep, count, step); break;
+            case Kind::linear: row<Kind::linear>(a, vstep, count, step); break;
+            case Kind::copy: row<Kind::copy>(a, vstep, count, step); break;
+        }
+    }
+    template <Kind K>
+    void row(float* a, std::ptrdiff_t vstep, int count, std::ptrdiff_t step) {
+        const std::int8_t* ci = ci_;
+#if defined(__SSE2__)
+        if constexpr (!Checked) {  // a voxel's three components in one register, same arithmetic
+            const __m128 twoe = _mm_set1_ps(twoe_);
+            for (int v = 0; v < count; ++v, a += vstep, ci += 3) {
+                const __m128 value = _mm_add_ps(predict_sse<K>(a, step), _mm_mul_ps(codes_to_floats(ci), twoe));
+                _mm_storel_pi(reinterpret_cast<__m64*>(a), value);
+                _mm_store_ss(a + 2, _mm_movehl_ps(value, value));
+            }
+            ci_ = ci;
+            return;
+        }
+#endif
+        for (int v = 0; v < count; ++v, a += vstep, ci += 3) {
+            const float p0 = predict_one<K>(a, step), p1 = predict_one<K>(a + 1, step),
+                        p2 = predict_one<K>(a + 2, step);
+            value(a, p0, ci[0]);
+            value(a + 1, p1, ci[1]);
+            value(a + 2, p2, ci[2]);
+        }
+        ci_ = ci;
+    }
+
+    float* rr_;
+    const std::int8_t* ci_;
+    float twoe_;
+    Special& special_;
+};
+
+/// Codes of one frame that go to the side streams (varint bin indices and exact values).
+struct SideCounts {
+    std::size_t varints = 0, exacts = 0;
+};
+inline SideCounts count_side_codes(const std::int8_t* codes, std::size_t n) {
+    std::uint8_t any = 0;  // one vectorisable pass for the common case: none at all
+    for (std::size_t i = 0; i < n; ++i) any |= std::uint8_t(codes[i] < code_min);
+    SideCounts c;
+    if (any == 0) return c;
+    for (std::size_t i = 0; i < n; ++i) {
+        c.varints += codes[i] == code_varint ? 1 : 0;
+        c.exacts += codes[i] == code_exact ? 1 : 0;
+    }
+    return c;
+}
+
+struct DecodeScratch {
+    std::vector<float> frames;  // reconstruction, AoS [t][voxel][3], of the frames others depend on
+    std::vector<float> rr;      // one frame's spatial residual
+    std::vector<std::uint8_t> raw;
+    std::vector<std::pair<std::size_t, float>> exacts;  // (float index in the frame, value)
+};
+thread_local DecodeScratch decode_scratch;
+
+}  // namespace
+
 void pred_decode(const std::uint8_t* payload, std::size_t size, const UnitShape& shape, float abs_bound, float* out,
                  const OutLayout& layout, int only_frame, const char* what) {
     ByteReader r(payload, size, what);
@@ -311,8 +497,8 @@ void pred_decode(const std::uint8_t* payload, std::size_t size, const UnitShape&
     const std::uint64_t varint_bytes = r.varint(), exact_count = r.varint();
     if (varint_bytes > values * 10 || exact_count > values) r.fail("pred unit side streams larger than its brick");
     const std::size_t raw_size = std::size_t(shape.nt) + values + std::size_t(varint_bytes) + std::size_t(exact_count) * 4;
-    Scratch& s = scratch;
-    s.raw.resize(raw_size);
+    DecodeScratch& s = decode_scratch;
+    s.raw.resize(raw_size + 4);  // + 4: codes are read four at a time
     const std::size_t got =
         ZSTD_decompressDCtx(zstd.d, s.raw.data(), raw_size, payload + (size - r.remaining()), r.remaining());
     if (ZSTD_isError(got) || got != raw_size) r.fail("pred unit's entropy stream is corrupt");
@@ -325,90 +511,87 @@ void pred_decode(const std::uint8_t* payload, std::size_t size, const UnitShape&
     const TimeOrder to(shape.nt);
     bool needed[64];
     std::fill(needed, needed + 64, only_frame < 0);
+    int last = to.count - 1;  // the last frame to decode, in coding order
     if (only_frame >= 0) {
         // The frame and, transitively, the frames it is predicted from (earlier in coding order).
         needed[only_frame] = true;
         for (int k = to.count - 1; k >= 0; --k) {
             const int t = to.order[k];
+            if (t == only_frame) last = k;
             if (!needed[t] || !flags[t]) continue;
             needed[to.lo[t]] = true;
             if (to.hi[t] >= 0) needed[to.hi[t]] = true;
         }
     }
     s.frames.resize(values);
-    s.pt.resize(n);
-    s.rr.resize(n);
+    s.rr.resize(n + 4);  // + 4: voxels are read four floats at a time
+    float* rr = s.rr.data();
     const float twoe = 2.0f * abs_bound;
+    // The frames the current one is predicted from in time (null: no time prediction).
+    const float* lo = nullptr;
+    const float* hi = nullptr;
+    auto time_prediction = [&](std::size_t j) { return lo ? (hi ? 0.5f * (lo[j] + hi[j]) : lo[j]) : 0.0f; };
+    auto special = [&](float* a, float pred, std::int8_t code) {
+        if (code == code_varint) {
+            *a = pred + float(int(unzigzag(varints.varint()))) * twoe;
+            return;
+        }
+        if (exact_index >= exact_count) varints.fail("pred unit's exact stream ends early");
+        float e;
+        std::memcpy(&e, exacts + 4 * exact_index++, 4);
+        const std::size_t j = std::size_t(a - rr);
+        *a = e - time_prediction(j);
+        s.exacts.emplace_back(j, e);
+    };
     std::size_t code_pos = 0;
-    for (int k = 0; k < to.count; ++k) {
+    for (int k = 0; k <= last; ++k) {
         const int t = to.order[k];
+        const std::int8_t* ci = codes + code_pos;  // codes are in visiting order
+        code_pos += n;
+        const SideCounts side = varint_bytes + exact_count > 0 ? count_side_codes(ci, n) : SideCounts{};
         if (!needed[t]) {  // skip its codes, keeping the side streams in step
-            for (std::size_t i = 0; i < n; ++i) {
-                const std::int8_t c = codes[code_pos + i];
-                if (c == code_varint)
-                    varints.varint();
-                else if (c == code_exact)
-                    ++exact_index;
-            }
-            code_pos += n;
+            for (std::size_t i = 0; i < side.varints; ++i) varints.varint();
+            exact_index += side.exacts;
             continue;
         }
-        float* recon = &s.frames[std::size_t(t) * n];
-        if (flags[t]) {
-            if (to.lo[t] < 0) r.fail("pred unit predicts its first frame in time");
-            predict_time(to, s.frames.data(), n, t, s.pt.data());
-        } else {
-            std::fill(s.pt.begin(), s.pt.end(), 0.0f);
-        }
-        const float* pt = s.pt.data();
-        float* rr = s.rr.data();
-        const std::int8_t* ci = codes + code_pos;  // codes are in visiting order
-        auto slow = [&](std::size_t i, const V3& pred) {
-            for (int c = 0; c < 3; ++c) {
-                const std::size_t j = 3 * i + std::size_t(c);
-                const std::int8_t code = ci[c];
-                if (code > code_exact) {
-                    const float v = pred.c[c] + float(code) * twoe;
-                    rr[j] = v;
-                    recon[j] = pt[j] + v;
-                } else if (code == code_varint) {
-                    const float v = pred.c[c] + float(int(unzigzag(varints.varint()))) * twoe;
-                    rr[j] = v;
-                    recon[j] = pt[j] + v;
-                } else {
-                    if (exact_index >= exact_count) varints.fail("pred unit's exact stream ends early");
-                    float e;
-                    std::memcpy(&e, exacts + 4 * exact_index++, 4);
-                    recon[j] = e;
-                    rr[j] = e - pt[j];
-                }
-            }
-        };
-        traverse_space(rr, shape.nx, shape.ny, shape.nz, [&](std::size_t i, const V3& pred) {
-            const std::int8_t c0 = ci[0], c1 = ci[1], c2 = ci[2];
-            if (c0 > code_exact && c1 > code_exact && c2 > code_exact) {  // the common case
-                float* r3 = rr + 3 * i;
-                float* f3 = recon + 3 * i;
-                const float* p3 = pt + 3 * i;
-                const float v0 = pred.c[0] + float(c0) * twoe, v1 = pred.c[1] + float(c1) * twoe,
-                            v2 = pred.c[2] + float(c2) * twoe;
-                r3[0] = v0, r3[1] = v1, r3[2] = v2;
-                f3[0] = p3[0] + v0, f3[1] = p3[1] + v1, f3[2] = p3[2] + v2;
-            } else {
-                slow(i, pred);
-            }
-            ci += 3;
-        });
-        code_pos += n;
-    }
-    const int t0 = only_frame >= 0 ? only_frame : 0, t1 = only_frame >= 0 ? only_frame + 1 : shape.nt;
-    for (int t = t0; t < t1; ++t) {
-        const float* f = &s.frames[std::size_t(t) * n];
+        if (flags[t] && to.lo[t] < 0) r.fail("pred unit predicts its first frame in time");
+        lo = flags[t] ? &s.frames[std::size_t(to.lo[t]) * n] : nullptr;
+        hi = flags[t] && to.hi[t] >= 0 ? &s.frames[std::size_t(to.hi[t]) * n] : nullptr;
+        s.exacts.clear();
+        if (side.varints + side.exacts == 0)
+            SpaceDecoder<false, decltype(special)>(rr, ci, twoe, special).run(shape.nx, shape.ny, shape.nz);
+        else
+            SpaceDecoder<true, decltype(special)>(rr, ci, twoe, special).run(shape.nx, shape.ny, shape.nz);
+        // Reconstruction = time prediction + residual, straight into `out` for a requested
+        // frame and into the frame store for the frames later ones depend on.
+        float* keep = only_frame < 0 || t != only_frame ? &s.frames[std::size_t(t) * n] : nullptr;
+        float* dst_frame = t == only_frame || only_frame < 0 ? out + std::size_t(t) * layout.frame : nullptr;
         for (int z = 0; z < shape.nz; ++z)
-            for (int y = 0; y < shape.ny; ++y)
-                std::memcpy(out + std::size_t(t) * layout.frame + std::size_t(z) * layout.slice + std::size_t(y) * layout.row,
-                            f + 3 * (std::size_t(z) * std::size_t(shape.ny) + std::size_t(y)) * std::size_t(shape.nx),
-                            3 * std::size_t(shape.nx) * sizeof(float));
+            for (int y = 0; y < shape.ny; ++y) {
+                const std::size_t o = 3 * (std::size_t(z) * std::size_t(shape.ny) + std::size_t(y)) * std::size_t(shape.nx);
+                const std::size_t len = 3 * std::size_t(shape.nx);
+                float* d = dst_frame ? dst_frame + std::size_t(z) * layout.slice + std::size_t(y) * layout.row
+                                     : keep + o;
+                const float* q = rr + o;
+                if (hi) {
+                    const float *a = lo + o, *b = hi + o;
+                    for (std::size_t i = 0; i < len; ++i) d[i] = 0.5f * (a[i] + b[i]) + q[i];
+                } else if (lo) {
+                    const float* a = lo + o;
+                    for (std::size_t i = 0; i < len; ++i) d[i] = a[i] + q[i];
+                } else {
+                    for (std::size_t i = 0; i < len; ++i) d[i] = 0.0f + q[i];
+                }
+                if (keep && dst_frame) std::memcpy(keep + o, d, len * sizeof(float));
+            }
+        for (const auto& [j, e] : s.exacts) {  // exactly, not rounded through the residual
+            if (keep) keep[j] = e;
+            if (dst_frame) {
+                const std::size_t v = j / 3, x = v % std::size_t(shape.nx), yz = v / std::size_t(shape.nx);
+                const std::size_t y = yz % std::size_t(shape.ny), z = yz / std::size_t(shape.ny);
+                dst_frame[z * layout.slice + y * layout.row + 3 * x + j % 3] = e;
+            }
+        }
     }
 }
 
