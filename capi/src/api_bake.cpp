@@ -84,7 +84,6 @@ LF_API lf_result LF_CALL lf_bake(lf_sequence input, const lf_bake_options* optio
     BakeProgress progress(c);
     std::lock_guard<std::mutex> lock(in.mutex);
     std::shared_ptr<const Field> field = bake_field(*in.source, plan, e, progress.control(), in.name);
-    progress.throw_if_cancelled();
     *out = new_field_handle(std::move(field), to_sampler_options(default_field_options()));
     LF_ENTRY_END(LF_ERROR_INVALID_INPUT)
 }
@@ -99,7 +98,6 @@ LF_API lf_result LF_CALL lf_bake_to_sequence(lf_sequence input, const lf_bake_op
     BakeProgress progress(c);
     std::lock_guard<std::mutex> lock(in.mutex);
     Sequence looped = bake_sequence(*in.source, plan, progress.control());
-    progress.throw_if_cancelled();
     auto handle = std::make_unique<lf_sequence_t>();
     handle->source = std::make_unique<SequenceSource>(std::move(looped));
     *out = handle.release();

@@ -34,11 +34,6 @@ lf_metrics from_metrics(const LoopMetrics& metrics);
 struct BakeProgress {
     explicit BakeProgress(const lf_bake_options& options);
     BakeControl control();
-    /// After the bake: throws Cancelled if the callback asked to stop. bake() checks only before
-    /// each frame, so a stop asked for by the last frame's callback is honoured here.
-    void throw_if_cancelled() const {
-        if (cancel_.load()) throw Cancelled();
-    }
 
 private:
     lf_progress_fn callback_;

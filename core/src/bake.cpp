@@ -238,6 +238,8 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
         sink(t, out);
         if (control.progress) control.progress(t + 1, K);
     }
+    // A stop asked for during the last frame's progress call is honoured too.
+    if (control.cancel && control.cancel->load()) throw Cancelled();
 }
 
 Sequence bake_sequence(FrameSource& input, const BakePlan& plan, const BakeControl& control) {

@@ -219,4 +219,11 @@ TEST(Bake, CancelStopsWithCancelled) {
                       {[](int, int) {}, &cancel}),
                  Cancelled);
     EXPECT_EQ(seen, 3);
+    // A stop asked for at the last frame is honoured too: no loop is returned as if complete.
+    cancel = false;
+    seen = 0;
+    EXPECT_THROW(bake(src, plan, [&](int, const Frame&) { ++seen; },
+                      {[&](int done, int total) { if (done == total) cancel = true; }, &cancel}),
+                 Cancelled);
+    EXPECT_EQ(seen, 10);
 }

@@ -84,7 +84,8 @@ using FrameSink = std::function<void(int t, const Frame& frame)>;
 
 struct BakeControl {
     std::function<void(int done, int total)> progress;  // after each output frame
-    const std::atomic<bool>* cancel = nullptr;           // set to true to stop; bake() then throws Cancelled
+    const std::atomic<bool>* cancel = nullptr;           // set to true to stop: bake() throws Cancelled before
+                                                         // the next frame, or after the last one
 };
 
 class Cancelled : public Error {
