@@ -17,10 +17,17 @@
 // Codes, side streams and flags are compressed together by zstd.
 //
 // Decoding one frame touches only the frames it was predicted from (at most
-// log2(frames_per_group) + 1 frames), which keeps decode_frame cheap.
+// log2(frames_per_group) + 1 frames), which keeps decode_frame cheap. The encoder ends a zstd
+// block after the first half of the frames' codes (coding order): a unit without side streams
+// decodes a frame of that half from its first block alone. (Payloads of earlier encoders, one
+// block, decode the same way, only without that saving.)
 //
 // Payload: varint varint_bytes, varint exact_count, then one zstd frame holding
 // [nt flag bytes][codes, 1 byte per value, components of a voxel together][varints][exact float32s].
+//
+// The block-by-block (buffer-less) decompression API, unchanged since zstd 1.0 and exported by
+// the shared library, lets a decoder stop after the blocks it needs.
+#define ZSTD_STATIC_LINKING_ONLY
 #include <zstd.h>
 
 #if defined(__SSE2__)
@@ -301,11 +308,25 @@ void pred_encode(const float* in, const UnitShape& shape, float abs_bound, int z
     ZSTD_CCtx_setParameter(zstd.c, ZSTD_c_contentSizeFlag, 0);
     ZSTD_CCtx_setParameter(zstd.c, ZSTD_c_checksumFlag, 0);  // the asset checksums every unit
     ZSTD_CCtx_setParameter(zstd.c, ZSTD_c_dictIDFlag, 0);
+    // A flush after the first half of the frames' codes (coding order) ends a zstd block there
+    // (still one zstd frame): a decoder that needs only those frames stops after that block.
     const std::size_t start = out.size();
-    out.resize(start + ZSTD_compressBound(s.raw.size()));
-    const std::size_t z = ZSTD_compress2(zstd.c, out.data() + start, out.size() - start, s.raw.data(), s.raw.size());
-    if (ZSTD_isError(z)) throw Error(std::string("codec pred: zstd failed: ") + ZSTD_getErrorName(z));
-    out.resize(start + z);
+    const std::size_t bound = ZSTD_compressBound(s.raw.size()) + 64;
+    out.resize(start + bound);
+    ZSTD_outBuffer zo{out.data() + start, bound, 0};
+    ZSTD_inBuffer zi{s.raw.data(), 0, 0};
+    ZSTD_CCtx_setPledgedSrcSize(zstd.c, s.raw.size());  // parameters tuned to the size, as in one call
+    const std::size_t first_half = std::size_t(shape.nt) + std::size_t((to.count + 1) / 2) * n;
+    for (const bool final_chunk : {false, true}) {
+        zi.size = final_chunk ? s.raw.size() : first_half;
+        std::size_t left;
+        do {
+            left = ZSTD_compressStream2(zstd.c, &zo, &zi, final_chunk ? ZSTD_e_end : ZSTD_e_flush);
+            if (ZSTD_isError(left)) throw Error(std::string("codec pred: zstd failed: ") + ZSTD_getErrorName(left));
+            if (left > 0 && zo.pos == zo.size) throw Error("codec pred: zstd output larger than its bound");
+        } while (left > 0);
+    }
+    out.resize(start + zo.pos);
 }
 
 namespace {
@@ -464,6 +485,50 @@ private:
     Special& special_;
 };
 
+/// Decompresses a zstd frame block by block, straight into `dst`, as far as asked.
+class ZstdPrefix {
+public:
+    ZstdPrefix(ZSTD_DCtx* d, const std::uint8_t* src, std::size_t src_size, std::uint8_t* dst, std::size_t capacity,
+               const ByteReader& errors)
+        : d_(d), src_(src), src_size_(src_size), dst_(dst), capacity_(capacity), errors_(errors) {
+        if (ZSTD_isError(ZSTD_decompressBegin(d_))) fail();
+    }
+    /// At least the first `bytes` bytes are decoded.
+    void ensure(std::size_t bytes) {
+        while (out_ < bytes && !done_) step();
+        if (out_ < bytes) fail();
+    }
+    /// Everything is decoded; the frame fills `capacity` and the source exactly.
+    void finish() {
+        while (!done_) step();
+        if (out_ != capacity_ || in_ != src_size_) fail();
+    }
+
+private:
+    void step() {
+        const std::size_t want = ZSTD_nextSrcSizeToDecompress(d_);
+        if (want == 0) {
+            done_ = true;
+            return;
+        }
+        if (want > src_size_ - in_) fail();
+        const std::size_t got = ZSTD_decompressContinue(d_, dst_ + out_, capacity_ - out_, src_ + in_, want);
+        if (ZSTD_isError(got)) fail();
+        in_ += want;
+        out_ += got;
+    }
+    [[noreturn]] void fail() const { errors_.fail("pred unit's entropy stream is corrupt"); }
+
+    ZSTD_DCtx* d_;
+    const std::uint8_t* src_;
+    std::size_t src_size_;
+    std::uint8_t* dst_;
+    std::size_t capacity_;
+    const ByteReader& errors_;
+    std::size_t in_ = 0, out_ = 0;
+    bool done_ = false;
+};
+
 /// Codes of one frame that go to the side streams (varint bin indices and exact values).
 struct SideCounts {
     std::size_t varints = 0, exacts = 0;
@@ -499,9 +564,8 @@ void pred_decode(const std::uint8_t* payload, std::size_t size, const UnitShape&
     const std::size_t raw_size = std::size_t(shape.nt) + values + std::size_t(varint_bytes) + std::size_t(exact_count) * 4;
     DecodeScratch& s = decode_scratch;
     s.raw.resize(raw_size + 4);  // + 4: codes are read four at a time
-    const std::size_t got =
-        ZSTD_decompressDCtx(zstd.d, s.raw.data(), raw_size, payload + (size - r.remaining()), r.remaining());
-    if (ZSTD_isError(got) || got != raw_size) r.fail("pred unit's entropy stream is corrupt");
+    ZstdPrefix raw(zstd.d, payload + (size - r.remaining()), r.remaining(), s.raw.data(), raw_size, r);
+    raw.ensure(std::size_t(shape.nt));
     const std::uint8_t* flags = s.raw.data();
     const auto* codes = reinterpret_cast<const std::int8_t*>(flags + shape.nt);
     ByteReader varints(flags + shape.nt + values, std::size_t(varint_bytes), what);
@@ -523,9 +587,15 @@ void pred_decode(const std::uint8_t* payload, std::size_t size, const UnitShape&
             if (to.hi[t] >= 0) needed[to.hi[t]] = true;
         }
     }
-    s.frames.resize(values);
-    s.rr.resize(n + 4);  // + 4: voxels are read four floats at a time
-    float* rr = s.rr.data();
+    // One frame needs the codes up to its own (in coding order) and nothing of the side streams
+    // stored after all codes, when there are none; otherwise the whole stream.
+    if (only_frame >= 0 && varint_bytes == 0 && exact_count == 0)
+        raw.ensure(std::size_t(shape.nt) + std::size_t(last + 1) * n);
+    else
+        raw.finish();
+    s.frames.resize(values + 4);  // + 4: voxels are read four floats at a time
+    s.rr.resize(n + 4);
+    float* rr = s.rr.data();  // where the current frame's residual is decoded
     const float twoe = 2.0f * abs_bound;
     // The frames the current one is predicted from in time (null: no time prediction).
     const float* lo = nullptr;
@@ -558,14 +628,20 @@ void pred_decode(const std::uint8_t* payload, std::size_t size, const UnitShape&
         lo = flags[t] ? &s.frames[std::size_t(to.lo[t]) * n] : nullptr;
         hi = flags[t] && to.hi[t] >= 0 ? &s.frames[std::size_t(to.hi[t]) * n] : nullptr;
         s.exacts.clear();
+        // Without time prediction the residual is the reconstruction (0 + r == r: a decoded
+        // residual is never -0, and exact values are stored as they are): a frame kept for
+        // later ones is decoded in place.
+        float* keep = only_frame < 0 || t != only_frame ? &s.frames[std::size_t(t) * n] : nullptr;
+        float* dst_frame = t == only_frame || only_frame < 0 ? out + std::size_t(t) * layout.frame : nullptr;
+        const bool in_place = !flags[t] && !dst_frame;
+        rr = in_place ? keep : s.rr.data();
         if (side.varints + side.exacts == 0)
             SpaceDecoder<false, decltype(special)>(rr, ci, twoe, special).run(shape.nx, shape.ny, shape.nz);
         else
             SpaceDecoder<true, decltype(special)>(rr, ci, twoe, special).run(shape.nx, shape.ny, shape.nz);
         // Reconstruction = time prediction + residual, straight into `out` for a requested
         // frame and into the frame store for the frames later ones depend on.
-        float* keep = only_frame < 0 || t != only_frame ? &s.frames[std::size_t(t) * n] : nullptr;
-        float* dst_frame = t == only_frame || only_frame < 0 ? out + std::size_t(t) * layout.frame : nullptr;
+        if (in_place) continue;
         for (int z = 0; z < shape.nz; ++z)
             for (int y = 0; y < shape.ny; ++y) {
                 const std::size_t o = 3 * (std::size_t(z) * std::size_t(shape.ny) + std::size_t(y)) * std::size_t(shape.nx);
