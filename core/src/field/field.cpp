@@ -3,14 +3,15 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <ostream>
 
 #include "../codec/half.hpp"
 #include "field_impl.hpp"
 #include "loopfield/asset.hpp"
+#include "loopfield/atomic_file.hpp"
 #include "loopfield/error.hpp"
 #include "parallel.hpp"
 
@@ -202,22 +203,9 @@ void Field::verify() const {
 }
 
 void Field::save(const std::string& path) const {
-    static std::atomic<unsigned> counter{0};
-    const std::string temp = path + ".tmp." + std::to_string(getpid()) + "." + std::to_string(counter++);
-    FILE* f = std::fopen(temp.c_str(), "wb");
-    if (!f) throw Error(path + ": cannot create temporary file " + temp + ": " + std::strerror(errno));
-    const bool written = std::fwrite(impl_->data, 1, impl_->size, f) == impl_->size && std::fflush(f) == 0 &&
-                         fsync(fileno(f)) == 0;
-    const int err = errno;
-    if (std::fclose(f) != 0 || !written) {
-        std::remove(temp.c_str());
-        throw Error(path + ": cannot write: " + std::strerror(err));
-    }
-    if (std::rename(temp.c_str(), path.c_str()) != 0) {
-        const int rename_err = errno;
-        std::remove(temp.c_str());
-        throw Error(path + ": cannot rename the temporary file into place: " + std::strerror(rename_err));
-    }
+    write_file_atomically(path, [this](std::ostream& out) {
+        out.write(reinterpret_cast<const char*>(impl_->data), std::streamsize(impl_->size));
+    });
 }
 
 }  // namespace loopfield
