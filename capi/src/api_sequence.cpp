@@ -36,9 +36,7 @@ std::string lower(std::string text) {
 
 // The format named by the options, else the path's extension (of a pattern too: f.%04d.exr).
 std::string input_format(const std::string& path, const lf_input_options& o) {
-    if (o.format && *o.format) return lower(o.format);
-    const std::string ext = lower(std::filesystem::path(path).extension().string());
-    return ext.empty() ? ext : ext.substr(1);
+    return o.format && *o.format ? lower(o.format) : io::lower_extension(path);
 }
 
 // A path that should exist (not a pattern) but does not is an I/O failure, not bad input.
