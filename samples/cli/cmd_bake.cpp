@@ -9,6 +9,7 @@
 #include "input.hpp"
 #include "loopfield/bake.hpp"
 #include "loopfield/error.hpp"
+#include "loopfield/io/frame_files.hpp"
 #include "loopfield/io/gltf.hpp"
 #include "loopfield/io/npy.hpp"
 #include "loopfield/metrics.hpp"
@@ -50,10 +51,6 @@ struct BakeArgs {
     bool tolerance_given() const { return tolerance_option && tolerance_option->count() > 0; }
 };
 
-bool ends_with(const std::string& s, const std::string& suffix) {
-    return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
 // --codec and --tolerance: a codec alone uses its default bound, a bound alone the best lossy
 // codec, neither the documented default (EncodeOptions: pred at 0.5 %).
 EncodeOptions encode_options(const BakeArgs& a) {
@@ -79,8 +76,9 @@ void run_bake(const BakeArgs& a) {
             options.flowline = a.flowline_file.empty() ? parse_flowline(a.flowline)
                                                        : io::read_gltf_flowline(a.flowline_file, a.flowline_node);
     }
-    const bool to_asset = ends_with(a.out, ".lfld");
-    if (!to_asset && !ends_with(a.out, ".npy"))
+    const std::string out_format = io::lower_extension(a.out);
+    const bool to_asset = out_format == "lfld";
+    if (!to_asset && out_format != "npy")
         throw Error("bake: --out " + a.out + " must end in .lfld (compressed asset) or .npy (dense frames)");
     if (!to_asset && (!a.codec.empty() || a.tolerance_given()))
         throw Error("bake: --codec and --tolerance apply to .lfld output, not " + a.out);

@@ -156,12 +156,13 @@ void run_demo(const DemoArgs& a) {
         LoopMetrics metrics;
         std::string provenance;
     };
-    std::vector<Loop> loops = {{"simple", ScheduleKind::simple, {214, 39, 40}, {}, {}},
-                               {"crossfade", ScheduleKind::crossfade, {255, 127, 14}, {}, {}},
-                               {"staggered", ScheduleKind::staggered, {31, 119, 180}, {}, {}}};
+    std::vector<Loop> loops = {{"simple", ScheduleKind::simple, {214, 39, 40}, {}, {}, {}},
+                               {"crossfade", ScheduleKind::crossfade, {255, 127, 14}, {}, {}, {}},
+                               {"staggered", ScheduleKind::staggered, {31, 119, 180}, {}, {}, {}}};
     const std::vector<const Frame*> window = frame_pointers(input.frames);
     MetricsTable table;
-    table.add("input", measure_loop(grid, window, window, false));
+    const LoopMetrics input_metrics = measure_loop(grid, window, window, false);
+    table.add("input", input_metrics);
     json report = {{"grid", {grid.dims.x, grid.dims.y, grid.dims.z}},
                    {"loop", K},
                    {"blocks", n},
@@ -207,7 +208,7 @@ void run_demo(const DemoArgs& a) {
     }
 
     // The picture: per-frame jump RMS over two periods, in units of the input's median step.
-    const double unit = measure_loop(grid, window, window, false).input_step_rms_median;
+    const double unit = input_metrics.input_step_rms_median;
     std::vector<PlotSeries> series;
     for (const Loop& l : loops) {
         std::vector<double> steps = step_rms(grid, frame_pointers(l.looped), true);
