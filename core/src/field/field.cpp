@@ -29,6 +29,7 @@ void Field::Impl::attach(bool check_units) {
     const detail::SectionEntry& p = header.sections[detail::section_provenance];
     provenance.assign(reinterpret_cast<const char*>(data + p.offset), std::size_t(p.size));
     while (!provenance.empty() && provenance.back() == '\0') provenance.pop_back();
+    checked = std::make_unique<std::atomic<bool>[]>(layout.unit_count());
 }
 
 void Field::Impl::decode(std::size_t u, float* out, const detail::OutLayout& out_layout, int only_frame) const {
@@ -36,9 +37,12 @@ void Field::Impl::decode(std::size_t u, float* out, const detail::OutLayout& out
     const std::uint8_t* bytes = payload + e.offset;
     const std::size_t brick = u % layout.brick_count();
     const int group = int(u / layout.brick_count());
-    if (detail::checksum(bytes, e.size) != e.checksum)
-        throw Error(source + ": payload: unit " + std::to_string(u) + " (brick " + std::to_string(brick) + ", group " +
-                    std::to_string(group) + "): checksum mismatch (corrupt data)");
+    if (!checked[u].load(std::memory_order_relaxed)) {
+        if (detail::checksum(bytes, e.size) != e.checksum)
+            throw Error(source + ": payload: unit " + std::to_string(u) + " (brick " + std::to_string(brick) +
+                        ", group " + std::to_string(group) + "): checksum mismatch (corrupt data)");
+        checked[u].store(true, std::memory_order_relaxed);
+    }
     const std::string what = source + ": unit " + std::to_string(u);
     detail::decode_unit(header.codec, e.mode, bytes, e.size, layout.shape(brick, group), e.abs_bound, out, out_layout,
                         only_frame, what.c_str());

@@ -1,7 +1,9 @@
 // Field's private state: a validated asset image and the layout derived from it.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -23,6 +25,9 @@ struct Field::Impl {
     std::string provenance;
     const std::uint8_t* table = nullptr;
     const std::uint8_t* payload = nullptr;
+    // Units whose checksum has passed: checked on first decode only, since the image never
+    // changes under a Field (immutable, mapped read-only or borrowed unchanged by contract).
+    std::unique_ptr<std::atomic<bool>[]> checked;
 
     ~Impl();
     /// Parses and validates `data`/`size` (already set) and fills the rest.
@@ -30,7 +35,7 @@ struct Field::Impl {
     detail::UnitEntry unit(std::size_t u) const {
         return detail::read_unit_entry(table + u * detail::unit_entry_bytes);
     }
-    /// Decodes unit u into out with `layout`; checks the unit's checksum first.
+    /// Decodes unit u into out with `layout`; checks the unit's checksum on its first decode.
     void decode(std::size_t u, float* out, const detail::OutLayout& layout, int only_frame) const;
 };
 
