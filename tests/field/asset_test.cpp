@@ -113,6 +113,7 @@ TEST(Asset, RefusesWrongMagicAndNewerVersion) {
     expect_refused(bad, {"header", "magic"});
     bad = image;
     poke<std::uint16_t>(bad, 8, 2);
+    poke<std::uint16_t>(bad, 10, 0);
     expect_refused(bad, {"header", "version 2.0", "newer"});
     bad = image;
     poke<std::uint16_t>(bad, 10, 7);  // a newer minor version of the same major is read

@@ -14,19 +14,20 @@
 // nearer zero it picks the cheapest choice whose vector error is within the bound
 // (often all zero where per-component rounding would not be). The decoder does not
 // need to know. Per frame the encoder keeps time prediction only when it pays.
-// Codes, side streams and flags are compressed together by zstd.
 //
-// Decoding one frame touches only the frames it was predicted from (at most
-// log2(frames_per_group) + 1 frames), which keeps decode_frame cheap. The encoder ends a zstd
-// block after the first half of the frames' codes (coding order): a unit without side streams
-// decodes a frame of that half from its first block alone. (Payloads of earlier encoders, one
-// block, decode the same way, only without that saving.)
+// Each frame's codes and side values are one zstd frame of their own (without the magic number),
+// so decoding one frame reads only the frames it was predicted from (at most
+// log2(frames_per_group) + 1), which keeps decode_frame cheap. Per-frame entropy tables cost
+// little (1-5 % of the ratio on the demo plume; on the turbulent field they gain 1 %, since
+// intra-coded and time-predicted frames have different statistics).
 //
-// Payload: varint varint_bytes, varint exact_count, then one zstd frame holding
-// [nt flag bytes][codes, 1 byte per value, components of a voxel together][varints][exact float32s].
-//
-// The block-by-block (buffer-less) decompression API, unchanged since zstd 1.0 and exported by
-// the shared library, lets a decoder stop after the blocks it needs.
+// Payload (unit mode coded_frames, format 1.1): [nt flag bytes], then per frame in coding order
+// varint stream bytes, varint varint_bytes, varint exact_count; then the frames' streams in coding
+// order, each decompressing to [codes, 1 byte per value, components of a voxel together][varints]
+// [exact float32s]. Format 1.0's units (mode coded) hold one zstd frame for the whole unit,
+// [nt flag bytes][all codes][varints][exacts] after two varints; pred_decode_single_stream reads
+// them, stopping after the zstd blocks it needs (the block-by-block API, exported by the shared
+// library since zstd 1.0).
 #define ZSTD_STATIC_LINKING_ONLY
 #include <zstd.h>
 
@@ -144,11 +145,6 @@ struct Streams {
         varints.clear();
         exacts.clear();
     }
-    void append(const Streams& o) {
-        codes.insert(codes.end(), o.codes.begin(), o.codes.end());
-        varints.insert(varints.end(), o.varints.begin(), o.varints.end());
-        exacts.insert(exacts.end(), o.exacts.begin(), o.exacts.end());
-    }
 };
 
 inline double code_cost(double q) { return q == 0.0 ? 0.0 : 1.0 + std::log2(std::fabs(q)); }
@@ -242,20 +238,22 @@ double code_frame(const float* v, const float* pt, float* rr, float* recon, int 
 struct Scratch {
     std::vector<float> frames;  // reconstruction, AoS [t][voxel][3]
     std::vector<float> pt, rr, recon_try;
-    std::vector<std::uint8_t> raw;
-    Streams with_time, without_time, all;
+    std::vector<std::uint8_t> raw, streams, header;
+    Streams with_time, without_time;
 };
 thread_local Scratch scratch;
 
 struct ZstdContexts {
     ZSTD_CCtx* c = ZSTD_createCCtx();
-    ZSTD_DCtx* d = ZSTD_createDCtx();
-    ZstdContexts() = default;
+    ZSTD_DCtx* d = ZSTD_createDCtx();         // single-stream units (format 1.0)
+    ZSTD_DCtx* framed_d = ZSTD_createDCtx();  // frame streams: zstd frames without magic number
+    ZstdContexts() { ZSTD_DCtx_setParameter(framed_d, ZSTD_d_format, ZSTD_f_zstd1_magicless); }
     ZstdContexts(const ZstdContexts&) = delete;
     ZstdContexts& operator=(const ZstdContexts&) = delete;
     ~ZstdContexts() {
         ZSTD_freeCCtx(c);
         ZSTD_freeDCtx(d);
+        ZSTD_freeDCtx(framed_d);
     }
 };
 thread_local ZstdContexts zstd;
@@ -272,7 +270,15 @@ void pred_encode(const float* in, const UnitShape& shape, float abs_bound, int z
     s.recon_try.resize(n);
     const TimeOrder to(shape.nt);
     std::vector<std::uint8_t> flags(std::size_t(shape.nt), 0);
-    s.all.clear();
+    ZSTD_CCtx_reset(zstd.c, ZSTD_reset_session_and_parameters);
+    ZSTD_CCtx_setParameter(zstd.c, ZSTD_c_compressionLevel, zstd_level);
+    ZSTD_CCtx_setParameter(zstd.c, ZSTD_c_format, ZSTD_f_zstd1_magicless);
+    ZSTD_CCtx_setParameter(zstd.c, ZSTD_c_contentSizeFlag, 0);  // the header records the sizes
+    ZSTD_CCtx_setParameter(zstd.c, ZSTD_c_checksumFlag, 0);     // the asset checksums every unit
+    ZSTD_CCtx_setParameter(zstd.c, ZSTD_c_dictIDFlag, 0);
+    s.streams.clear();
+    s.header.clear();
+    ByteWriter header(s.header);
     for (int k = 0; k < to.count; ++k) {
         const int t = to.order[k];
         const float* v = in + std::size_t(t) * n;
@@ -290,43 +296,26 @@ void pred_encode(const float* in, const UnitShape& shape, float abs_bound, int z
             if (use_time) std::copy(s.recon_try.begin(), s.recon_try.end(), recon);
         }
         flags[std::size_t(t)] = use_time ? 1 : 0;
-        s.all.append(use_time ? s.with_time : s.without_time);
+        // The frame's own stream: codes, varints, exacts.
+        const Streams& f = use_time ? s.with_time : s.without_time;
+        s.raw.clear();
+        ByteWriter raw(s.raw);
+        raw.bytes(f.codes.data(), f.codes.size());
+        raw.bytes(f.varints.data(), f.varints.size());
+        raw.bytes(f.exacts.data(), f.exacts.size() * sizeof(float));
+        const std::size_t start = s.streams.size(), bound = ZSTD_compressBound(s.raw.size());
+        s.streams.resize(start + bound);
+        const std::size_t z = ZSTD_compress2(zstd.c, s.streams.data() + start, bound, s.raw.data(), s.raw.size());
+        if (ZSTD_isError(z)) throw Error(std::string("codec pred: zstd failed: ") + ZSTD_getErrorName(z));
+        s.streams.resize(start + z);
+        header.varint(z);
+        header.varint(f.varints.size());
+        header.varint(f.exacts.size());
     }
-    // Raw stream: flags, codes, varints, exacts.
-    s.raw.clear();
-    ByteWriter raw(s.raw);
-    raw.bytes(flags.data(), flags.size());
-    raw.bytes(s.all.codes.data(), s.all.codes.size());
-    raw.bytes(s.all.varints.data(), s.all.varints.size());
-    raw.bytes(s.all.exacts.data(), s.all.exacts.size() * sizeof(float));
-
     ByteWriter w(out);
-    w.varint(s.all.varints.size());
-    w.varint(s.all.exacts.size());
-    ZSTD_CCtx_reset(zstd.c, ZSTD_reset_session_and_parameters);
-    ZSTD_CCtx_setParameter(zstd.c, ZSTD_c_compressionLevel, zstd_level);
-    ZSTD_CCtx_setParameter(zstd.c, ZSTD_c_contentSizeFlag, 0);
-    ZSTD_CCtx_setParameter(zstd.c, ZSTD_c_checksumFlag, 0);  // the asset checksums every unit
-    ZSTD_CCtx_setParameter(zstd.c, ZSTD_c_dictIDFlag, 0);
-    // A flush after the first half of the frames' codes (coding order) ends a zstd block there
-    // (still one zstd frame): a decoder that needs only those frames stops after that block.
-    const std::size_t start = out.size();
-    const std::size_t bound = ZSTD_compressBound(s.raw.size()) + 64;
-    out.resize(start + bound);
-    ZSTD_outBuffer zo{out.data() + start, bound, 0};
-    ZSTD_inBuffer zi{s.raw.data(), 0, 0};
-    ZSTD_CCtx_setPledgedSrcSize(zstd.c, s.raw.size());  // parameters tuned to the size, as in one call
-    const std::size_t first_half = std::size_t(shape.nt) + std::size_t((to.count + 1) / 2) * n;
-    for (const bool final_chunk : {false, true}) {
-        zi.size = final_chunk ? s.raw.size() : first_half;
-        std::size_t left;
-        do {
-            left = ZSTD_compressStream2(zstd.c, &zo, &zi, final_chunk ? ZSTD_e_end : ZSTD_e_flush);
-            if (ZSTD_isError(left)) throw Error(std::string("codec pred: zstd failed: ") + ZSTD_getErrorName(left));
-            if (left > 0 && zo.pos == zo.size) throw Error("codec pred: zstd output larger than its bound");
-        } while (left > 0);
-    }
-    out.resize(start + zo.pos);
+    w.bytes(flags.data(), flags.size());
+    w.bytes(s.header.data(), s.header.size());
+    w.bytes(s.streams.data(), s.streams.size());
 }
 
 namespace {
@@ -553,31 +542,23 @@ struct DecodeScratch {
 };
 thread_local DecodeScratch decode_scratch;
 
-}  // namespace
+/// Where a frame's side values come from: its own streams (framed units) or the unit's
+/// shared ones (single-stream units, read in step with the codes).
+struct SideStreams {
+    ByteReader varints;
+    const std::uint8_t* exacts;
+    std::size_t exact_count, exact_index = 0;
+};
 
-void pred_decode(const std::uint8_t* payload, std::size_t size, const UnitShape& shape, float abs_bound, float* out,
-                 const OutLayout& layout, int only_frame, const char* what) {
-    ByteReader r(payload, size, what);
-    const std::size_t n = 3 * shape.voxels(), values = shape.values();
-    const std::uint64_t varint_bytes = r.varint(), exact_count = r.varint();
-    if (varint_bytes > values * 10 || exact_count > values) r.fail("pred unit side streams larger than its brick");
-    const std::size_t raw_size = std::size_t(shape.nt) + values + std::size_t(varint_bytes) + std::size_t(exact_count) * 4;
-    DecodeScratch& s = decode_scratch;
-    s.raw.resize(raw_size + 4);  // + 4: codes are read four at a time
-    ZstdPrefix raw(zstd.d, payload + (size - r.remaining()), r.remaining(), s.raw.data(), raw_size, r);
-    raw.ensure(std::size_t(shape.nt));
-    const std::uint8_t* flags = s.raw.data();
-    const auto* codes = reinterpret_cast<const std::int8_t*>(flags + shape.nt);
-    ByteReader varints(flags + shape.nt + values, std::size_t(varint_bytes), what);
-    const std::uint8_t* exacts = flags + shape.nt + values + varint_bytes;
-    std::size_t exact_index = 0;
-
-    const TimeOrder to(shape.nt);
+/// The frames a decode needs, from the flags: every frame, or `only_frame` and,
+/// transitively, the frames it is predicted from. `last` is the last one in coding order.
+struct NeededFrames {
     bool needed[64];
-    std::fill(needed, needed + 64, only_frame < 0);
-    int last = to.count - 1;  // the last frame to decode, in coding order
-    if (only_frame >= 0) {
-        // The frame and, transitively, the frames it is predicted from (earlier in coding order).
+    int last;
+    NeededFrames(const TimeOrder& to, const std::uint8_t* flags, int only_frame) {
+        std::fill(needed, needed + 64, only_frame < 0);
+        last = to.count - 1;
+        if (only_frame < 0) return;
         needed[only_frame] = true;
         for (int k = to.count - 1; k >= 0; --k) {
             const int t = to.order[k];
@@ -587,66 +568,57 @@ void pred_decode(const std::uint8_t* payload, std::size_t size, const UnitShape&
             if (to.hi[t] >= 0) needed[to.hi[t]] = true;
         }
     }
-    // One frame needs the codes up to its own (in coding order) and nothing of the side streams
-    // stored after all codes, when there are none; otherwise the whole stream.
-    if (only_frame >= 0 && varint_bytes == 0 && exact_count == 0)
-        raw.ensure(std::size_t(shape.nt) + std::size_t(last + 1) * n);
-    else
-        raw.finish();
-    s.frames.resize(values + 4);  // + 4: voxels are read four floats at a time
-    s.rr.resize(n + 4);
-    float* rr = s.rr.data();  // where the current frame's residual is decoded
-    const float twoe = 2.0f * abs_bound;
-    // The frames the current one is predicted from in time (null: no time prediction).
-    const float* lo = nullptr;
-    const float* hi = nullptr;
-    auto time_prediction = [&](std::size_t j) { return lo ? (hi ? 0.5f * (lo[j] + hi[j]) : lo[j]) : 0.0f; };
-    auto special = [&](float* a, float pred, std::int8_t code) {
-        if (code == code_varint) {
-            *a = pred + float(int(unzigzag(varints.varint()))) * twoe;
-            return;
-        }
-        if (exact_index >= exact_count) varints.fail("pred unit's exact stream ends early");
-        float e;
-        std::memcpy(&e, exacts + 4 * exact_index++, 4);
-        const std::size_t j = std::size_t(a - rr);
-        *a = e - time_prediction(j);
-        s.exacts.emplace_back(j, e);
-    };
-    std::size_t code_pos = 0;
-    for (int k = 0; k <= last; ++k) {
-        const int t = to.order[k];
-        const std::int8_t* ci = codes + code_pos;  // codes are in visiting order
-        code_pos += n;
-        const SideCounts side = varint_bytes + exact_count > 0 ? count_side_codes(ci, n) : SideCounts{};
-        if (!needed[t]) {  // skip its codes, keeping the side streams in step
-            for (std::size_t i = 0; i < side.varints; ++i) varints.varint();
-            exact_index += side.exacts;
-            continue;
-        }
-        if (flags[t] && to.lo[t] < 0) r.fail("pred unit predicts its first frame in time");
-        lo = flags[t] ? &s.frames[std::size_t(to.lo[t]) * n] : nullptr;
-        hi = flags[t] && to.hi[t] >= 0 ? &s.frames[std::size_t(to.hi[t]) * n] : nullptr;
-        s.exacts.clear();
+};
+
+/// Rebuilds the frames of one unit, in coding order, from each frame's codes and side values:
+/// a requested frame straight into `out`, a frame others depend on into the frame store.
+class UnitRebuilder {
+public:
+    UnitRebuilder(const UnitShape& shape, const TimeOrder& to, const std::uint8_t* flags, float abs_bound, float* out,
+                  const OutLayout& layout, int only_frame, DecodeScratch& s, const ByteReader& errors)
+        : shape_(shape), to_(to), flags_(flags), twoe_(2.0f * abs_bound), out_(out), layout_(layout),
+          only_frame_(only_frame), s_(s), errors_(errors), n_(3 * shape.voxels()) {
+        s_.frames.resize(shape.values() + 4);  // + 4: voxels are read four floats at a time
+        s_.rr.resize(n_ + 4);
+    }
+
+    void frame(int t, const std::int8_t* ci, SideStreams& side, bool has_side_codes) {
+        if (flags_[t] && to_.lo[t] < 0) errors_.fail("pred unit predicts its first frame in time");
+        const float* lo = flags_[t] ? &s_.frames[std::size_t(to_.lo[t]) * n_] : nullptr;
+        const float* hi = flags_[t] && to_.hi[t] >= 0 ? &s_.frames[std::size_t(to_.hi[t]) * n_] : nullptr;
+        s_.exacts.clear();
         // Without time prediction the residual is the reconstruction (0 + r == r: a decoded
         // residual is never -0, and exact values are stored as they are): a frame kept for
         // later ones is decoded in place.
-        float* keep = only_frame < 0 || t != only_frame ? &s.frames[std::size_t(t) * n] : nullptr;
-        float* dst_frame = t == only_frame || only_frame < 0 ? out + std::size_t(t) * layout.frame : nullptr;
-        const bool in_place = !flags[t] && !dst_frame;
-        rr = in_place ? keep : s.rr.data();
-        if (side.varints + side.exacts == 0)
-            SpaceDecoder<false, decltype(special)>(rr, ci, twoe, special).run(shape.nx, shape.ny, shape.nz);
+        float* keep = only_frame_ < 0 || t != only_frame_ ? &s_.frames[std::size_t(t) * n_] : nullptr;
+        float* dst_frame = t == only_frame_ || only_frame_ < 0 ? out_ + std::size_t(t) * layout_.frame : nullptr;
+        const bool in_place = !flags_[t] && !dst_frame;
+        float* rr = in_place ? keep : s_.rr.data();
+        auto time_prediction = [&](std::size_t j) { return lo ? (hi ? 0.5f * (lo[j] + hi[j]) : lo[j]) : 0.0f; };
+        auto special = [&](float* a, float pred, std::int8_t code) {
+            if (code == code_varint) {
+                *a = pred + float(int(unzigzag(side.varints.varint()))) * twoe_;
+                return;
+            }
+            if (side.exact_index >= side.exact_count) side.varints.fail("pred unit's exact stream ends early");
+            float e;
+            std::memcpy(&e, side.exacts + 4 * side.exact_index++, 4);
+            const std::size_t j = std::size_t(a - rr);
+            *a = e - time_prediction(j);
+            s_.exacts.emplace_back(j, e);
+        };
+        if (has_side_codes)
+            SpaceDecoder<true, decltype(special)>(rr, ci, twoe_, special).run(shape_.nx, shape_.ny, shape_.nz);
         else
-            SpaceDecoder<true, decltype(special)>(rr, ci, twoe, special).run(shape.nx, shape.ny, shape.nz);
-        // Reconstruction = time prediction + residual, straight into `out` for a requested
-        // frame and into the frame store for the frames later ones depend on.
-        if (in_place) continue;
-        for (int z = 0; z < shape.nz; ++z)
-            for (int y = 0; y < shape.ny; ++y) {
-                const std::size_t o = 3 * (std::size_t(z) * std::size_t(shape.ny) + std::size_t(y)) * std::size_t(shape.nx);
-                const std::size_t len = 3 * std::size_t(shape.nx);
-                float* d = dst_frame ? dst_frame + std::size_t(z) * layout.slice + std::size_t(y) * layout.row
+            SpaceDecoder<false, decltype(special)>(rr, ci, twoe_, special).run(shape_.nx, shape_.ny, shape_.nz);
+        // Reconstruction = time prediction + residual.
+        if (in_place) return;
+        for (int z = 0; z < shape_.nz; ++z)
+            for (int y = 0; y < shape_.ny; ++y) {
+                const std::size_t o =
+                    3 * (std::size_t(z) * std::size_t(shape_.ny) + std::size_t(y)) * std::size_t(shape_.nx);
+                const std::size_t len = 3 * std::size_t(shape_.nx);
+                float* d = dst_frame ? dst_frame + std::size_t(z) * layout_.slice + std::size_t(y) * layout_.row
                                      : keep + o;
                 const float* q = rr + o;
                 if (hi) {
@@ -660,14 +632,108 @@ void pred_decode(const std::uint8_t* payload, std::size_t size, const UnitShape&
                 }
                 if (keep && dst_frame) std::memcpy(keep + o, d, len * sizeof(float));
             }
-        for (const auto& [j, e] : s.exacts) {  // exactly, not rounded through the residual
+        for (const auto& [j, e] : s_.exacts) {  // exactly, not rounded through the residual
             if (keep) keep[j] = e;
             if (dst_frame) {
-                const std::size_t v = j / 3, x = v % std::size_t(shape.nx), yz = v / std::size_t(shape.nx);
-                const std::size_t y = yz % std::size_t(shape.ny), z = yz / std::size_t(shape.ny);
-                dst_frame[z * layout.slice + y * layout.row + 3 * x + j % 3] = e;
+                const std::size_t v = j / 3, x = v % std::size_t(shape_.nx), yz = v / std::size_t(shape_.nx);
+                const std::size_t y = yz % std::size_t(shape_.ny), z = yz / std::size_t(shape_.ny);
+                dst_frame[z * layout_.slice + y * layout_.row + 3 * x + j % 3] = e;
             }
         }
+    }
+
+private:
+    const UnitShape& shape_;
+    const TimeOrder& to_;
+    const std::uint8_t* flags_;
+    float twoe_;
+    float* out_;
+    const OutLayout& layout_;
+    int only_frame_;
+    DecodeScratch& s_;
+    const ByteReader& errors_;
+    std::size_t n_;
+};
+
+}  // namespace
+
+void pred_decode(const std::uint8_t* payload, std::size_t size, const UnitShape& shape, float abs_bound, float* out,
+                 const OutLayout& layout, int only_frame, const char* what) {
+    ByteReader r(payload, size, what);
+    const std::size_t n = 3 * shape.voxels();
+    const std::uint8_t* flags = r.take(std::size_t(shape.nt));
+    const TimeOrder to(shape.nt);
+    struct FrameEntry {
+        std::size_t bytes, varint_bytes, exact_count, offset;
+    } entries[64];
+    std::size_t offset = 0;
+    for (int k = 0; k < to.count; ++k) {
+        FrameEntry& e = entries[k];
+        e.bytes = std::size_t(r.varint());
+        e.varint_bytes = std::size_t(r.varint());
+        e.exact_count = std::size_t(r.varint());
+        if (e.varint_bytes > n * 10 || e.exact_count > n) r.fail("pred frame's side streams larger than its brick");
+        if (e.bytes > size) r.fail("pred frame's stream larger than its unit");
+        e.offset = offset;
+        offset += e.bytes;
+    }
+    if (offset != r.remaining()) r.fail("pred frame streams do not fill the unit");
+    const std::uint8_t* streams = r.take(offset);
+    const NeededFrames need(to, flags, only_frame);
+    DecodeScratch& s = decode_scratch;
+    UnitRebuilder rebuild(shape, to, flags, abs_bound, out, layout, only_frame, s, r);
+    for (int k = 0; k <= need.last; ++k) {
+        const int t = to.order[k];
+        if (!need.needed[t]) continue;  // its stream is never read
+        const FrameEntry& e = entries[k];
+        const std::size_t raw_size = n + e.varint_bytes + 4 * e.exact_count;
+        s.raw.resize(raw_size + 4);  // + 4: codes are read four at a time
+        const std::size_t got = ZSTD_decompressDCtx(zstd.framed_d, s.raw.data(), raw_size, streams + e.offset, e.bytes);
+        if (ZSTD_isError(got) || got != raw_size) r.fail("pred frame " + std::to_string(t) + "'s stream is corrupt");
+        SideStreams side{ByteReader(s.raw.data() + n, e.varint_bytes, what), s.raw.data() + n + e.varint_bytes,
+                         e.exact_count};
+        const auto* codes = reinterpret_cast<const std::int8_t*>(s.raw.data());
+        rebuild.frame(t, codes, side, e.varint_bytes + e.exact_count > 0);
+        if (side.varints.remaining() != 0 || side.exact_index != e.exact_count)
+            r.fail("pred frame " + std::to_string(t) + "'s side streams do not match its codes");
+    }
+}
+
+void pred_decode_single_stream(const std::uint8_t* payload, std::size_t size, const UnitShape& shape,
+                               float abs_bound, float* out, const OutLayout& layout, int only_frame,
+                               const char* what) {
+    ByteReader r(payload, size, what);
+    const std::size_t n = 3 * shape.voxels(), values = shape.values();
+    const std::uint64_t varint_bytes = r.varint(), exact_count = r.varint();
+    if (varint_bytes > values * 10 || exact_count > values) r.fail("pred unit side streams larger than its brick");
+    const std::size_t raw_size = std::size_t(shape.nt) + values + std::size_t(varint_bytes) + std::size_t(exact_count) * 4;
+    DecodeScratch& s = decode_scratch;
+    s.raw.resize(raw_size + 4);  // + 4: codes are read four at a time
+    ZstdPrefix raw(zstd.d, payload + (size - r.remaining()), r.remaining(), s.raw.data(), raw_size, r);
+    raw.ensure(std::size_t(shape.nt));
+    const std::uint8_t* flags = s.raw.data();
+    const auto* codes = reinterpret_cast<const std::int8_t*>(flags + shape.nt);
+    SideStreams side{ByteReader(flags + shape.nt + values, std::size_t(varint_bytes), what),
+                     flags + shape.nt + values + varint_bytes, std::size_t(exact_count)};
+    const TimeOrder to(shape.nt);
+    const NeededFrames need(to, flags, only_frame);
+    // One frame needs the codes up to its own (in coding order) and nothing of the side streams
+    // stored after all codes, when there are none; otherwise the whole stream.
+    if (only_frame >= 0 && varint_bytes == 0 && exact_count == 0)
+        raw.ensure(std::size_t(shape.nt) + std::size_t(need.last + 1) * n);
+    else
+        raw.finish();
+    UnitRebuilder rebuild(shape, to, flags, abs_bound, out, layout, only_frame, s, r);
+    for (int k = 0; k <= need.last; ++k) {
+        const int t = to.order[k];
+        const std::int8_t* ci = codes + std::size_t(k) * n;  // codes are in visiting order
+        const SideCounts counts = varint_bytes + exact_count > 0 ? count_side_codes(ci, n) : SideCounts{};
+        if (!need.needed[t]) {  // skip its codes, keeping the side streams in step
+            for (std::size_t i = 0; i < counts.varints; ++i) side.varints.varint();
+            side.exact_index += counts.exacts;
+            continue;
+        }
+        rebuild.frame(t, ci, side, counts.varints + counts.exacts > 0);
     }
 }
 

@@ -14,8 +14,9 @@ enum class UnitMode : std::uint32_t {
     coded = 0,     ///< by the field's codec.
     constant = 1,  ///< one vector (3 float32) for every voxel and frame: quiet regions.
     exact = 2,     ///< float32 per value: the fallback when a codec cannot meet the bound.
+    coded_frames = 3,  ///< by the field's codec, one entropy stream per frame (pred, format 1.1).
 };
-inline constexpr std::uint32_t unit_mode_count = 3;
+inline constexpr std::uint32_t unit_mode_count = 4;
 
 /// The unit's actual extent: the brick clipped to the grid, and its group's frame count.
 struct UnitShape {
@@ -54,6 +55,10 @@ void pred_encode(const float* in, const UnitShape& shape, float abs_bound, int z
                  std::vector<std::uint8_t>& out);
 void pred_decode(const std::uint8_t* payload, std::size_t size, const UnitShape& shape, float abs_bound, float* out,
                  const OutLayout& layout, int only_frame, const char* what);
+/// Format 1.0's pred units (mode coded): one entropy stream for the whole unit.
+void pred_decode_single_stream(const std::uint8_t* payload, std::size_t size, const UnitShape& shape,
+                               float abs_bound, float* out, const OutLayout& layout, int only_frame,
+                               const char* what);
 void zfp_encode(bool four_d, const float* in, const UnitShape& shape, double accuracy,
                 std::vector<std::uint8_t>& out);
 void zfp_decode(bool four_d, const std::uint8_t* payload, std::size_t size, const UnitShape& shape, float* out,

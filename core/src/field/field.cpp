@@ -129,6 +129,7 @@ Field::UnitCounts Field::unit_counts() const {
             case detail::UnitMode::constant: ++c.constant; break;
             case detail::UnitMode::exact: ++c.exact; break;
             case detail::UnitMode::coded: ++(codec() == Codec::raw ? c.exact : c.coded); break;
+            case detail::UnitMode::coded_frames: ++c.coded; break;
         }
     return c;
 }
