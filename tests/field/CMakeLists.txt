@@ -4,3 +4,4 @@ loopfield_add_gtest(loopfield_field_tests
   LIBS loopfield::core ZLIB::ZLIB)
 target_include_directories(loopfield_field_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(loopfield_field_tests PRIVATE LOOPFIELD_FIELD_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+loopfield_add_gtest(loopfield_sampler_cache_tests SOURCES sampler_cache_test.cpp LIBS loopfield::core)

@@ -156,12 +156,12 @@ enum class Border {
 
 struct SamplerOptions {
     Border border = Border::clamp;
-    /// Memory for decoded brick frames (float32, brick^3 voxels x 3 each: 48 KiB for the
-    /// default brick of 16), allocated as first used. The cache keeps the same number of
-    /// frames of every brick, as many as fit, but never fewer than 2 (whatever the budget).
-    /// The default 64 MiB keeps 12 frames of every brick of a 64 x 64 x 112 grid (more than
-    /// a frame group, so playing forward decodes each unit once per group), and 2 frames of
-    /// every brick of a 128 x 128 x 160 grid.
+    /// Memory for decoded frames (float32, the grid's voxels x 3 each, filled brick by brick
+    /// as used; pages are committed as first touched). The cache keeps as many frames as fit,
+    /// but never fewer than 2 (whatever the budget), and with room for two frame groups it
+    /// keeps whole groups (a unit then decodes straight into place). The default 64 MiB keeps
+    /// 16 frames of a 50 x 50 x 100 grid (two groups of 8: playing forward decodes each unit
+    /// once per group), 12 of a 64 x 64 x 112 grid, and 2 of a 128 x 128 x 160 grid.
     std::size_t cache_bytes = std::size_t(64) << 20;
 };
 
