@@ -22,11 +22,13 @@ void run_info(const InfoArgs& a) {
     const auto f = Field::open(a.path);
     if (a.verify) f->verify();
     const Field::UnitCounts units = f->unit_counts();
+    const asset::FormatVersion version = asset::validate(f->data(), f->byte_size(), false, a.path.c_str());
+    const std::string format = std::to_string(version.major) + "." + std::to_string(version.minor);
     const glm::ivec3 b = f->brick_counts();
     if (a.json) {
         const nlohmann::json j = {
             {"path", a.path},
-            {"format", std::to_string(asset::format_major) + "." + std::to_string(asset::format_minor)},
+            {"format", format},
             {"dims", {f->grid().dims.x, f->grid().dims.y, f->grid().dims.z}},
             {"origin", {f->grid().origin.x, f->grid().origin.y, f->grid().origin.z}},
             {"voxel_size", f->grid().voxel_size},
@@ -49,8 +51,7 @@ void run_info(const InfoArgs& a) {
         return;
     }
     const Grid& g = f->grid();
-    std::printf("file        %s (%zu bytes, format %d.%d)\n", a.path.c_str(), f->byte_size(), int(asset::format_major),
-                int(asset::format_minor));
+    std::printf("file        %s (%zu bytes, format %s)\n", a.path.c_str(), f->byte_size(), format.c_str());
     std::printf("grid        %s\n", describe(g).c_str());
     std::printf("bounds      (%g, %g, %g) .. (%g, %g, %g)\n", f->bounds_min().x, f->bounds_min().y, f->bounds_min().z,
                 f->bounds_max().x, f->bounds_max().y, f->bounds_max().z);

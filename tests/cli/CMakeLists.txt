@@ -3,6 +3,7 @@ if(TARGET loopfield_cli)
   find_package(nlohmann_json REQUIRED)
   loopfield_add_gtest(loopfield_cli_tests SOURCES cli_bake_test.cpp demo_test.cpp
     LIBS loopfield::io nlohmann_json::nlohmann_json)
-  target_compile_definitions(loopfield_cli_tests PRIVATE LOOPFIELD_CLI="$<TARGET_FILE:loopfield_cli>")
+  target_compile_definitions(loopfield_cli_tests PRIVATE LOOPFIELD_CLI="$<TARGET_FILE:loopfield_cli>"
+    LOOPFIELD_FIELD_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/../field/data")
   add_dependencies(loopfield_cli_tests loopfield_cli)
 endif()

@@ -98,3 +98,18 @@ TEST(CliBake, AutoFlowLineFollowsTheFlowAndSizesTheBlocks) {
         << log;
     EXPECT_NE(log.find("5 blocks of 6 voxels"), std::string::npos) << log;
 }
+
+TEST(CliBake, InfoReportsTheFilesOwnFormatVersion) {
+    const std::string input = write_tagged_input("cli_info_in.npy");
+    const std::string asset = test_tmp("cli_info.lfld");
+    std::string log;
+    ASSERT_EQ(0, run_cli("bake " + input + " --out " + asset + " --loop 3 --blocks 4 --block-size 2 --codec pred"
+                                                               " --tolerance 0.01 --flowline \"0.5,0.5,0.5 0.5,0.5,3.5\"",
+                         &log))
+        << log;
+    ASSERT_EQ(0, run_cli("info " + asset + " --json", &log)) << log;
+    EXPECT_NE(log.find("\"format\": \"1.1\""), std::string::npos) << log;
+    // A file written before format 1.1 says so (it is read all the same).
+    ASSERT_EQ(0, run_cli("info " + std::string(LOOPFIELD_FIELD_TEST_DATA) + "/turbulent_v1_0.lfld --verify", &log)) << log;
+    EXPECT_NE(log.find("format 1.0)"), std::string::npos) << log;
+}

@@ -20,11 +20,16 @@ inline constexpr std::uint16_t format_minor = 1;
 /// Every section starts at a multiple of this, so a mapped file can be read in place.
 inline constexpr std::size_t alignment = 8;
 
+/// The format version an image was written with.
+struct FormatVersion {
+    std::uint16_t major = 0, minor = 0;
+};
+
 /// Checks an asset image in place: magic, version, sizes, every section's checksum,
 /// the unit table against the grid, K and brick layout and, when `check_units`,
 /// every unit payload's checksum. Throws loopfield::Error naming the section and
 /// the problem. Allocates nothing sized by the data. `what` names the source in
-/// messages (a file path, "buffer").
-void validate(const void* data, std::size_t size, bool check_units = true, const char* what = "asset");
+/// messages (a file path, "buffer"). Returns the image's format version.
+FormatVersion validate(const void* data, std::size_t size, bool check_units = true, const char* what = "asset");
 
 }  // namespace loopfield::asset

@@ -282,7 +282,7 @@ std::vector<std::uint8_t> build_asset(AssetHeader h, const std::vector<UnitEntry
 
 }  // namespace detail
 
-void asset::validate(const void* data, std::size_t size, bool check_units, const char* what) {
+asset::FormatVersion asset::validate(const void* data, std::size_t size, bool check_units, const char* what) {
     const auto* bytes = static_cast<const std::uint8_t*>(data);
     const detail::AssetHeader h = detail::parse_asset(bytes, size, check_units, what ? what : "asset");
     if (check_units) {
@@ -290,6 +290,7 @@ void asset::validate(const void* data, std::size_t size, bool check_units, const
         if (detail::checksum(bytes + p.offset, std::size_t(p.size)) != p.checksum)
             throw Error(std::string(what ? what : "asset") + ": payload: checksum mismatch (corrupt data)");
     }
+    return {h.major, h.minor};
 }
 
 }  // namespace loopfield
