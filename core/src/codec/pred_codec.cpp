@@ -108,6 +108,11 @@ inline void traverse_space(float* a, int nx, int ny, int nz, Visit&& visit) {
     }
 }
 
+/// Voxels of a brick visited before the finest level (every coordinate even).
+inline std::size_t coarse_voxels(const UnitShape& u) {
+    return std::size_t((u.nx + 1) / 2) * std::size_t((u.ny + 1) / 2) * std::size_t((u.nz + 1) / 2);
+}
+
 /// Frames in coding order; lo/hi are the frames a frame is predicted from (-1: none).
 struct TimeOrder {
     int order[64];
@@ -258,6 +263,30 @@ struct ZstdContexts {
 };
 thread_local ZstdContexts zstd;
 
+/// Appends `raw` to `out` as one zstd frame with the parameters set on zstd.c, ending a block
+/// after its first `split` bytes (0: no split). Returns the bytes appended.
+std::size_t compress_frame(const std::vector<std::uint8_t>& raw, std::size_t split, std::vector<std::uint8_t>& out) {
+    const std::size_t start = out.size(), bound = ZSTD_compressBound(raw.size()) + 64;
+    out.resize(start + bound);
+    ZSTD_outBuffer zo{out.data() + start, bound, 0};
+    ZSTD_inBuffer zi{raw.data(), 0, 0};
+    ZSTD_CCtx_reset(zstd.c, ZSTD_reset_session_only);
+    ZSTD_CCtx_setPledgedSrcSize(zstd.c, raw.size());  // parameters tuned to the size, as in one call
+    for (const std::size_t end : {split, raw.size()}) {
+        if (end == 0) continue;
+        zi.size = end;
+        const ZSTD_EndDirective mode = end == raw.size() ? ZSTD_e_end : ZSTD_e_flush;
+        std::size_t left;
+        do {
+            left = ZSTD_compressStream2(zstd.c, &zo, &zi, mode);
+            if (ZSTD_isError(left)) throw Error(std::string("codec pred: zstd failed: ") + ZSTD_getErrorName(left));
+            if (left > 0 && zo.pos == zo.size) throw Error("codec pred: zstd output larger than its bound");
+        } while (left > 0);
+    }
+    out.resize(start + zo.pos);
+    return zo.pos;
+}
+
 }  // namespace
 
 void pred_encode(const float* in, const UnitShape& shape, float abs_bound, int zstd_level,
@@ -303,12 +332,18 @@ void pred_encode(const float* in, const UnitShape& shape, float abs_bound, int z
         raw.bytes(f.codes.data(), f.codes.size());
         raw.bytes(f.varints.data(), f.varints.size());
         raw.bytes(f.exacts.data(), f.exacts.size() * sizeof(float));
-        const std::size_t start = s.streams.size(), bound = ZSTD_compressBound(s.raw.size());
-        s.streams.resize(start + bound);
-        const std::size_t z = ZSTD_compress2(zstd.c, s.streams.data() + start, bound, s.raw.data(), s.raw.size());
-        if (ZSTD_isError(z)) throw Error(std::string("codec pred: zstd failed: ") + ZSTD_getErrorName(z));
-        s.streams.resize(start + z);
-        header.varint(z);
+        // Either one block, or a block ending after the coarse levels' codes so that the fine
+        // level (7/8 of the codes, mostly small) gets entropy tables of its own: whichever is
+        // smaller (the split pays on busy frames, its extra tables cost on quiet ones).
+        const std::size_t start = s.streams.size();
+        const std::size_t z = compress_frame(s.raw, 0, s.streams);
+        const std::size_t z_split = compress_frame(s.raw, 3 * coarse_voxels(shape), s.streams);
+        if (z_split < z)
+            s.streams.erase(s.streams.begin() + std::ptrdiff_t(start), s.streams.begin() + std::ptrdiff_t(start + z));
+        else
+            s.streams.resize(start + z);
+        const std::size_t size = std::min(z, z_split);
+        header.varint(size);
         header.varint(f.varints.size());
         header.varint(f.exacts.size());
     }
