@@ -327,6 +327,15 @@ void pred_encode(const float* in, const UnitShape& shape, float abs_bound, int z
         flags[std::size_t(t)] = use_time ? 1 : 0;
         // The frame's own stream: codes, varints, exacts.
         const Streams& f = use_time ? s.with_time : s.without_time;
+        // A frame whose codes are all zero (its residual is zero: the frame is its time
+        // prediction) has no stream at all, and its decoding skips the spatial pass.
+        if (f.varints.empty() && f.exacts.empty() &&
+            std::all_of(f.codes.begin(), f.codes.end(), [](std::int8_t c) { return c == 0; })) {
+            header.varint(0);
+            header.varint(0);
+            header.varint(0);
+            continue;
+        }
         s.raw.clear();
         ByteWriter raw(s.raw);
         raw.bytes(f.codes.data(), f.codes.size());
@@ -617,6 +626,7 @@ public:
         s_.rr.resize(n_ + 4);
     }
 
+    /// Frame t from its codes `ci` (null: all zero).
     void frame(int t, const std::int8_t* ci, SideStreams& side, bool has_side_codes) {
         if (flags_[t] && to_.lo[t] < 0) errors_.fail("pred unit predicts its first frame in time");
         const float* lo = flags_[t] ? &s_.frames[std::size_t(to_.lo[t]) * n_] : nullptr;
@@ -642,10 +652,13 @@ public:
             *a = e - time_prediction(j);
             s_.exacts.emplace_back(j, e);
         };
-        if (has_side_codes)
+        if (!ci) {
+            if (in_place) std::fill(keep, keep + n_, 0.0f);
+        } else if (has_side_codes) {
             SpaceDecoder<true, decltype(special)>(rr, ci, twoe_, special).run(shape_.nx, shape_.ny, shape_.nz);
-        else
+        } else {
             SpaceDecoder<false, decltype(special)>(rr, ci, twoe_, special).run(shape_.nx, shape_.ny, shape_.nz);
+        }
         // Reconstruction = time prediction + residual.
         if (in_place) return;
         for (int z = 0; z < shape_.nz; ++z)
@@ -655,7 +668,7 @@ public:
                 const std::size_t len = 3 * std::size_t(shape_.nx);
                 float* d = dst_frame ? dst_frame + std::size_t(z) * layout_.slice + std::size_t(y) * layout_.row
                                      : keep + o;
-                const float* q = rr + o;
+                const float* q = ci ? rr + o : zero_row_;  // all codes zero: every residual row is zero
                 if (hi) {
                     const float *a = lo + o, *b = hi + o;
                     for (std::size_t i = 0; i < len; ++i) d[i] = 0.5f * (a[i] + b[i]) + q[i];
@@ -688,6 +701,7 @@ private:
     DecodeScratch& s_;
     const ByteReader& errors_;
     std::size_t n_;
+    static constexpr float zero_row_[3 * 64] = {};  // a residual row of the widest brick
 };
 
 }  // namespace
@@ -721,6 +735,12 @@ void pred_decode(const std::uint8_t* payload, std::size_t size, const UnitShape&
         const int t = to.order[k];
         if (!need.needed[t]) continue;  // its stream is never read
         const FrameEntry& e = entries[k];
+        if (e.bytes == 0) {  // all codes zero
+            if (e.varint_bytes + e.exact_count > 0) r.fail("pred frame " + std::to_string(t) + " has side values but no codes");
+            SideStreams none{ByteReader(nullptr, 0, what), nullptr, 0};
+            rebuild.frame(t, nullptr, none, false);
+            continue;
+        }
         const std::size_t raw_size = n + e.varint_bytes + 4 * e.exact_count;
         s.raw.resize(raw_size + 4);  // + 4: codes are read four at a time
         const std::size_t got = ZSTD_decompressDCtx(zstd.framed_d, s.raw.data(), raw_size, streams + e.offset, e.bytes);
