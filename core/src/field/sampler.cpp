@@ -101,6 +101,8 @@ struct Sampler::Impl {
     std::vector<std::int32_t> tags;      // rows x bricks: frame + 1 held; 0 = nothing
     std::unique_ptr<float, FreeDeleter> storage;  // rows x frame_floats (+ slack), zero until filled
     std::vector<float> unit_scratch;     // one decoded unit, when it cannot go straight to its rows
+    std::vector<std::int32_t> used;      // per brick: 1 + the later frame it was last sampled with
+    int last_filled_in_use = -1;         // the frame fill_in_use last ran for
     std::uint64_t decodes = 0;
 
     float* row_data(std::size_t row) const { return storage.get() + row * frame_floats; }
@@ -150,6 +152,21 @@ struct Sampler::Impl {
                                 ux * sizeof(float));
             tags[row * brick_count + b] = j + 1;
         }
+    }
+
+    /// On the first miss of frame f since another frame's: fills f for every brick in use at the
+    /// frame before (sampled with it as the later frame, and holding it), one unit after the
+    /// other. Time moving forward reaches a new group on every brick in use at about the same
+    /// step; decoding them back to back keeps the decoder's state in cache and leaves the
+    /// sampling undisturbed, where decoding each on its first sample would interleave the two.
+    void fill_in_use(int f, int keep) {
+        if (f == last_filled_in_use) return;
+        last_filled_in_use = f;
+        const int before = f == 0 ? frame_count - 1 : f - 1;
+        const std::int32_t* had = tags.data() + std::size_t(row_of[std::size_t(before)]) * brick_count;
+        const std::int32_t* has = tags.data() + std::size_t(row_of[std::size_t(f)]) * brick_count;
+        for (std::size_t b = 0; b < brick_count; ++b)
+            if (used[b] == before + 1 && had[b] == before + 1 && has[b] != f + 1) fill(b, f, keep);
     }
 
     TimeSample time_sample(double t) const {
@@ -214,8 +231,12 @@ struct Sampler::Impl {
         const std::int32_t want0 = ts.frame0 + 1, want1 = ts.frame1 + 1;
         auto check = [&](std::size_t b) {
             if (ts.tags0[b] != want0) fill(b, ts.frame0, ts.frame1);
-            if (ts.tags1[b] != want1) fill(b, ts.frame1, ts.frame0);
+            if (ts.tags1[b] != want1) {
+                fill_in_use(ts.frame1, ts.frame0);
+                if (ts.tags1[b] != want1) fill(b, ts.frame1, ts.frame0);
+            }
         };
+        used[s.brick] = want1;
         check(s.brick);
         if ((s.brick_dx | s.brick_dy | s.brick_dz) == 0) return;
         for (int c = 1; c < 8; ++c)
@@ -332,6 +353,7 @@ Sampler::Sampler(std::shared_ptr<const Field> field, const SamplerOptions& optio
         if (seam) m.row_of[std::size_t(K - 1)] = 1;
     }
     m.tags.assign(m.rows * m.brick_count, 0);
+    m.used.assign(m.brick_count, 0);
     // calloc: the pages are mapped and zeroed as first touched, so the budget is not committed up
     // front; 4 floats of slack for the 4-wide loads of the last voxel.
     m.storage.reset(static_cast<float*>(std::calloc(m.rows * m.frame_floats + 4, sizeof(float))));
