@@ -1,6 +1,7 @@
 // The .lfld asset: round trips for every codec, and every refusal naming its section.
 #include <zlib.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -148,6 +149,68 @@ TEST(Asset, RefusesAFlippedBitInEverySection) {
             return;
         }
     }
+}
+
+/// Re-seals every checksum a unit's payload edit breaks: the unit's own, the unit table's,
+/// the payload section's and the header's, so that only the decoder can notice the edit.
+void reseal_unit(std::vector<std::uint8_t>& image, std::size_t unit) {
+    auto crc_of = [&](std::size_t offset, std::size_t size) {
+        return std::uint32_t(crc32(crc32(0L, Z_NULL, 0), image.data() + offset, uInt(size)));
+    };
+    auto u64 = [&](std::size_t at) {
+        std::uint64_t v;
+        std::memcpy(&v, &image[at], 8);
+        return std::size_t(v);
+    };
+    const std::size_t table = u64(136), table_size = u64(144), payload = u64(184), payload_size = u64(192);
+    const std::size_t entry = table + 24 * unit;
+    std::uint32_t size;
+    std::memcpy(&size, &image[entry + 8], 4);
+    const std::uint32_t unit_crc = crc_of(payload + u64(entry), size);
+    std::memcpy(&image[entry + 12], &unit_crc, 4);
+    const std::uint32_t table_crc = crc_of(table, table_size), payload_crc = crc_of(payload, payload_size);
+    std::memcpy(&image[152], &table_crc, 4);
+    std::memcpy(&image[200], &payload_crc, 4);
+    reseal_header(image);
+}
+
+// A forged pred unit whose checksums all pass (the CRCs guard against accidents, not
+// against a crafted file): every byte changed in turn is either refused with an Error or
+// decodes to finite values — never a crash, a foreign exception, NaN or Inf.
+TEST(Asset, ForgedPredUnitsAreRefusedOrDecodeFinite) {
+    const std::shared_ptr<const Field> field = small_field();
+    const std::vector<std::uint8_t> image = bytes_of(*field);
+    std::size_t forged = 0, refused = 0;
+    for (std::size_t unit = 0; unit < field->unit_count(); unit += 3) {
+        const std::size_t entry = section_offset(image, 0) + 24 * unit;
+        std::uint64_t offset;
+        std::uint32_t size, mode;
+        std::memcpy(&offset, &image[entry], 8);
+        std::memcpy(&size, &image[entry + 8], 4);
+        std::memcpy(&mode, &image[entry + 16], 4);
+        if (mode != 3) continue;
+        for (std::size_t i = 0; i < size; ++i)
+            for (const std::uint8_t value : {std::uint8_t(0x00), std::uint8_t(0xff), std::uint8_t(0x80)}) {
+                std::vector<std::uint8_t> bad = image;
+                std::uint8_t& byte = bad[section_offset(image, 2) + offset + i];
+                if (byte == value) continue;
+                byte = value;
+                reseal_unit(bad, unit);
+                ++forged;
+                try {
+                    const auto f = Field::from_memory(bad.data(), bad.size(), BufferMode::borrow);
+                    for (const Frame& frame : f->decode_all(1))
+                        for (const glm::vec3& v : frame)
+                            ASSERT_TRUE(std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z))
+                                << "unit " << unit << " byte " << i << " = " << int(value);
+                } catch (const Error& e) {
+                    ++refused;
+                    EXPECT_NE(std::string(e.what()).find("unit"), std::string::npos) << e.what();
+                }
+            }
+    }
+    EXPECT_GT(forged, 1000u);
+    EXPECT_GT(refused, 0u);  // edits of the sizes and of zstd's own headers
 }
 
 TEST(Asset, RefusesOffsetsSizesAndCountsThatDisagree) {

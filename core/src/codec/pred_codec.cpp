@@ -642,12 +642,16 @@ public:
         auto time_prediction = [&](std::size_t j) { return lo ? (hi ? 0.5f * (lo[j] + hi[j]) : lo[j]) : 0.0f; };
         auto special = [&](float* a, float pred, std::int8_t code) {
             if (code == code_varint) {
-                *a = pred + float(int(unzigzag(side.varints.varint()))) * twoe_;
+                const std::int64_t bin = unzigzag(side.varints.varint());
+                if (bin <= -std::int64_t(varint_limit) || bin >= std::int64_t(varint_limit))
+                    side.varints.fail("pred unit's bin index " + std::to_string(bin) + " is out of range");
+                *a = pred + float(int(bin)) * twoe_;
                 return;
             }
             if (side.exact_index >= side.exact_count) side.varints.fail("pred unit's exact stream ends early");
             float e;
             std::memcpy(&e, side.exacts + 4 * side.exact_index++, 4);
+            if (!std::isfinite(e)) side.varints.fail("pred unit's exact value is not finite");
             const std::size_t j = std::size_t(a - rr);
             *a = e - time_prediction(j);
             s_.exacts.emplace_back(j, e);
