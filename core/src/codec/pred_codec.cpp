@@ -624,6 +624,13 @@ public:
           only_frame_(only_frame), s_(s), errors_(errors), n_(3 * shape.voxels()) {
         s_.frames.resize(shape.values() + 4);  // + 4: voxels are read four floats at a time
         s_.rr.resize(n_ + 4);
+        std::fill(referenced_, referenced_ + 64, false);
+        for (int k = 0; k < to.count; ++k) {
+            const int t = to.order[k];
+            if (!flags[t] || to.lo[t] < 0) continue;
+            referenced_[to.lo[t]] = true;
+            if (to.hi[t] >= 0) referenced_[to.hi[t]] = true;
+        }
     }
 
     /// Frame t from its codes `ci` (null: all zero).
@@ -632,10 +639,10 @@ public:
         const float* lo = flags_[t] ? &s_.frames[std::size_t(to_.lo[t]) * n_] : nullptr;
         const float* hi = flags_[t] && to_.hi[t] >= 0 ? &s_.frames[std::size_t(to_.hi[t]) * n_] : nullptr;
         s_.exacts.clear();
-        // Without time prediction the residual is the reconstruction (0 + r == r: a decoded
-        // residual is never -0, and exact values are stored as they are): a frame kept for
-        // later ones is decoded in place.
-        float* keep = only_frame_ < 0 || t != only_frame_ ? &s_.frames[std::size_t(t) * n_] : nullptr;
+        // Only frames that later ones are predicted from are kept. Without time prediction the
+        // residual is the reconstruction (0 + r == r: a decoded residual is never -0, and exact
+        // values are stored as they are): a kept frame that is not output is decoded in place.
+        float* keep = referenced_[t] && t != only_frame_ ? &s_.frames[std::size_t(t) * n_] : nullptr;
         float* dst_frame = t == only_frame_ || only_frame_ < 0 ? out_ + std::size_t(t) * layout_.frame : nullptr;
         const bool in_place = !flags_[t] && !dst_frame;
         float* rr = in_place ? keep : s_.rr.data();
@@ -705,6 +712,7 @@ private:
     DecodeScratch& s_;
     const ByteReader& errors_;
     std::size_t n_;
+    bool referenced_[64];  // frame t is some time-predicted frame's lo or hi
     static constexpr float zero_row_[3 * 64] = {};  // a residual row of the widest brick
 };
 
