@@ -4,8 +4,11 @@
 // multiples of each power of two, coarse to fine); a frame is predicted by the
 // linear interpolation of its two already reconstructed neighbours at distance s
 // (or a copy of the earlier one at the group's end). Then space: the residual of
-// each component is coded by the same dyadic scheme in 3D (cubic interpolation
-// along z, then y, then x, at each level; linear or copy at the brick's faces).
+// each component is coded by a dyadic scheme in 3D (along z, then y, then x, at each
+// level), with the brick's far faces coded first so that every point has known
+// neighbours on both sides: cubic interpolation inside, Lagrange through the nearest
+// known points next to the faces (format 1.0's scheme copied the left neighbour at
+// the far faces; at 16^3 bricks that cost 10 % of the ratio on turbulent fields).
 // Each residual is quantised to a bin of width 2e around its prediction, so every
 // component is within e of the original; a value whose bin index is large goes to
 // a varint side stream, one that float rounding would push past e is stored exactly.
@@ -38,7 +41,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "bytes.hpp"
 #include "loopfield/error.hpp"
@@ -57,60 +62,210 @@ struct V3 {
     float c[3];
 };
 
-/// Prediction of the vector at a (AoS, 3 floats per voxel) from its neighbours at
-/// +-step and +-3 step floats along one axis, at index i of n with stride s.
-inline V3 interpolate(const float* a, std::ptrdiff_t step, int i, int s, int n) {
-    V3 p;
-    if (i + s < n) {
-        if (i >= 3 * s && i + 3 * s < n) {
-            for (int c = 0; c < 3; ++c)
-                p.c[c] = (-a[c - 3 * step] + 9.0f * a[c - step] + 9.0f * a[c + step] - a[c + 3 * step]) * 0.0625f;
-        } else {
-            for (int c = 0; c < 3; ++c) p.c[c] = 0.5f * (a[c - step] + a[c + step]);
-        }
-    } else {
-        for (int c = 0; c < 3; ++c) p.c[c] = a[c - step];
-    }
-    return p;
-}
-
 inline int top_stride(int n) {
     int s = 1;
     while (s * 2 < n) s *= 2;
     return s;
 }
 
-/// Visits every voxel of an nx x ny x nz AoS array once, coarse to fine, with the
-/// spatial prediction from voxels visited before: visit(voxel index, prediction).
-template <class Visit>
-inline void traverse_space(float* a, int nx, int ny, int nz, Visit&& visit) {
-    visit(std::size_t(0), V3{{0.0f, 0.0f, 0.0f}});
-    const std::ptrdiff_t sy = nx, sz = std::ptrdiff_t(nx) * ny;
-    for (int s = top_stride(std::max({nx, ny, nz})); s >= 1; s /= 2) {
-        for (int z = s; z < nz; z += 2 * s)
-            for (int y = 0; y < ny; y += 2 * s)
-                for (int x = 0; x < nx; x += 2 * s) {
-                    const std::size_t i = std::size_t(x + y * sy + z * sz);
-                    visit(i, interpolate(a + 3 * i, 3 * s * sz, z, s, nz));
-                }
-        for (int z = 0; z < nz; z += s)
-            for (int y = s; y < ny; y += 2 * s)
-                for (int x = 0; x < nx; x += 2 * s) {
-                    const std::size_t i = std::size_t(x + y * sy + z * sz);
-                    visit(i, interpolate(a + 3 * i, 3 * s * sy, y, s, ny));
-                }
-        for (int z = 0; z < nz; z += s)
-            for (int y = 0; y < ny; y += s) {
-                const std::size_t row = std::size_t(y * sy + z * sz);
-                for (int x = s; x < nx; x += 2 * s)
-                    visit(row + std::size_t(x), interpolate(a + 3 * (row + std::size_t(x)), 3 * s, x, s, nx));
+/// How a position on one axis is predicted from positions known before its level: a copy of
+/// one, the mean of those at -s and +s, the cubic through -3s, -s, +s, +3s, or (next to the far
+/// face, in the faces scheme) the Lagrange polynomial through the 2 to 4 nearest known ones.
+enum class Kind : std::uint8_t { copy, linear, cubic, general };
+struct Tap {
+    int pos = 0, s = 1;  // position on the axis, stride of its level
+    Kind kind = Kind::copy;
+    int taps = 0;               // general: how many neighbours
+    int off[4] = {0, 0, 0, 0};  // copy: off[0]; general: neighbour positions - pos
+    float w[4] = {0, 0, 0, 0};  // general: their weights, summed in this order
+};
+
+/// The coding order along one axis of n voxels, level by level. Level 0 holds the far face
+/// (position n - 1, a copy of 0) in the faces scheme and nothing in the plain one; level
+/// l >= 1 has stride s = top >> (l - 1) and codes the odd multiples of s (below n - 1 with
+/// faces). Plain is format 1.0's scheme, whose far positions are copies of their left
+/// neighbour; with faces known from the start, every position has a neighbour on each side.
+class AxisPlan {
+public:
+    AxisPlan(int n, int top, bool faces) {
+        const auto known = [&](int s) {  // positions known once the level of stride s is coded
+            std::vector<int> k;
+            for (int p = 0; p < n; ++p)
+                if (p % s == 0 || (faces && p == n - 1)) k.push_back(p);
+            return k;
+        };
+        std::vector<Tap> face;
+        if (faces && n > 1) {
+            Tap t;
+            t.pos = n - 1;
+            t.off[0] = -(n - 1);
+            face.push_back(t);
+        }
+        coded_.push_back(face);
+        before_.push_back({0});
+        after_.push_back(known(n));  // 0, and the far face
+        for (int s = top; s >= 1; s /= 2) {
+            std::vector<Tap> taps;
+            for (int i = s; i < (faces ? n - 1 : n); i += 2 * s) taps.push_back(faces ? faces_tap(i, s, n) : plain_tap(i, s, n));
+            coded_.push_back(taps);
+            before_.push_back(known(2 * s));
+            after_.push_back(known(s));
+        }
+        for (const std::vector<Tap>& taps : coded_) {  // runs of one evenly spaced kind; general taps alone
+            std::vector<Run> runs;
+            for (std::size_t k = 0; k < taps.size(); ++k) {
+                const bool joins = !runs.empty() && taps[k].kind != Kind::general &&
+                                   taps[k].kind == taps[runs.back().first].kind &&
+                                   taps[k].off[0] == taps[runs.back().first].off[0];
+                if (joins)
+                    ++runs.back().count;
+                else
+                    runs.push_back({k, 1});
             }
+            runs_.push_back(runs);
+        }
+        for (std::size_t l = 0; l < before_.size(); ++l) {  // leading multiples of the level's 2s
+            const int stride = l == 0 ? n : 2 * (top >> (l - 1));
+            int u = 0;
+            while (u < int(before_[l].size()) && before_[l][std::size_t(u)] == u * stride) ++u;
+            uniform_.push_back(u);
+        }
+    }
+    int levels() const { return int(coded_.size()); }
+    const std::vector<Tap>& coded(int l) const { return coded_[std::size_t(l)]; }
+    /// The taps of level l as runs of one evenly spaced kind (2s apart), each general tap alone.
+    struct Run {
+        std::size_t first;
+        int count;
+    };
+    const std::vector<Run>& runs(int l) const { return runs_[std::size_t(l)]; }
+    /// Positions known before level l (where the other axes' passes of level l run).
+    const std::vector<int>& known_before(int l) const { return before_[std::size_t(l)]; }
+    /// How many of those are 0, 2s, 4s, ... (evenly spaced, then the far face if it is not).
+    int uniform_before(int l) const { return uniform_[std::size_t(l)]; }
+    const std::vector<int>& known_after(int l) const { return after_[std::size_t(l)]; }
+
+private:
+    static Tap plain_tap(int i, int s, int n) {
+        Tap t;
+        t.pos = i, t.s = s;
+        t.kind = i + s >= n ? Kind::copy : i >= 3 * s && i + 3 * s < n ? Kind::cubic : Kind::linear;
+        t.off[0] = -s;
+        return t;
+    }
+    static Tap faces_tap(int i, int s, int n) {
+        int pts[4], c = 0;
+        if (i >= 3 * s) pts[c++] = i - 3 * s;
+        pts[c++] = i - s;
+        const int r1 = std::min(i + s, n - 1);
+        pts[c++] = r1;
+        if (r1 < n - 1) pts[c++] = std::min(r1 + 2 * s, n - 1);
+        Tap t;
+        t.pos = i, t.s = s;
+        if (c == 4 && pts[3] == i + 3 * s && pts[0] == i - 3 * s) {
+            t.kind = Kind::cubic;
+        } else if (c == 2 && pts[1] == i + s) {
+            t.kind = Kind::linear;
+        } else {
+            t.kind = Kind::general;
+            t.taps = c;
+            for (int j = 0; j < c; ++j) {
+                double w = 1.0;
+                for (int k = 0; k < c; ++k)
+                    if (k != j) w *= double(i - pts[k]) / double(pts[j] - pts[k]);
+                t.off[j] = pts[j] - i;
+                t.w[j] = float(w);
+            }
+        }
+        return t;
+    }
+    std::vector<std::vector<Tap>> coded_;
+    std::vector<std::vector<Run>> runs_;
+    std::vector<std::vector<int>> before_, after_;
+    std::vector<int> uniform_;
+};
+
+/// The three axes of a brick in one scheme, built once per thread and shape.
+struct SpacePlan {
+    const AxisPlan &x, &y, &z;
+};
+inline const AxisPlan& axis_plan(int n, int top, bool faces) {
+    thread_local std::unique_ptr<AxisPlan> plans[2][7][65];  // faces, log2(top), n (bricks are at most 64)
+    int lt = 0;
+    while ((1 << lt) < top) ++lt;
+    std::unique_ptr<AxisPlan>& p = plans[faces ? 1 : 0][lt][n];
+    if (!p) p = std::make_unique<AxisPlan>(n, top, faces);
+    return *p;
+}
+inline SpacePlan space_plan(int nx, int ny, int nz, bool faces) {
+    const int top = top_stride(std::max({nx, ny, nz}));
+    return {axis_plan(nx, top, faces), axis_plan(ny, top, faces), axis_plan(nz, top, faces)};
+}
+
+/// The prediction of one value at a from its neighbours `unit` floats apart per position.
+template <Kind K>
+inline float predict_one(const float* a, std::ptrdiff_t unit, const Tap& t) {
+    const std::ptrdiff_t step = std::ptrdiff_t(t.s) * unit;
+    if constexpr (K == Kind::cubic) {
+        return (-a[-3 * step] + 9.0f * a[-step] + 9.0f * a[step] - a[3 * step]) * 0.0625f;
+    } else if constexpr (K == Kind::linear) {
+        return 0.5f * (a[-step] + a[step]);
+    } else if constexpr (K == Kind::copy) {
+        return a[t.off[0] * unit];
+    } else {
+        float v = t.w[0] * a[t.off[0] * unit];
+        for (int j = 1; j < t.taps; ++j) v += t.w[j] * a[t.off[j] * unit];
+        return v;
     }
 }
 
-/// Voxels of a brick visited before the finest level (every coordinate even).
+/// The prediction of the vector at a (AoS, 3 floats per voxel).
+inline V3 interpolate(const float* a, std::ptrdiff_t unit, const Tap& t) {
+    V3 p;
+    for (int c = 0; c < 3; ++c) switch (t.kind) {
+            case Kind::cubic: p.c[c] = predict_one<Kind::cubic>(a + c, unit, t); break;
+            case Kind::linear: p.c[c] = predict_one<Kind::linear>(a + c, unit, t); break;
+            case Kind::copy: p.c[c] = predict_one<Kind::copy>(a + c, unit, t); break;
+            case Kind::general: p.c[c] = predict_one<Kind::general>(a + c, unit, t); break;
+        }
+    return p;
+}
+
+/// Visits every voxel of an nx x ny x nz AoS array once, coarse to fine, with the spatial
+/// prediction from voxels visited before: visit(voxel index, prediction). Per level: points
+/// coded on z (at the known x, y), then on y, then on x.
+template <class Visit>
+inline void traverse_space(float* a, int nx, int ny, int nz, bool faces, Visit&& visit) {
+    const SpacePlan plan = space_plan(nx, ny, nz, faces);
+    visit(std::size_t(0), V3{{0.0f, 0.0f, 0.0f}});
+    const std::ptrdiff_t sy = nx, sz = std::ptrdiff_t(nx) * ny;
+    for (int l = 0; l < plan.x.levels(); ++l) {
+        for (const Tap& tz : plan.z.coded(l))
+            for (const int y : plan.y.known_before(l))
+                for (const int x : plan.x.known_before(l)) {
+                    const std::size_t i = std::size_t(x + y * sy + tz.pos * sz);
+                    visit(i, interpolate(a + 3 * i, 3 * sz, tz));
+                }
+        for (const int z : plan.z.known_after(l))
+            for (const Tap& ty : plan.y.coded(l))
+                for (const int x : plan.x.known_before(l)) {
+                    const std::size_t i = std::size_t(x + ty.pos * sy + z * sz);
+                    visit(i, interpolate(a + 3 * i, 3 * sy, ty));
+                }
+        for (const int z : plan.z.known_after(l))
+            for (const int y : plan.y.known_after(l))
+                for (const Tap& tx : plan.x.coded(l)) {
+                    const std::size_t i = std::size_t(tx.pos + y * sy + z * sz);
+                    visit(i, interpolate(a + 3 * i, 3, tx));
+                }
+    }
+}
+
+/// Voxels of a brick (faces scheme) visited before the finest level.
 inline std::size_t coarse_voxels(const UnitShape& u) {
-    return std::size_t((u.nx + 1) / 2) * std::size_t((u.ny + 1) / 2) * std::size_t((u.nz + 1) / 2);
+    const SpacePlan p = space_plan(u.nx, u.ny, u.nz, true);
+    const int last = p.x.levels() - 1;
+    return p.x.known_before(last).size() * p.y.known_before(last).size() * p.z.known_before(last).size();
 }
 
 /// Frames in coding order; lo/hi are the frames a frame is predicted from (-1: none).
@@ -164,7 +319,7 @@ double code_frame(const float* v, const float* pt, float* rr, float* recon, int 
     const double vector_bound_sq = 3.0 * double(bound) * double(bound) * (1.0 - 1e-9);
     double cost = 0.0;
     ByteWriter varint_writer(out.varints);
-    traverse_space(rr, nx, ny, nz, [&](std::size_t i, const V3& pred) {
+    traverse_space(rr, nx, ny, nz, true, [&](std::size_t i, const V3& pred) {
         const float* vi = v + 3 * i;
         const float base[3] = {pt ? pt[3 * i] : 0.0f, pt ? pt[3 * i + 1] : 0.0f, pt ? pt[3 * i + 2] : 0.0f};
         // Nearest bins; each is within e of the original unless float rounding or range says otherwise.
@@ -364,65 +519,30 @@ void pred_encode(const float* in, const UnitShape& shape, float abs_bound, int z
 
 namespace {
 
-/// Interpolation kinds along one axis (see interpolate): copy, linear, cubic.
-enum class Kind { copy, linear, cubic };
-
-inline Kind kind_at(int i, int s, int n) {
-    if (i + s >= n) return Kind::copy;
-    return i >= 3 * s && i + 3 * s < n ? Kind::cubic : Kind::linear;
-}
-
-/// Runs of equal interpolation kind among the positions first, first + 2s, ... < n.
-struct Segment {
-    int start, count;
-    Kind kind;
-};
-struct Segments {
-    Segment seg[8];
-    int count = 0;
-    Segments(int first, int s, int n) {
-        for (int i = first; i < n; i += 2 * s) {
-            const Kind k = kind_at(i, s, n);
-            if (count > 0 && seg[count - 1].kind == k)
-                ++seg[count - 1].count;
-            else
-                seg[count++] = {i, 1, k};
-        }
-    }
-};
-
-/// The same arithmetic as interpolate(), for one component, with the kind known.
-template <Kind K>
-inline float predict_one(const float* a, std::ptrdiff_t step) {
-    if constexpr (K == Kind::cubic)
-        return (-a[-3 * step] + 9.0f * a[-step] + 9.0f * a[step] - a[3 * step]) * 0.0625f;
-    else if constexpr (K == Kind::linear)
-        return 0.5f * (a[-step] + a[step]);
-    else
-        return a[-step];
-}
-
 #if defined(__SSE2__)
+/// A voxel's three floats (lane 3 zero). A four-float load that overlaps the voxel stored
+/// just before would wait for that store (store forwarding fails): left neighbours along x.
+inline __m128 load3(const float* p) {
+    return _mm_movelh_ps(_mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(p))), _mm_load_ss(p + 2));
+}
+
 // Lane c holds component c of a voxel; lane 3 is the next float, ignored (the buffers
 // are padded so that it can be read at the last voxel).
+// `step`: floats to the neighbours at +-s (linear, cubic), or to the copied one (copy).
 template <Kind K>
 inline __m128 predict_sse(const float* a, std::ptrdiff_t step) {
     if constexpr (K == Kind::cubic) {
         const __m128 nine = _mm_set1_ps(9.0f);
-        // Three floats only: along x, the fourth is the voxel stored just before, and a load
-        // overlapping a recent store would wait for it (store forwarding fails).
-        const float* far = a - 3 * step;
-        const __m128 far3 = _mm_movelh_ps(_mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(far))),
-                                          _mm_load_ss(far + 2));
-        __m128 t = _mm_xor_ps(far3, _mm_set1_ps(-0.0f));  // exact negation
-        t = _mm_add_ps(t, _mm_mul_ps(nine, _mm_loadu_ps(a - step)));
-        t = _mm_add_ps(t, _mm_mul_ps(nine, _mm_loadu_ps(a + step)));
-        t = _mm_sub_ps(t, _mm_loadu_ps(a + 3 * step));
-        return _mm_mul_ps(t, _mm_set1_ps(0.0625f));
+        __m128 v = _mm_xor_ps(load3(a - 3 * step), _mm_set1_ps(-0.0f));  // exact negation
+        v = _mm_add_ps(v, _mm_mul_ps(nine, _mm_loadu_ps(a - step)));
+        v = _mm_add_ps(v, _mm_mul_ps(nine, _mm_loadu_ps(a + step)));
+        v = _mm_sub_ps(v, _mm_loadu_ps(a + 3 * step));
+        return _mm_mul_ps(v, _mm_set1_ps(0.0625f));
     } else if constexpr (K == Kind::linear) {
         return _mm_mul_ps(_mm_set1_ps(0.5f), _mm_add_ps(_mm_loadu_ps(a - step), _mm_loadu_ps(a + step)));
     } else {
-        return _mm_loadu_ps(a - step);
+        static_assert(K == Kind::copy, "general taps have their own row");
+        return _mm_loadu_ps(a + step);
     }
 }
 
@@ -447,29 +567,50 @@ public:
     SpaceDecoder(float* rr, const std::int8_t* codes, float twoe, Special& special)
         : rr_(rr), ci_(codes), twoe_(twoe), special_(special) {}
 
-    void run(int nx, int ny, int nz) {
+    void run(int nx, int ny, int nz, bool faces) {
+        const SpacePlan plan = space_plan(nx, ny, nz, faces);
         for (int c = 0; c < 3; ++c) value(rr_ + c, 0.0f, ci_[c]);
         ci_ += 3;
         const std::ptrdiff_t sy = 3 * std::ptrdiff_t(nx), sz = sy * ny;
-        for (int s = top_stride(std::max({nx, ny, nz})); s >= 1; s /= 2) {
-            const int row_count = (nx - 1) / (2 * s) + 1;  // x = 0, 2s, ...
-            const std::ptrdiff_t vstep = 6 * std::ptrdiff_t(s);
-            const Segments zs(s, s, nz);
-            for (int g = 0; g < zs.count; ++g)
-                for (int z = zs.seg[g].start, i = 0; i < zs.seg[g].count; ++i, z += 2 * s)
-                    for (int y = 0; y < ny; y += 2 * s)
-                        rows(zs.seg[g].kind, rr_ + y * sy + z * sz, vstep, row_count, s * sz);
-            const Segments ys(s, s, ny);
-            for (int z = 0; z < nz; z += s)
-                for (int g = 0; g < ys.count; ++g)
-                    for (int y = ys.seg[g].start, i = 0; i < ys.seg[g].count; ++i, y += 2 * s)
-                        rows(ys.seg[g].kind, rr_ + y * sy + z * sz, vstep, row_count, s * sy);
-            const Segments xs(s, s, nx);
-            for (int z = 0; z < nz; z += s)
-                for (int y = 0; y < ny; y += s)
-                    for (int g = 0; g < xs.count; ++g)
-                        rows(xs.seg[g].kind, rr_ + y * sy + z * sz + 3 * std::ptrdiff_t(xs.seg[g].start), vstep,
-                             xs.seg[g].count, 3 * std::ptrdiff_t(s));
+        for (int l = 0; l < plan.x.levels(); ++l) {
+            // Along z and y one tap serves a whole row of known x: evenly spaced, then the far face.
+            const std::vector<int>& xs = plan.x.known_before(l);
+            const int even = plan.x.uniform_before(l);
+            const std::ptrdiff_t vstep = even > 1 ? 3 * std::ptrdiff_t(xs[1]) : 0;
+            auto row_of_known_x = [&](const Tap& t, float* row, std::ptrdiff_t unit) {
+                rows(t, row, vstep, even, unit);
+                for (std::size_t k = std::size_t(even); k < xs.size(); ++k) rows(t, row + 3 * xs[k], 0, 1, unit);
+            };
+            for (const Tap& tz : plan.z.coded(l))
+                for (const int y : plan.y.known_before(l)) row_of_known_x(tz, rr_ + y * sy + tz.pos * sz, sz);
+            for (const int z : plan.z.known_after(l))
+                for (const Tap& ty : plan.y.coded(l)) row_of_known_x(ty, rr_ + ty.pos * sy + z * sz, sy);
+            // Along x, runs of the same evenly spaced kind, and each general tap alone. A voxel
+            // coded here depends only on voxels known before, so without side streams (read in
+            // code order) each run is done for every row at once, its tap held in registers.
+            const std::vector<Tap>& tx = plan.x.coded(l);
+            const std::vector<int>&zs = plan.z.known_after(l), &ys = plan.y.known_after(l);
+            const std::size_t per_row = 3 * tx.size();
+            if (!Checked) {
+                const std::int8_t* codes = ci_;
+                for (const AxisPlan::Run& run : plan.x.runs(l)) {
+                    const Tap& t = tx[run.first];
+                    switch (t.kind) {
+                        case Kind::cubic: x_run<Kind::cubic>(t, run, zs, ys, sy, sz, codes, per_row); break;
+                        case Kind::linear: x_run<Kind::linear>(t, run, zs, ys, sy, sz, codes, per_row); break;
+                        case Kind::copy: x_run<Kind::copy>(t, run, zs, ys, sy, sz, codes, per_row); break;
+                        case Kind::general: x_run<Kind::general>(t, run, zs, ys, sy, sz, codes, per_row); break;
+                    }
+                }
+                ci_ = codes + per_row * zs.size() * ys.size();
+                continue;
+            }
+            for (const int z : zs)
+                for (const int y : ys)
+                    for (const AxisPlan::Run& run : plan.x.runs(l)) {
+                        const Tap& t = tx[run.first];
+                        rows(t, rr_ + y * sy + z * sz + 3 * t.pos, 6 * std::ptrdiff_t(t.s), run.count, 3);
+                    }
         }
     }
 
@@ -480,19 +621,56 @@ private:
         else
             special_(a, pred, code);
     }
-    void rows(Kind k, float* a, std::ptrdiff_t vstep, int count, std::ptrdiff_t step) {
-        switch (k) {
-            case Kind::cubic: row<Kind::cubic>(a, vstep, count, step); break;
-            case Kind::linear: row<Kind::linear>(a, vstep, count, step); break;
-            case Kind::copy: row<Kind::copy>(a, vstep, count, step); break;
+    /// One run of x taps in every row of the pass; the rows' codes are `per_row` apart.
+    template <Kind K>
+    void x_run(const Tap& t, const AxisPlan::Run& run, const std::vector<int>& zs, const std::vector<int>& ys,
+               std::ptrdiff_t sy, std::ptrdiff_t sz, const std::int8_t* codes, std::size_t per_row) {
+        const std::ptrdiff_t vstep = 6 * std::ptrdiff_t(t.s);
+        const std::int8_t* ci = codes + 3 * run.first;
+        for (const int z : zs)
+            for (const int y : ys) {
+                ci_ = ci;
+                row<K>(t, rr_ + y * sy + z * sz + 3 * t.pos, vstep, run.count, 3);
+                ci += per_row;
+            }
+    }
+    void rows(const Tap& t, float* a, std::ptrdiff_t vstep, int count, std::ptrdiff_t unit) {
+        switch (t.kind) {
+            case Kind::cubic: row<Kind::cubic>(t, a, vstep, count, unit); break;
+            case Kind::linear: row<Kind::linear>(t, a, vstep, count, unit); break;
+            case Kind::copy: row<Kind::copy>(t, a, vstep, count, unit); break;
+            case Kind::general: row<Kind::general>(t, a, vstep, count, unit); break;
         }
     }
+    /// `count` voxels `vstep` floats apart, each predicted by tap t with neighbours `unit` floats per position.
     template <Kind K>
-    void row(float* a, std::ptrdiff_t vstep, int count, std::ptrdiff_t step) {
+    void row(const Tap& t, float* a, std::ptrdiff_t vstep, int count, std::ptrdiff_t unit) {
         const std::int8_t* ci = ci_;
 #if defined(__SSE2__)
-        if constexpr (!Checked) {  // a voxel's three components in one register, same arithmetic
+        if constexpr (!Checked && K == Kind::general) {  // weights broadcast once, taps unrolled
             const __m128 twoe = _mm_set1_ps(twoe_);
+            const __m128 w0 = _mm_set1_ps(t.w[0]), w1 = _mm_set1_ps(t.w[1]), w2 = _mm_set1_ps(t.w[2]),
+                         w3 = _mm_set1_ps(t.w[3]);
+            const std::ptrdiff_t o0 = t.off[0] * unit, o1 = t.off[1] * unit, o2 = t.off[2] * unit,
+                                 o3 = t.off[3] * unit;
+            const int taps = t.taps;  // locals: the stores below may alias anything
+            // Taps are ordered left to right: the first (and the second, when three or four lie
+            // around the voxel) are on the left.
+            for (int v = 0; v < count; ++v, a += vstep, ci += 3) {
+                __m128 p = _mm_mul_ps(w0, load3(a + o0));
+                p = _mm_add_ps(p, _mm_mul_ps(w1, o1 < 0 ? load3(a + o1) : _mm_loadu_ps(a + o1)));
+                if (taps > 2) p = _mm_add_ps(p, _mm_mul_ps(w2, _mm_loadu_ps(a + o2)));
+                if (taps > 3) p = _mm_add_ps(p, _mm_mul_ps(w3, _mm_loadu_ps(a + o3)));
+                const __m128 value = _mm_add_ps(p, _mm_mul_ps(codes_to_floats(ci), twoe));
+                _mm_storel_pi(reinterpret_cast<__m64*>(a), value);
+                _mm_store_ss(a + 2, _mm_movehl_ps(value, value));
+            }
+            ci_ = ci;
+            return;
+        }
+        if constexpr (!Checked && K != Kind::general) {  // a voxel's three components in one register
+            const __m128 twoe = _mm_set1_ps(twoe_);
+            const std::ptrdiff_t step = K == Kind::copy ? t.off[0] * unit : std::ptrdiff_t(t.s) * unit;
             for (int v = 0; v < count; ++v, a += vstep, ci += 3) {
                 const __m128 value = _mm_add_ps(predict_sse<K>(a, step), _mm_mul_ps(codes_to_floats(ci), twoe));
                 _mm_storel_pi(reinterpret_cast<__m64*>(a), value);
@@ -503,8 +681,8 @@ private:
         }
 #endif
         for (int v = 0; v < count; ++v, a += vstep, ci += 3) {
-            const float p0 = predict_one<K>(a, step), p1 = predict_one<K>(a + 1, step),
-                        p2 = predict_one<K>(a + 2, step);
+            const float p0 = predict_one<K>(a, unit, t), p1 = predict_one<K>(a + 1, unit, t),
+                        p2 = predict_one<K>(a + 2, unit, t);
             value(a, p0, ci[0]);
             value(a + 1, p1, ci[1]);
             value(a + 2, p2, ci[2]);
@@ -618,9 +796,9 @@ struct NeededFrames {
 /// a requested frame straight into `out`, a frame others depend on into the frame store.
 class UnitRebuilder {
 public:
-    UnitRebuilder(const UnitShape& shape, const TimeOrder& to, const std::uint8_t* flags, float abs_bound, float* out,
-                  const OutLayout& layout, int only_frame, DecodeScratch& s, const ByteReader& errors)
-        : shape_(shape), to_(to), flags_(flags), twoe_(2.0f * abs_bound), out_(out), layout_(layout),
+    UnitRebuilder(const UnitShape& shape, bool faces, const TimeOrder& to, const std::uint8_t* flags, float abs_bound,
+                  float* out, const OutLayout& layout, int only_frame, DecodeScratch& s, const ByteReader& errors)
+        : shape_(shape), faces_(faces), to_(to), flags_(flags), twoe_(2.0f * abs_bound), out_(out), layout_(layout),
           only_frame_(only_frame), s_(s), errors_(errors), n_(3 * shape.voxels()) {
         s_.frames.resize(shape.values() + 4);  // + 4: voxels are read four floats at a time
         s_.rr.resize(n_ + 4);
@@ -666,9 +844,9 @@ public:
         if (!ci) {
             if (in_place) std::fill(keep, keep + n_, 0.0f);
         } else if (has_side_codes) {
-            SpaceDecoder<true, decltype(special)>(rr, ci, twoe_, special).run(shape_.nx, shape_.ny, shape_.nz);
+            SpaceDecoder<true, decltype(special)>(rr, ci, twoe_, special).run(shape_.nx, shape_.ny, shape_.nz, faces_);
         } else {
-            SpaceDecoder<false, decltype(special)>(rr, ci, twoe_, special).run(shape_.nx, shape_.ny, shape_.nz);
+            SpaceDecoder<false, decltype(special)>(rr, ci, twoe_, special).run(shape_.nx, shape_.ny, shape_.nz, faces_);
         }
         // Reconstruction = time prediction + residual.
         if (in_place) return;
@@ -703,6 +881,7 @@ public:
 
 private:
     const UnitShape& shape_;
+    bool faces_;  // the spatial scheme: faces (mode 3) or plain (format 1.0)
     const TimeOrder& to_;
     const std::uint8_t* flags_;
     float twoe_;
@@ -742,7 +921,7 @@ void pred_decode(const std::uint8_t* payload, std::size_t size, const UnitShape&
     const std::uint8_t* streams = r.take(offset);
     const NeededFrames need(to, flags, only_frame);
     DecodeScratch& s = decode_scratch;
-    UnitRebuilder rebuild(shape, to, flags, abs_bound, out, layout, only_frame, s, r);
+    UnitRebuilder rebuild(shape, true, to, flags, abs_bound, out, layout, only_frame, s, r);
     for (int k = 0; k <= need.last; ++k) {
         const int t = to.order[k];
         if (!need.needed[t]) continue;  // its stream is never read
@@ -790,7 +969,7 @@ void pred_decode_single_stream(const std::uint8_t* payload, std::size_t size, co
         raw.ensure(std::size_t(shape.nt) + std::size_t(need.last + 1) * n);
     else
         raw.finish();
-    UnitRebuilder rebuild(shape, to, flags, abs_bound, out, layout, only_frame, s, r);
+    UnitRebuilder rebuild(shape, false, to, flags, abs_bound, out, layout, only_frame, s, r);
     for (int k = 0; k <= need.last; ++k) {
         const int t = to.order[k];
         const std::int8_t* ci = codes + std::size_t(k) * n;  // codes are in visiting order
