@@ -546,6 +546,12 @@ inline __m128 predict_sse(const float* a, std::ptrdiff_t step) {
     }
 }
 
+/// Stores lanes 0-2 (the voxel), leaving the next float alone.
+inline void store3(float* p, __m128 v) {
+    _mm_storel_pi(reinterpret_cast<__m64*>(p), v);
+    _mm_store_ss(p + 2, _mm_movehl_ps(v, v));
+}
+
 /// Four int8 codes (the last one ignored) as floats.
 inline __m128 codes_to_floats(const std::int8_t* c) {
     int bytes;
@@ -573,21 +579,37 @@ public:
         ci_ += 3;
         const std::ptrdiff_t sy = 3 * std::ptrdiff_t(nx), sz = sy * ny;
         for (int l = 0; l < plan.x.levels(); ++l) {
-            // Along z and y one tap serves a whole row of known x: evenly spaced, then the far face.
+            // A voxel coded at a level depends only on voxels known before it, so without side
+            // streams (read in code order) the rows of one tap are done together, whatever the
+            // code order, with the tap held in registers.
+            //
+            // Along z and y one tap serves whole rows of known x: evenly spaced, then the far face.
             const std::vector<int>& xs = plan.x.known_before(l);
-            const int even = plan.x.uniform_before(l);
-            const std::ptrdiff_t vstep = even > 1 ? 3 * std::ptrdiff_t(xs[1]) : 0;
-            auto row_of_known_x = [&](const Tap& t, float* row, std::ptrdiff_t unit) {
-                rows(t, row, vstep, even, unit);
-                for (std::size_t k = std::size_t(even); k < xs.size(); ++k) rows(t, row + 3 * xs[k], 0, 1, unit);
-            };
-            for (const Tap& tz : plan.z.coded(l))
-                for (const int y : plan.y.known_before(l)) row_of_known_x(tz, rr_ + y * sy + tz.pos * sz, sz);
-            for (const int z : plan.z.known_after(l))
-                for (const Tap& ty : plan.y.coded(l)) row_of_known_x(ty, rr_ + ty.pos * sy + z * sz, sy);
-            // Along x, runs of the same evenly spaced kind, and each general tap alone. A voxel
-            // coded here depends only on voxels known before, so without side streams (read in
-            // code order) each run is done for every row at once, its tap held in registers.
+            const KnownX xr{xs, plan.x.uniform_before(l), std::size_t(plan.x.uniform_before(l)) < xs.size()};
+            const std::size_t x_codes = 3 * xr.xs.size();
+            const std::vector<Tap>&tz = plan.z.coded(l), &ty = plan.y.coded(l);
+            const std::vector<int>&y_before = plan.y.known_before(l), &z_after = plan.z.known_after(l);
+            for (std::size_t j = 0; j < tz.size(); ++j)  // codes: z, then y, then x
+                by_kind(tz[j], [&](auto kind) {
+                    known_x_rows<kind.value>(tz[j], rr_ + tz[j].pos * sz, y_before.data(), y_before.size(), sy, sz, xr,
+                                             ci_, x_codes);
+                });
+            if (!Checked) {  // codes: z, then y, then x; done y first
+                const std::int8_t* codes = ci_;
+                for (std::size_t j = 0; j < ty.size(); ++j)
+                    by_kind(ty[j], [&](auto kind) {
+                        known_x_rows<kind.value>(ty[j], rr_ + ty[j].pos * sy, z_after.data(), z_after.size(), sz,
+                                                 sy, xr, codes + j * x_codes, ty.size() * x_codes);
+                    });
+                ci_ = codes + z_after.size() * ty.size() * x_codes;
+            } else {
+                for (const int z : z_after)
+                    for (const Tap& t : ty)
+                        by_kind(t, [&](auto kind) {
+                            known_x_rows<kind.value>(t, rr_ + t.pos * sy, &z, 1, sz, sy, xr, ci_, x_codes);
+                        });
+            }
+            // Along x, runs of the same evenly spaced kind, and each general tap alone.
             const std::vector<Tap>& tx = plan.x.coded(l);
             const std::vector<int>&zs = plan.z.known_after(l), &ys = plan.y.known_after(l);
             const std::size_t per_row = 3 * tx.size();
@@ -615,6 +637,40 @@ public:
     }
 
 private:
+    /// The positions known on x at a level: the first `even` evenly spaced, then the far face.
+    struct KnownX {
+        const std::vector<int>& xs;
+        int even;
+        bool tail;  // the far face follows the evenly spaced ones (at most one does)
+    };
+    template <Kind K>
+    struct KindTag {
+        static constexpr Kind value = K;
+    };
+    /// Calls f(KindTag<t.kind>{}): one switch per tap, its rows compiled for its kind.
+    template <class F>
+    static void by_kind(const Tap& t, F&& f) {
+        switch (t.kind) {
+            case Kind::cubic: f(KindTag<Kind::cubic>{}); break;
+            case Kind::linear: f(KindTag<Kind::linear>{}); break;
+            case Kind::copy: f(KindTag<Kind::copy>{}); break;
+            case Kind::general: f(KindTag<Kind::general>{}); break;
+        }
+    }
+    /// The rows of known x at tap t (coded along z or y, neighbours `unit` floats per position),
+    /// one per `outer` position (`outer_stride` floats apart); the first row's codes at `codes`,
+    /// the next ones `codes_stride` further. Leaves ci_ after the last row's codes.
+    template <Kind K>
+    void known_x_rows(const Tap& t, float* base, const int* outer, std::size_t outer_count,
+                      std::ptrdiff_t outer_stride, std::ptrdiff_t unit, const KnownX& xr, const std::int8_t* codes,
+                      std::size_t codes_stride) {
+        const std::ptrdiff_t vstep = xr.even > 1 ? 3 * std::ptrdiff_t(xr.xs[1]) : 0;
+        for (std::size_t i = 0; i < outer_count; ++i, codes += codes_stride) {
+            float* first = base + outer[i] * outer_stride;
+            ci_ = codes;
+            row<K>(t, first, vstep, xr.even, unit, xr.tail ? first + 3 * xr.xs.back() : nullptr);
+        }
+    }
     void value(float* a, float pred, std::int8_t code) {
         if (!Checked || code > code_exact)
             *a = pred + float(code) * twoe_;
@@ -643,9 +699,16 @@ private:
         }
     }
     /// `count` voxels `vstep` floats apart, each predicted by tap t with neighbours `unit` floats per position.
+    /// `count` voxels `vstep` floats apart from `a`, then the one at `tail` (if any), each
+    /// predicted by tap t with neighbours `unit` floats per position.
     template <Kind K>
-    void row(const Tap& t, float* a, std::ptrdiff_t vstep, int count, std::ptrdiff_t unit) {
+    void row(const Tap& t, float* a, std::ptrdiff_t vstep, int count, std::ptrdiff_t unit, float* tail = nullptr) {
         const std::int8_t* ci = ci_;
+        auto each = [&](auto&& one) {
+            for (int v = 0; v < count; ++v, a += vstep, ci += 3) one(a, ci);
+            if (tail) one(tail, ci), ci += 3;
+            ci_ = ci;
+        };
 #if defined(__SSE2__)
         if constexpr (!Checked && K == Kind::general) {  // weights broadcast once, taps unrolled
             const __m128 twoe = _mm_set1_ps(twoe_);
@@ -656,38 +719,31 @@ private:
             const int taps = t.taps;  // locals: the stores below may alias anything
             // Taps are ordered left to right: the first (and the second, when three or four lie
             // around the voxel) are on the left.
-            for (int v = 0; v < count; ++v, a += vstep, ci += 3) {
-                __m128 p = _mm_mul_ps(w0, load3(a + o0));
-                p = _mm_add_ps(p, _mm_mul_ps(w1, o1 < 0 ? load3(a + o1) : _mm_loadu_ps(a + o1)));
-                if (taps > 2) p = _mm_add_ps(p, _mm_mul_ps(w2, _mm_loadu_ps(a + o2)));
-                if (taps > 3) p = _mm_add_ps(p, _mm_mul_ps(w3, _mm_loadu_ps(a + o3)));
-                const __m128 value = _mm_add_ps(p, _mm_mul_ps(codes_to_floats(ci), twoe));
-                _mm_storel_pi(reinterpret_cast<__m64*>(a), value);
-                _mm_store_ss(a + 2, _mm_movehl_ps(value, value));
-            }
-            ci_ = ci;
+            each([&](float* p, const std::int8_t* c) {
+                __m128 v = _mm_mul_ps(w0, load3(p + o0));
+                v = _mm_add_ps(v, _mm_mul_ps(w1, o1 < 0 ? load3(p + o1) : _mm_loadu_ps(p + o1)));
+                if (taps > 2) v = _mm_add_ps(v, _mm_mul_ps(w2, _mm_loadu_ps(p + o2)));
+                if (taps > 3) v = _mm_add_ps(v, _mm_mul_ps(w3, _mm_loadu_ps(p + o3)));
+                store3(p, _mm_add_ps(v, _mm_mul_ps(codes_to_floats(c), twoe)));
+            });
             return;
         }
         if constexpr (!Checked && K != Kind::general) {  // a voxel's three components in one register
             const __m128 twoe = _mm_set1_ps(twoe_);
             const std::ptrdiff_t step = K == Kind::copy ? t.off[0] * unit : std::ptrdiff_t(t.s) * unit;
-            for (int v = 0; v < count; ++v, a += vstep, ci += 3) {
-                const __m128 value = _mm_add_ps(predict_sse<K>(a, step), _mm_mul_ps(codes_to_floats(ci), twoe));
-                _mm_storel_pi(reinterpret_cast<__m64*>(a), value);
-                _mm_store_ss(a + 2, _mm_movehl_ps(value, value));
-            }
-            ci_ = ci;
+            each([&](float* p, const std::int8_t* c) {
+                store3(p, _mm_add_ps(predict_sse<K>(p, step), _mm_mul_ps(codes_to_floats(c), twoe)));
+            });
             return;
         }
 #endif
-        for (int v = 0; v < count; ++v, a += vstep, ci += 3) {
-            const float p0 = predict_one<K>(a, unit, t), p1 = predict_one<K>(a + 1, unit, t),
-                        p2 = predict_one<K>(a + 2, unit, t);
-            value(a, p0, ci[0]);
-            value(a + 1, p1, ci[1]);
-            value(a + 2, p2, ci[2]);
-        }
-        ci_ = ci;
+        each([&](float* p, const std::int8_t* c) {
+            const float p0 = predict_one<K>(p, unit, t), p1 = predict_one<K>(p + 1, unit, t),
+                        p2 = predict_one<K>(p + 2, unit, t);
+            value(p, p0, c[0]);
+            value(p + 1, p1, c[1]);
+            value(p + 2, p2, c[2]);
+        });
     }
 
     float* rr_;
