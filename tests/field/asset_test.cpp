@@ -269,17 +269,33 @@ namespace loopfield {
 namespace {
 
 // A file written by format 1.0, kept so that every later reader still loads it.
-TEST(Asset, ReadsTheCommittedVersion1File) {
-    const auto f = Field::open(std::string(LOOPFIELD_FIELD_TEST_DATA) + "/turbulent_v1_0.lfld");
-    EXPECT_NO_THROW(f->verify());
-    EXPECT_EQ(f->grid(), test::small_grid(10, 7, 5));
-    EXPECT_EQ(f->frame_count(), 7);
-    EXPECT_EQ(f->codec(), Codec::pred);
-    EXPECT_NE(f->provenance_json().find("golden"), std::string::npos);
-    const std::vector<Frame> original = synthetic::turbulent(f->grid(), 7);
-    // The generator's libm may round differently from the machine that wrote the file: a hair of slack.
-    EXPECT_LE(test::max_error(original, f->decode_all()), f->max_rel_error() * f->max_speed() * (1 + 1e-4) + 1e-5);
-    EXPECT_LE(f->max_rel_error(), 0.01);
+// Files written by earlier encoders, kept in the repository: each still opens, verifies, and
+// decodes to exactly the values its own release decoded it to (CRC-32 of the decoded frames,
+// taken with that release), within its recorded error of the original.
+TEST(Asset, ReadsTheCommittedFilesOfEveryFormatVersion) {
+    const struct {
+        const char* file;
+        const char* format;
+        std::uint32_t decoded_crc;
+    } golden[] = {{"turbulent_v1_0.lfld", "1.0 golden", 0xde69d9e1u}, {"turbulent_v1_1.lfld", "1.1 golden", 0xf267bf9fu}};
+    for (const auto& g : golden) {
+        SCOPED_TRACE(g.file);
+        const auto f = Field::open(std::string(LOOPFIELD_FIELD_TEST_DATA) + "/" + g.file);
+        EXPECT_NO_THROW(f->verify());
+        EXPECT_EQ(f->grid(), test::small_grid(10, 7, 5));
+        EXPECT_EQ(f->frame_count(), 7);
+        EXPECT_EQ(f->codec(), Codec::pred);
+        EXPECT_NE(f->provenance_json().find(g.format), std::string::npos);
+        const std::vector<Frame> decoded = f->decode_all();
+        uLong crc = crc32(0L, Z_NULL, 0);
+        for (const Frame& frame : decoded)
+            crc = crc32(crc, reinterpret_cast<const Bytef*>(frame.data()), uInt(frame.size() * sizeof(glm::vec3)));
+        EXPECT_EQ(std::uint32_t(crc), g.decoded_crc);
+        const std::vector<Frame> original = synthetic::turbulent(f->grid(), 7);
+        // The generator's libm may round differently from the machine that wrote the file: a hair of slack.
+        EXPECT_LE(test::max_error(original, decoded), f->max_rel_error() * f->max_speed() * (1 + 1e-4) + 1e-5);
+        EXPECT_LE(f->max_rel_error(), 0.01);
+    }
 }
 
 }  // namespace
