@@ -127,6 +127,8 @@ struct Sampler::Impl {
             in_place = row_of[std::size_t(first + j)] == row_of[std::size_t(first)] + j && may_store(first + j);
         ++decodes;
         if (in_place) {
+            // Untagged first: a decode that throws half way leaves no row claiming a frame it lost.
+            for (int j = 0; j < frames; ++j) tags[std::size_t(row_of[std::size_t(first + j)]) * brick_count + b] = 0;
             source->decode(unit, row_data(std::size_t(row_of[std::size_t(first)])) + corner,
                            {row_y, row_z, frame_floats}, -1);
             for (int j = 0; j < frames; ++j)
