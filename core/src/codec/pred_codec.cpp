@@ -418,6 +418,26 @@ struct ZstdContexts {
 };
 thread_local ZstdContexts zstd;
 
+/// Whether coding codes[0, coarse) and the rest with entropy tables of their own saves more
+/// than a second table costs, by their order-0 entropies (the split pays on busy frames, its
+/// extra table costs on quiet ones; compressing both ways would double the encoding time).
+bool split_pays(const std::vector<std::int8_t>& codes, std::size_t coarse) {
+    std::uint32_t parts[2][256] = {};
+    for (std::size_t i = 0; i < codes.size(); ++i) ++parts[i < coarse ? 0 : 1][std::uint8_t(codes[i])];
+    auto bits = [](const std::uint32_t* h, double n) {
+        double b = 0.0;
+        for (int v = 0; v < 256; ++v)
+            if (h[v]) b -= double(h[v]) * std::log2(double(h[v]) / n);
+        return b;
+    };
+    std::uint32_t whole[256];
+    for (int v = 0; v < 256; ++v) whole[v] = parts[0][v] + parts[1][v];
+    const double n0 = double(std::min(coarse, codes.size())), n1 = double(codes.size()) - n0;
+    if (n0 == 0.0 || n1 == 0.0) return false;
+    constexpr double table_bits = 8.0 * 64.0;  // a Huffman table and a block header, about
+    return bits(whole, n0 + n1) - bits(parts[0], n0) - bits(parts[1], n1) > table_bits;
+}
+
 /// Appends `raw` to `out` as one zstd frame with the parameters set on zstd.c, ending a block
 /// after its first `split` bytes (0: no split). Returns the bytes appended.
 std::size_t compress_frame(const std::vector<std::uint8_t>& raw, std::size_t split, std::vector<std::uint8_t>& out) {
@@ -496,17 +516,10 @@ void pred_encode(const float* in, const UnitShape& shape, float abs_bound, int z
         raw.bytes(f.codes.data(), f.codes.size());
         raw.bytes(f.varints.data(), f.varints.size());
         raw.bytes(f.exacts.data(), f.exacts.size() * sizeof(float));
-        // Either one block, or a block ending after the coarse levels' codes so that the fine
-        // level (7/8 of the codes, mostly small) gets entropy tables of its own: whichever is
-        // smaller (the split pays on busy frames, its extra tables cost on quiet ones).
-        const std::size_t start = s.streams.size();
-        const std::size_t z = compress_frame(s.raw, 0, s.streams);
-        const std::size_t z_split = compress_frame(s.raw, 3 * coarse_voxels(shape), s.streams);
-        if (z_split < z)
-            s.streams.erase(s.streams.begin() + std::ptrdiff_t(start), s.streams.begin() + std::ptrdiff_t(start + z));
-        else
-            s.streams.resize(start + z);
-        const std::size_t size = std::min(z, z_split);
+        // One block, or a block ending after the coarse levels' codes so that the fine level
+        // (7/8 of the codes, mostly small) gets entropy tables of its own, when that pays.
+        const std::size_t coarse = 3 * coarse_voxels(shape);
+        const std::size_t size = compress_frame(s.raw, split_pays(f.codes, coarse) ? coarse : 0, s.streams);
         header.varint(size);
         header.varint(f.varints.size());
         header.varint(f.exacts.size());
