@@ -43,7 +43,8 @@ void Field::Impl::decode(std::size_t u, float* out, const detail::OutLayout& out
                         ", group " + std::to_string(group) + "): checksum mismatch (corrupt data)");
         checked[u].store(true, std::memory_order_relaxed);
     }
-    const std::string what = source + ": unit " + std::to_string(u);
+    thread_local std::string what;  // names the unit in errors; reused, so a decode allocates nothing
+    what.assign(source).append(": unit ").append(std::to_string(u));
     detail::decode_unit(header.codec, e.mode, bytes, e.size, layout.shape(brick, group), e.abs_bound, out, out_layout,
                         only_frame, what.c_str());
 }
