@@ -579,22 +579,22 @@ inline __m128 codes_to_floats(const std::int8_t* c) {
 /// Spatial reconstruction of one frame's residual (AoS) from its codes, in the order of
 /// traverse_space, with the branches on the interpolation kind hoisted out of the rows.
 /// `Checked`: the frame has codes that go to the side streams, handled by special(value
-/// pointer, prediction, code); otherwise every code is a bin index.
+/// pointer, prediction, code, code index); otherwise every code is a bin index.
 template <bool Checked, class Special>
 class SpaceDecoder {
 public:
     SpaceDecoder(float* rr, const std::int8_t* codes, float twoe, Special& special)
-        : rr_(rr), ci_(codes), twoe_(twoe), special_(special) {}
+        : rr_(rr), ci_(codes), codes_(codes), twoe_(twoe), special_(special) {}
 
     void run(int nx, int ny, int nz, bool faces) {
         const SpacePlan plan = space_plan(nx, ny, nz, faces);
-        for (int c = 0; c < 3; ++c) value(rr_ + c, 0.0f, ci_[c]);
+        for (int c = 0; c < 3; ++c) value(rr_ + c, 0.0f, ci_ + c);
         ci_ += 3;
         const std::ptrdiff_t sy = 3 * std::ptrdiff_t(nx), sz = sy * ny;
         for (int l = 0; l < plan.x.levels(); ++l) {
-            // A voxel coded at a level depends only on voxels known before it, so without side
-            // streams (read in code order) the rows of one tap are done together, whatever the
-            // code order, with the tap held in registers.
+            // A voxel coded at a level depends only on voxels known before it (and special codes
+            // are looked up by their index), so the rows of one tap are done together, whatever
+            // the code order, with the tap held in registers.
             //
             // Along z and y one tap serves whole rows of known x: evenly spaced, then the far face.
             const std::vector<int>& xs = plan.x.known_before(l);
@@ -607,7 +607,7 @@ public:
                     known_x_rows<kind.value>(tz[j], rr_ + tz[j].pos * sz, y_before.data(), y_before.size(), sy, sz, xr,
                                              ci_, x_codes);
                 });
-            if (!Checked) {  // codes: z, then y, then x; done y first
+            {  // codes: z, then y, then x; done y first
                 const std::int8_t* codes = ci_;
                 for (std::size_t j = 0; j < ty.size(); ++j)
                     by_kind(ty[j], [&](auto kind) {
@@ -615,37 +615,17 @@ public:
                                                  sy, xr, codes + j * x_codes, ty.size() * x_codes);
                     });
                 ci_ = codes + z_after.size() * ty.size() * x_codes;
-            } else {
-                for (const int z : z_after)
-                    for (const Tap& t : ty)
-                        by_kind(t, [&](auto kind) {
-                            known_x_rows<kind.value>(t, rr_ + t.pos * sy, &z, 1, sz, sy, xr, ci_, x_codes);
-                        });
             }
             // Along x, runs of the same evenly spaced kind, and each general tap alone.
             const std::vector<Tap>& tx = plan.x.coded(l);
             const std::vector<int>&zs = plan.z.known_after(l), &ys = plan.y.known_after(l);
             const std::size_t per_row = 3 * tx.size();
-            if (!Checked) {
-                const std::int8_t* codes = ci_;
-                for (const AxisPlan::Run& run : plan.x.runs(l)) {
-                    const Tap& t = tx[run.first];
-                    switch (t.kind) {
-                        case Kind::cubic: x_run<Kind::cubic>(t, run, zs, ys, sy, sz, codes, per_row); break;
-                        case Kind::linear: x_run<Kind::linear>(t, run, zs, ys, sy, sz, codes, per_row); break;
-                        case Kind::copy: x_run<Kind::copy>(t, run, zs, ys, sy, sz, codes, per_row); break;
-                        case Kind::general: x_run<Kind::general>(t, run, zs, ys, sy, sz, codes, per_row); break;
-                    }
-                }
-                ci_ = codes + per_row * zs.size() * ys.size();
-                continue;
+            const std::int8_t* codes = ci_;
+            for (const AxisPlan::Run& run : plan.x.runs(l)) {
+                const Tap& t = tx[run.first];
+                by_kind(t, [&](auto kind) { x_run<kind.value>(t, run, zs, ys, sy, sz, codes, per_row); });
             }
-            for (const int z : zs)
-                for (const int y : ys)
-                    for (const AxisPlan::Run& run : plan.x.runs(l)) {
-                        const Tap& t = tx[run.first];
-                        rows(t, rr_ + y * sy + z * sz + 3 * t.pos, 6 * std::ptrdiff_t(t.s), run.count, 3);
-                    }
+            ci_ = codes + per_row * zs.size() * ys.size();
         }
     }
 
@@ -684,12 +664,25 @@ private:
             row<K>(t, first, vstep, xr.even, unit, xr.tail ? first + 3 * xr.xs.back() : nullptr);
         }
     }
-    void value(float* a, float pred, std::int8_t code) {
-        if (!Checked || code > code_exact)
-            *a = pred + float(code) * twoe_;
+    static bool special_code(std::int8_t c) { return c <= code_exact; }
+    void value(float* a, float pred, const std::int8_t* code) {
+        if (!Checked || !special_code(*code))
+            *a = pred + float(*code) * twoe_;
         else
-            special_(a, pred, code);
+            special_(a, pred, *code, std::size_t(code - codes_));
     }
+#if defined(__SSE2__)
+    /// Stores a voxel: prediction p plus its codes' bins; special codes through special_.
+    void store_voxel(float* a, __m128 p, const std::int8_t* c, __m128 twoe) {
+        store3(a, _mm_add_ps(p, _mm_mul_ps(codes_to_floats(c), twoe)));
+        if (Checked && (special_code(c[0]) | special_code(c[1]) | special_code(c[2]))) {
+            float pred[4];
+            _mm_storeu_ps(pred, p);
+            for (int k = 0; k < 3; ++k)
+                if (special_code(c[k])) special_(a + k, pred[k], c[k], std::size_t(c + k - codes_));
+        }
+    }
+#endif
     /// One run of x taps in every row of the pass; the rows' codes are `per_row` apart.
     template <Kind K>
     void x_run(const Tap& t, const AxisPlan::Run& run, const std::vector<int>& zs, const std::vector<int>& ys,
@@ -703,14 +696,6 @@ private:
                 ci += per_row;
             }
     }
-    void rows(const Tap& t, float* a, std::ptrdiff_t vstep, int count, std::ptrdiff_t unit) {
-        switch (t.kind) {
-            case Kind::cubic: row<Kind::cubic>(t, a, vstep, count, unit); break;
-            case Kind::linear: row<Kind::linear>(t, a, vstep, count, unit); break;
-            case Kind::copy: row<Kind::copy>(t, a, vstep, count, unit); break;
-            case Kind::general: row<Kind::general>(t, a, vstep, count, unit); break;
-        }
-    }
     /// `count` voxels `vstep` floats apart, each predicted by tap t with neighbours `unit` floats per position.
     /// `count` voxels `vstep` floats apart from `a`, then the one at `tail` (if any), each
     /// predicted by tap t with neighbours `unit` floats per position.
@@ -723,7 +708,7 @@ private:
             ci_ = ci;
         };
 #if defined(__SSE2__)
-        if constexpr (!Checked && K == Kind::general) {  // weights broadcast once, taps unrolled
+        if constexpr (K == Kind::general) {  // weights broadcast once, taps unrolled
             const __m128 twoe = _mm_set1_ps(twoe_);
             const __m128 w0 = _mm_set1_ps(t.w[0]), w1 = _mm_set1_ps(t.w[1]), w2 = _mm_set1_ps(t.w[2]),
                          w3 = _mm_set1_ps(t.w[3]);
@@ -737,30 +722,29 @@ private:
                 v = _mm_add_ps(v, _mm_mul_ps(w1, o1 < 0 ? load3(p + o1) : _mm_loadu_ps(p + o1)));
                 if (taps > 2) v = _mm_add_ps(v, _mm_mul_ps(w2, _mm_loadu_ps(p + o2)));
                 if (taps > 3) v = _mm_add_ps(v, _mm_mul_ps(w3, _mm_loadu_ps(p + o3)));
-                store3(p, _mm_add_ps(v, _mm_mul_ps(codes_to_floats(c), twoe)));
+                store_voxel(p, v, c, twoe);
             });
             return;
         }
-        if constexpr (!Checked && K != Kind::general) {  // a voxel's three components in one register
+        if constexpr (K != Kind::general) {  // a voxel's three components in one register
             const __m128 twoe = _mm_set1_ps(twoe_);
             const std::ptrdiff_t step = K == Kind::copy ? t.off[0] * unit : std::ptrdiff_t(t.s) * unit;
-            each([&](float* p, const std::int8_t* c) {
-                store3(p, _mm_add_ps(predict_sse<K>(p, step), _mm_mul_ps(codes_to_floats(c), twoe)));
-            });
+            each([&](float* p, const std::int8_t* c) { store_voxel(p, predict_sse<K>(p, step), c, twoe); });
             return;
         }
 #endif
         each([&](float* p, const std::int8_t* c) {
             const float p0 = predict_one<K>(p, unit, t), p1 = predict_one<K>(p + 1, unit, t),
                         p2 = predict_one<K>(p + 2, unit, t);
-            value(p, p0, c[0]);
-            value(p + 1, p1, c[1]);
-            value(p + 2, p2, c[2]);
+            value(p, p0, c);
+            value(p + 1, p1, c + 1);
+            value(p + 2, p2, c + 2);
         });
     }
 
     float* rr_;
-    const std::int8_t* ci_;
+    const std::int8_t* ci_;     // the next row's codes
+    const std::int8_t* codes_;  // the frame's first code
     float twoe_;
     Special& special_;
 };
@@ -825,10 +809,19 @@ inline SideCounts count_side_codes(const std::int8_t* codes, std::size_t n) {
     return c;
 }
 
+/// A special code's side value: a bin index (code_varint) or an exact value (code_exact).
+struct SpecialValue {
+    std::size_t index = 0;  // among the frame's codes
+    bool is_bin = false;
+    std::int64_t bin = 0;
+    float exact = 0.0f;
+};
+
 struct DecodeScratch {
     std::vector<float> frames;  // reconstruction, AoS [t][voxel][3], of the frames others depend on
     std::vector<float> rr;      // one frame's spatial residual
     std::vector<std::uint8_t> raw;
+    std::vector<SpecialValue> specials;                 // of the frame being decoded
     std::vector<std::pair<std::size_t, float>> exacts;  // (float index in the frame, value)
 };
 thread_local DecodeScratch decode_scratch;
@@ -894,21 +887,20 @@ public:
         const bool in_place = !flags_[t] && !dst_frame;
         float* rr = in_place ? keep : s_.rr.data();
         auto time_prediction = [&](std::size_t j) { return lo ? (hi ? 0.5f * (lo[j] + hi[j]) : lo[j]) : 0.0f; };
-        auto special = [&](float* a, float pred, std::int8_t code) {
-            if (code == code_varint) {
-                const std::int64_t bin = unzigzag(side.varints.varint());
-                if (bin <= -std::int64_t(varint_limit) || bin >= std::int64_t(varint_limit))
-                    side.varints.fail("pred unit's bin index " + std::to_string(bin) + " is out of range");
-                *a = pred + float(int(bin)) * twoe_;
+        if (has_side_codes) read_specials(ci, side);
+        // A special code's value, found by its index among the frame's codes.
+        auto special = [&](float* a, float pred, std::int8_t code, std::size_t index) {
+            const auto it = std::lower_bound(s_.specials.begin(), s_.specials.end(), index,
+                                             [](const SpecialValue& v, std::size_t i) { return v.index < i; });
+            if (it == s_.specials.end() || it->index != index || (code == code_varint) != it->is_bin)
+                errors_.fail("pred unit's side streams do not match its codes");
+            if (it->is_bin) {
+                *a = pred + float(int(it->bin)) * twoe_;
                 return;
             }
-            if (side.exact_index >= side.exact_count) side.varints.fail("pred unit's exact stream ends early");
-            float e;
-            std::memcpy(&e, side.exacts + 4 * side.exact_index++, 4);
-            if (!std::isfinite(e)) side.varints.fail("pred unit's exact value is not finite");
             const std::size_t j = std::size_t(a - rr);
-            *a = e - time_prediction(j);
-            s_.exacts.emplace_back(j, e);
+            *a = it->exact - time_prediction(j);
+            s_.exacts.emplace_back(j, it->exact);
         };
         if (!ci) {
             if (in_place) std::fill(keep, keep + n_, 0.0f);
@@ -949,6 +941,37 @@ public:
     }
 
 private:
+    /// The side values of a frame's special codes, in code order (bins checked within the
+    /// encoder's range, exact values finite).
+    void read_specials(const std::int8_t* ci, SideStreams& side) {
+        s_.specials.clear();
+        for (std::size_t i = 0; i < n_; ++i) {
+            if (i + 8 <= n_) {  // eight codes at a time: a special byte is 0x80 or 0x81
+                std::uint64_t w;
+                std::memcpy(&w, ci + i, 8);
+                const std::uint64_t x = (w & 0xfefefefefefefefeull) ^ 0x8080808080808080ull;
+                if (((x - 0x0101010101010101ull) & ~x & 0x8080808080808080ull) == 0) {  // no zero byte
+                    i += 7;
+                    continue;
+                }
+            }
+            if (ci[i] > code_exact) continue;
+            SpecialValue v;
+            v.index = i;
+            v.is_bin = ci[i] == code_varint;
+            if (v.is_bin) {
+                v.bin = unzigzag(side.varints.varint());
+                if (v.bin <= -std::int64_t(varint_limit) || v.bin >= std::int64_t(varint_limit))
+                    side.varints.fail("pred unit's bin index " + std::to_string(v.bin) + " is out of range");
+            } else {
+                if (side.exact_index >= side.exact_count) side.varints.fail("pred unit's exact stream ends early");
+                std::memcpy(&v.exact, side.exacts + 4 * side.exact_index++, 4);
+                if (!std::isfinite(v.exact)) side.varints.fail("pred unit's exact value is not finite");
+            }
+            s_.specials.push_back(v);
+        }
+    }
+
     const UnitShape& shape_;
     bool faces_;  // the spatial scheme: faces (mode 3) or plain (format 1.0)
     const TimeOrder& to_;
