@@ -211,6 +211,18 @@ double time_workload(const Workload& w, Sample&& sample) {
     return seconds_since(t0);
 }
 
+/// The best of three rounds of A then B: the machine is shared, and its speed drifts between
+/// runs by more than the effects measured, so each ratio compares runs made side by side.
+template <class A, class B>
+std::pair<double, double> time_interleaved(const Workload& w, A&& a, B&& b) {
+    double best_a = 1e300, best_b = 1e300;
+    for (int round = 0; round < 3; ++round) {
+        best_a = std::min(best_a, time_workload(w, a));
+        best_b = std::min(best_b, time_workload(w, b));
+    }
+    return {best_a, best_b};
+}
+
 // ---- zfp on the whole array (the baseline: no units, no random access) ----
 
 struct ZfpResult {
@@ -447,11 +459,9 @@ int main(int argc, char** argv) try {
             }) / K;
             auto field_batch = [&](double t, const float* p, std::size_t n, float* out) { sampler.sample_batch(t, p, n, out); };
             const double memcpy_here = std::min(memcpy_before, memcpy_now());
-            const double coherent_s = std::min(time_workload(coherent, field_batch), time_workload(coherent, field_batch));
-            const double dense_coherent_here = std::min(time_workload(coherent, dense_batch), time_workload(coherent, dense_batch));
+            const auto [coherent_s, dense_coherent_here] = time_interleaved(coherent, field_batch, dense_batch);
             const std::uint64_t decodes_before = sampler.unit_decodes();
-            const double random_s = std::min(time_workload(random, field_batch), time_workload(random, field_batch));
-            const double dense_random_here = std::min(time_workload(random, dense_batch), time_workload(random, dense_batch));
+            const auto [random_s, dense_random_here] = time_interleaved(random, field_batch, dense_batch);
             json f = {{"ratio", dense_bytes / double(field->byte_size())},
                       {"bytes", field->byte_size()},
                       {"max_rel_error", e.max_rel},
