@@ -876,17 +876,20 @@ public:
     /// Frame t from its codes `ci` (null: all zero).
     void frame(int t, const std::int8_t* ci, SideStreams& side, bool has_side_codes) {
         if (flags_[t] && to_.lo[t] < 0) errors_.fail("pred unit predicts its first frame in time");
-        const float* lo = flags_[t] ? &s_.frames[std::size_t(to_.lo[t]) * n_] : nullptr;
-        const float* hi = flags_[t] && to_.hi[t] >= 0 ? &s_.frames[std::size_t(to_.hi[t]) * n_] : nullptr;
+        const FrameRef lo = flags_[t] ? reference(to_.lo[t]) : FrameRef{};
+        const FrameRef hi = flags_[t] && to_.hi[t] >= 0 ? reference(to_.hi[t]) : FrameRef{};
         s_.exacts.clear();
-        // Only frames that later ones are predicted from are kept. Without time prediction the
+        // A whole-unit decode reads the frames later ones are predicted from back from `out`;
+        // a one-frame decode keeps them in the frame store. Without time prediction the
         // residual is the reconstruction (0 + r == r: a decoded residual is never -0, and exact
         // values are stored as they are): a kept frame that is not output is decoded in place.
-        float* keep = referenced_[t] && t != only_frame_ ? &s_.frames[std::size_t(t) * n_] : nullptr;
+        float* keep = !from_out() && referenced_[t] && t != only_frame_ ? &s_.frames[std::size_t(t) * n_] : nullptr;
         float* dst_frame = t == only_frame_ || only_frame_ < 0 ? out_ + std::size_t(t) * layout_.frame : nullptr;
         const bool in_place = !flags_[t] && !dst_frame;
         float* rr = in_place ? keep : s_.rr.data();
-        auto time_prediction = [&](std::size_t j) { return lo ? (hi ? 0.5f * (lo[j] + hi[j]) : lo[j]) : 0.0f; };
+        auto time_prediction = [&](std::size_t j) {
+            return lo.base ? (hi.base ? 0.5f * (lo.at(j, shape_) + hi.at(j, shape_)) : lo.at(j, shape_)) : 0.0f;
+        };
         if (has_side_codes) read_specials(ci, side);
         // A special code's value, found by its index among the frame's codes.
         auto special = [&](float* a, float pred, std::int8_t code, std::size_t index) {
@@ -919,16 +922,15 @@ public:
                 float* d = dst_frame ? dst_frame + std::size_t(z) * layout_.slice + std::size_t(y) * layout_.row
                                      : keep + o;
                 const float* q = ci ? rr + o : zero_row_;  // all codes zero: every residual row is zero
-                if (hi) {
-                    const float *a = lo + o, *b = hi + o;
+                if (hi.base) {
+                    const float *a = lo.row(y, z), *b = hi.row(y, z);
                     for (std::size_t i = 0; i < len; ++i) d[i] = 0.5f * (a[i] + b[i]) + q[i];
-                } else if (lo) {
-                    const float* a = lo + o;
+                } else if (lo.base) {
+                    const float* a = lo.row(y, z);
                     for (std::size_t i = 0; i < len; ++i) d[i] = a[i] + q[i];
                 } else {
                     for (std::size_t i = 0; i < len; ++i) d[i] = 0.0f + q[i];
                 }
-                if (keep && dst_frame) std::memcpy(keep + o, d, len * sizeof(float));
             }
         for (const auto& [j, e] : s_.exacts) {  // exactly, not rounded through the residual
             if (keep) keep[j] = e;
@@ -941,6 +943,28 @@ public:
     }
 
 private:
+    /// A reconstructed frame that others are predicted from: in the frame store (brick-local
+    /// rows) or in `out` (the caller's layout).
+    struct FrameRef {
+        const float* base = nullptr;
+        std::size_t row_stride = 0, slice_stride = 0;
+        const float* row(int y, int z) const {
+            return base + std::size_t(z) * slice_stride + std::size_t(y) * row_stride;
+        }
+        /// Float j of the frame in brick-local order (voxel j / 3, component j % 3).
+        float at(std::size_t j, const UnitShape& u) const {
+            const std::size_t v = j / 3, x = v % std::size_t(u.nx), yz = v / std::size_t(u.nx);
+            return row(int(yz % std::size_t(u.ny)), int(yz / std::size_t(u.ny)))[3 * x + j % 3];
+        }
+    };
+    /// Whether every frame lands in `out`, each in its own place.
+    bool from_out() const { return only_frame_ < 0 && layout_.frame != 0; }
+    FrameRef reference(int t) const {
+        if (from_out()) return {out_ + std::size_t(t) * layout_.frame, layout_.row, layout_.slice};
+        const std::size_t row = 3 * std::size_t(shape_.nx);
+        return {&s_.frames[std::size_t(t) * n_], row, row * std::size_t(shape_.ny)};
+    }
+
     /// The side values of a frame's special codes, in code order (bins checked within the
     /// encoder's range, exact values finite).
     void read_specials(const std::int8_t* ci, SideStreams& side) {
