@@ -27,7 +27,8 @@
 // Payload (unit mode coded_frames, format 1.1): [nt flag bytes], then per frame in coding order
 // varint stream bytes, varint varint_bytes, varint exact_count; then the frames' streams in coding
 // order, each decompressing to [codes, 1 byte per value, components of a voxel together][varints]
-// [exact float32s]. Format 1.0's units (mode coded) hold one zstd frame for the whole unit,
+// [exact float32s]; a frame whose codes are all zero has no stream (its three sizes are 0).
+// Format 1.0's units (mode coded) hold one zstd frame for the whole unit,
 // [nt flag bytes][all codes][varints][exacts] after two varints; pred_decode_single_stream reads
 // them, stopping after the zstd blocks it needs (the block-by-block API, exported by the shared
 // library since zstd 1.0).
@@ -696,7 +697,6 @@ private:
                 ci += per_row;
             }
     }
-    /// `count` voxels `vstep` floats apart, each predicted by tap t with neighbours `unit` floats per position.
     /// `count` voxels `vstep` floats apart from `a`, then the one at `tail` (if any), each
     /// predicted by tap t with neighbours `unit` floats per position.
     template <Kind K>
