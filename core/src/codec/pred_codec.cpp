@@ -542,12 +542,14 @@ inline __m128 load3(const float* p) {
 
 // Lane c holds component c of a voxel; lane 3 is the next float, ignored (the buffers
 // are padded so that it can be read at the last voxel).
-// `step`: floats to the neighbours at +-s (linear, cubic), or to the copied one (copy).
-template <Kind K>
+// `step`: floats to the neighbours at +-s (linear, cubic), or to the copied one (copy). Along x
+// the far left neighbour's fourth float is the voxel stored just before: three-float load.
+template <Kind K, bool AlongX>
 inline __m128 predict_sse(const float* a, std::ptrdiff_t step) {
     if constexpr (K == Kind::cubic) {
         const __m128 nine = _mm_set1_ps(9.0f);
-        __m128 v = _mm_xor_ps(load3(a - 3 * step), _mm_set1_ps(-0.0f));  // exact negation
+        const __m128 far = AlongX ? load3(a - 3 * step) : _mm_loadu_ps(a - 3 * step);
+        __m128 v = _mm_xor_ps(far, _mm_set1_ps(-0.0f));  // exact negation
         v = _mm_add_ps(v, _mm_mul_ps(nine, _mm_loadu_ps(a - step)));
         v = _mm_add_ps(v, _mm_mul_ps(nine, _mm_loadu_ps(a + step)));
         v = _mm_sub_ps(v, _mm_loadu_ps(a + 3 * step));
@@ -662,7 +664,7 @@ private:
         for (std::size_t i = 0; i < outer_count; ++i, codes += codes_stride) {
             float* first = base + outer[i] * outer_stride;
             ci_ = codes;
-            row<K>(t, first, vstep, xr.even, unit, xr.tail ? first + 3 * xr.xs.back() : nullptr);
+            row<K, false>(t, first, vstep, xr.even, unit, xr.tail ? first + 3 * xr.xs.back() : nullptr);
         }
     }
     static bool special_code(std::int8_t c) { return c <= code_exact; }
@@ -674,8 +676,13 @@ private:
     }
 #if defined(__SSE2__)
     /// Stores a voxel: prediction p plus its codes' bins; special codes through special_.
-    void store_voxel(float* a, __m128 p, const std::int8_t* c, __m128 twoe) {
-        store3(a, _mm_add_ps(p, _mm_mul_ps(codes_to_floats(c), twoe)));
+    /// `wide`: the float after the voxel is free (a voxel coded later), so one store will do.
+    void store_voxel(float* a, __m128 p, const std::int8_t* c, __m128 twoe, bool wide) {
+        const __m128 v = _mm_add_ps(p, _mm_mul_ps(codes_to_floats(c), twoe));
+        if (wide)
+            _mm_storeu_ps(a, v);
+        else
+            store3(a, v);
         if (Checked && (special_code(c[0]) | special_code(c[1]) | special_code(c[2]))) {
             float pred[4];
             _mm_storeu_ps(pred, p);
@@ -693,18 +700,20 @@ private:
         for (const int z : zs)
             for (const int y : ys) {
                 ci_ = ci;
-                row<K>(t, rr_ + y * sy + z * sz + 3 * t.pos, vstep, run.count, 3);
+                row<K, true>(t, rr_ + y * sy + z * sz + 3 * t.pos, vstep, run.count, 3);
                 ci += per_row;
             }
     }
     /// `count` voxels `vstep` floats apart from `a`, then the one at `tail` (if any), each
-    /// predicted by tap t with neighbours `unit` floats per position.
-    template <Kind K>
+    /// predicted by tap t with neighbours `unit` floats per position, along x or (a row of
+    /// known x) along z or y. In such a row the float after each voxel but the last belongs
+    /// to a voxel of odd x, coded later and read by nobody before: its store may cover it.
+    template <Kind K, bool AlongX>
     void row(const Tap& t, float* a, std::ptrdiff_t vstep, int count, std::ptrdiff_t unit, float* tail = nullptr) {
         const std::int8_t* ci = ci_;
         auto each = [&](auto&& one) {
-            for (int v = 0; v < count; ++v, a += vstep, ci += 3) one(a, ci);
-            if (tail) one(tail, ci), ci += 3;
+            for (int v = 0; v < count; ++v, a += vstep, ci += 3) one(a, ci, !AlongX && v + 1 < count);
+            if (tail) one(tail, ci, false), ci += 3;
             ci_ = ci;
         };
 #if defined(__SSE2__)
@@ -717,23 +726,26 @@ private:
             const int taps = t.taps;  // locals: the stores below may alias anything
             // Taps are ordered left to right: the first (and the second, when three or four lie
             // around the voxel) are on the left.
-            each([&](float* p, const std::int8_t* c) {
-                __m128 v = _mm_mul_ps(w0, load3(p + o0));
-                v = _mm_add_ps(v, _mm_mul_ps(w1, o1 < 0 ? load3(p + o1) : _mm_loadu_ps(p + o1)));
+            auto left = [](const float* q) { return AlongX ? load3(q) : _mm_loadu_ps(q); };
+            each([&](float* p, const std::int8_t* c, bool wide) {
+                __m128 v = _mm_mul_ps(w0, left(p + o0));
+                v = _mm_add_ps(v, _mm_mul_ps(w1, o1 < 0 ? left(p + o1) : _mm_loadu_ps(p + o1)));
                 if (taps > 2) v = _mm_add_ps(v, _mm_mul_ps(w2, _mm_loadu_ps(p + o2)));
                 if (taps > 3) v = _mm_add_ps(v, _mm_mul_ps(w3, _mm_loadu_ps(p + o3)));
-                store_voxel(p, v, c, twoe);
+                store_voxel(p, v, c, twoe, wide);
             });
             return;
         }
         if constexpr (K != Kind::general) {  // a voxel's three components in one register
             const __m128 twoe = _mm_set1_ps(twoe_);
             const std::ptrdiff_t step = K == Kind::copy ? t.off[0] * unit : std::ptrdiff_t(t.s) * unit;
-            each([&](float* p, const std::int8_t* c) { store_voxel(p, predict_sse<K>(p, step), c, twoe); });
+            each([&](float* p, const std::int8_t* c, bool wide) {
+                store_voxel(p, predict_sse<K, AlongX>(p, step), c, twoe, wide);
+            });
             return;
         }
 #endif
-        each([&](float* p, const std::int8_t* c) {
+        each([&](float* p, const std::int8_t* c, bool) {
             const float p0 = predict_one<K>(p, unit, t), p1 = predict_one<K>(p + 1, unit, t),
                         p2 = predict_one<K>(p + 2, unit, t);
             value(p, p0, c);
