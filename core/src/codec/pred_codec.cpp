@@ -805,22 +805,6 @@ private:
     bool done_ = false;
 };
 
-/// Codes of one frame that go to the side streams (varint bin indices and exact values).
-struct SideCounts {
-    std::size_t varints = 0, exacts = 0;
-};
-inline SideCounts count_side_codes(const std::int8_t* codes, std::size_t n) {
-    std::uint8_t any = 0;  // one vectorisable pass for the common case: none at all
-    for (std::size_t i = 0; i < n; ++i) any |= std::uint8_t(codes[i] < code_min);
-    SideCounts c;
-    if (any == 0) return c;
-    for (std::size_t i = 0; i < n; ++i) {
-        c.varints += codes[i] == code_varint ? 1 : 0;
-        c.exacts += codes[i] == code_exact ? 1 : 0;
-    }
-    return c;
-}
-
 /// A special code's side value: a bin index (code_varint) or an exact value (code_exact).
 struct SpecialValue {
     std::size_t index = 0;  // among the frame's codes
@@ -845,6 +829,37 @@ struct SideStreams {
     const std::uint8_t* exacts;
     std::size_t exact_count, exact_index = 0;
 };
+
+/// Reads the side values of a frame's special codes from `side`, in code order, into
+/// `specials` (bins checked within the encoder's range, exact values finite).
+void read_specials(const std::int8_t* ci, std::size_t n, SideStreams& side, std::vector<SpecialValue>& specials) {
+    specials.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+        if (i + 8 <= n) {  // eight codes at a time: a special byte is 0x80 or 0x81
+            std::uint64_t w;
+            std::memcpy(&w, ci + i, 8);
+            const std::uint64_t x = (w & 0xfefefefefefefefeull) ^ 0x8080808080808080ull;
+            if (((x - 0x0101010101010101ull) & ~x & 0x8080808080808080ull) == 0) {  // no zero byte
+                i += 7;
+                continue;
+            }
+        }
+        if (ci[i] > code_exact) continue;
+        SpecialValue v;
+        v.index = i;
+        v.is_bin = ci[i] == code_varint;
+        if (v.is_bin) {
+            v.bin = unzigzag(side.varints.varint());
+            if (v.bin <= -std::int64_t(varint_limit) || v.bin >= std::int64_t(varint_limit))
+                side.varints.fail("pred unit's bin index " + std::to_string(v.bin) + " is out of range");
+        } else {
+            if (side.exact_index >= side.exact_count) side.varints.fail("pred unit's exact stream ends early");
+            std::memcpy(&v.exact, side.exacts + 4 * side.exact_index++, 4);
+            if (!std::isfinite(v.exact)) side.varints.fail("pred unit's exact value is not finite");
+        }
+        specials.push_back(v);
+    }
+}
 
 /// The frames a decode needs, from the flags: every frame, or `only_frame` and,
 /// transitively, the frames it is predicted from. `last` is the last one in coding order.
@@ -885,8 +900,9 @@ public:
         }
     }
 
-    /// Frame t from its codes `ci` (null: all zero).
-    void frame(int t, const std::int8_t* ci, SideStreams& side, bool has_side_codes) {
+    /// Frame t from its codes `ci` (null: all zero) and the side values of its special codes,
+    /// read into the scratch's `specials` by read_specials.
+    void frame(int t, const std::int8_t* ci) {
         if (flags_[t] && to_.lo[t] < 0) errors_.fail("pred unit predicts its first frame in time");
         const FrameRef lo = flags_[t] ? reference(to_.lo[t]) : FrameRef{};
         const FrameRef hi = flags_[t] && to_.hi[t] >= 0 ? reference(to_.hi[t]) : FrameRef{};
@@ -902,7 +918,6 @@ public:
         auto time_prediction = [&](std::size_t j) {
             return lo.base ? (hi.base ? 0.5f * (lo.at(j, shape_) + hi.at(j, shape_)) : lo.at(j, shape_)) : 0.0f;
         };
-        if (has_side_codes) read_specials(ci, side);
         // A special code's value, found by its index among the frame's codes.
         auto special = [&](float* a, float pred, std::int8_t code, std::size_t index) {
             const auto it = std::lower_bound(s_.specials.begin(), s_.specials.end(), index,
@@ -919,7 +934,7 @@ public:
         };
         if (!ci) {
             if (in_place) std::fill(keep, keep + n_, 0.0f);
-        } else if (has_side_codes) {
+        } else if (!s_.specials.empty()) {
             SpaceDecoder<true, decltype(special)>(rr, ci, twoe_, special).run(shape_.nx, shape_.ny, shape_.nz, faces_);
         } else {
             SpaceDecoder<false, decltype(special)>(rr, ci, twoe_, special).run(shape_.nx, shape_.ny, shape_.nz, faces_);
@@ -977,37 +992,6 @@ private:
         return {&s_.frames[std::size_t(t) * n_], row, row * std::size_t(shape_.ny)};
     }
 
-    /// The side values of a frame's special codes, in code order (bins checked within the
-    /// encoder's range, exact values finite).
-    void read_specials(const std::int8_t* ci, SideStreams& side) {
-        s_.specials.clear();
-        for (std::size_t i = 0; i < n_; ++i) {
-            if (i + 8 <= n_) {  // eight codes at a time: a special byte is 0x80 or 0x81
-                std::uint64_t w;
-                std::memcpy(&w, ci + i, 8);
-                const std::uint64_t x = (w & 0xfefefefefefefefeull) ^ 0x8080808080808080ull;
-                if (((x - 0x0101010101010101ull) & ~x & 0x8080808080808080ull) == 0) {  // no zero byte
-                    i += 7;
-                    continue;
-                }
-            }
-            if (ci[i] > code_exact) continue;
-            SpecialValue v;
-            v.index = i;
-            v.is_bin = ci[i] == code_varint;
-            if (v.is_bin) {
-                v.bin = unzigzag(side.varints.varint());
-                if (v.bin <= -std::int64_t(varint_limit) || v.bin >= std::int64_t(varint_limit))
-                    side.varints.fail("pred unit's bin index " + std::to_string(v.bin) + " is out of range");
-            } else {
-                if (side.exact_index >= side.exact_count) side.varints.fail("pred unit's exact stream ends early");
-                std::memcpy(&v.exact, side.exacts + 4 * side.exact_index++, 4);
-                if (!std::isfinite(v.exact)) side.varints.fail("pred unit's exact value is not finite");
-            }
-            s_.specials.push_back(v);
-        }
-    }
-
     const UnitShape& shape_;
     bool faces_;  // the spatial scheme: faces (mode 3) or plain (format 1.0)
     const TimeOrder& to_;
@@ -1056,8 +1040,8 @@ void pred_decode(const std::uint8_t* payload, std::size_t size, const UnitShape&
         const FrameEntry& e = entries[k];
         if (e.bytes == 0) {  // all codes zero
             if (e.varint_bytes + e.exact_count > 0) r.fail("pred frame " + std::to_string(t) + " has side values but no codes");
-            SideStreams none{ByteReader(nullptr, 0, what), nullptr, 0};
-            rebuild.frame(t, nullptr, none, false);
+            s.specials.clear();
+            rebuild.frame(t, nullptr);
             continue;
         }
         const std::size_t raw_size = n + e.varint_bytes + 4 * e.exact_count;
@@ -1067,7 +1051,8 @@ void pred_decode(const std::uint8_t* payload, std::size_t size, const UnitShape&
         SideStreams side{ByteReader(s.raw.data() + n, e.varint_bytes, what), s.raw.data() + n + e.varint_bytes,
                          e.exact_count};
         const auto* codes = reinterpret_cast<const std::int8_t*>(s.raw.data());
-        rebuild.frame(t, codes, side, e.varint_bytes + e.exact_count > 0);
+        read_specials(codes, n, side, s.specials);
+        rebuild.frame(t, codes);
         if (side.varints.remaining() != 0 || side.exact_index != e.exact_count)
             r.fail("pred frame " + std::to_string(t) + "'s side streams do not match its codes");
     }
@@ -1101,13 +1086,12 @@ void pred_decode_single_stream(const std::uint8_t* payload, std::size_t size, co
     for (int k = 0; k <= need.last; ++k) {
         const int t = to.order[k];
         const std::int8_t* ci = codes + std::size_t(k) * n;  // codes are in visiting order
-        const SideCounts counts = varint_bytes + exact_count > 0 ? count_side_codes(ci, n) : SideCounts{};
-        if (!need.needed[t]) {  // skip its codes, keeping the side streams in step
-            for (std::size_t i = 0; i < counts.varints; ++i) side.varints.varint();
-            side.exact_index += counts.exacts;
-            continue;
-        }
-        rebuild.frame(t, ci, side, counts.varints + counts.exacts > 0);
+        // Every frame's side values are read, a skipped one's too: the streams are shared.
+        if (varint_bytes + exact_count > 0)
+            read_specials(ci, n, side, s.specials);
+        else
+            s.specials.clear();
+        if (need.needed[t]) rebuild.frame(t, ci);
     }
 }
 
