@@ -22,7 +22,7 @@ void run_info(const InfoArgs& a) {
     const auto f = Field::open(a.path);
     if (a.verify) f->verify();
     const Field::UnitCounts units = f->unit_counts();
-    const asset::FormatVersion version = asset::validate(f->data(), f->byte_size(), false, a.path.c_str());
+    const asset::FormatVersion version = f->format_version();
     const std::string format = std::to_string(version.major) + "." + std::to_string(version.minor);
     const glm::ivec3 b = f->brick_counts();
     if (a.json) {

@@ -21,6 +21,7 @@
 
 #include <glm/vec3.hpp>
 
+#include "loopfield/asset.hpp"
 #include "loopfield/codec.hpp"
 #include "loopfield/grid.hpp"
 
@@ -62,6 +63,7 @@ public:
     double rms_rel_error() const;  ///< RMS over voxels and frames of |decoded - original| / max_speed.
     int brick() const;
     int frames_per_group() const;
+    asset::FormatVersion format_version() const;  ///< the version the asset was written in
     glm::ivec3 brick_counts() const;  ///< bricks along x, y, z.
     int group_count() const;
     std::size_t unit_count() const;   ///< bricks * groups.

@@ -111,6 +111,7 @@ double Field::max_rel_error() const { return impl_->header.max_rel_error; }
 double Field::rms_rel_error() const { return impl_->header.rms_rel_error; }
 int Field::brick() const { return impl_->header.brick; }
 int Field::frames_per_group() const { return impl_->header.frames_per_group; }
+asset::FormatVersion Field::format_version() const { return {impl_->header.major, impl_->header.minor}; }
 glm::ivec3 Field::brick_counts() const { return impl_->layout.bricks; }
 int Field::group_count() const { return impl_->layout.groups; }
 std::size_t Field::unit_count() const { return impl_->layout.unit_count(); }
