@@ -188,7 +188,7 @@ TEST(Asset, ForgedPredUnitsAreRefusedOrDecodeFinite) {
         std::memcpy(&offset, &image[entry], 8);
         std::memcpy(&size, &image[entry + 8], 4);
         std::memcpy(&mode, &image[entry + 16], 4);
-        if (mode != 3) continue;
+        if (mode != 4) continue;  // pred frame streams, as written since format 1.2
         for (std::size_t i = 0; i < size; ++i)
             for (const std::uint8_t value : {std::uint8_t(0x00), std::uint8_t(0xff), std::uint8_t(0x80)}) {
                 std::vector<std::uint8_t> bad = image;
@@ -268,7 +268,6 @@ TEST(Asset, OpensWithoutDecoding) {
 namespace loopfield {
 namespace {
 
-// A file written by format 1.0, kept so that every later reader still loads it.
 // Files written by earlier encoders, kept in the repository: each still opens, verifies, and
 // decodes to exactly the values its own release decoded it to (CRC-32 of the decoded frames,
 // taken with that release), within its recorded error of the original.
@@ -277,7 +276,9 @@ TEST(Asset, ReadsTheCommittedFilesOfEveryFormatVersion) {
         const char* file;
         const char* format;
         std::uint32_t decoded_crc;
-    } golden[] = {{"turbulent_v1_0.lfld", "1.0 golden", 0xde69d9e1u}, {"turbulent_v1_1.lfld", "1.1 golden", 0xf267bf9fu}};
+    } golden[] = {{"turbulent_v1_0.lfld", "1.0 golden", 0xde69d9e1u},
+                  {"turbulent_v1_1.lfld", "1.1 golden", 0xf267bf9fu},
+                  {"turbulent_v1_2.lfld", "1.2 golden", 0xc19b42adu}};
     for (const auto& g : golden) {
         SCOPED_TRACE(g.file);
         const auto f = Field::open(std::string(LOOPFIELD_FIELD_TEST_DATA) + "/" + g.file);

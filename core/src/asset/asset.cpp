@@ -218,8 +218,9 @@ AssetHeader parse_asset(const std::uint8_t* data, std::size_t size, bool check_u
                                  std::to_string(group) + ")";
         if (std::uint32_t(e.mode) >= unit_mode_count)
             throw fail("unit table", name + " has unknown mode " + std::to_string(std::uint32_t(e.mode)));
-        if (e.mode == UnitMode::coded_frames && h.codec != Codec::pred)
-            throw fail("unit table", name + " has mode 3 (frame streams), which only codec pred uses");
+        if ((e.mode == UnitMode::coded_frames || e.mode == UnitMode::coded_frames_xyz) && h.codec != Codec::pred)
+            throw fail("unit table", name + " has mode " + std::to_string(std::uint32_t(e.mode)) +
+                                         " (frame streams), which only codec pred uses");
         if (e.offset != expected_offset)
             throw fail("unit table", name + " starts at payload offset " + std::to_string(e.offset) + ", expected " +
                                          std::to_string(expected_offset) + " (units must tile the payload)");

@@ -4,8 +4,9 @@
 // multiples of each power of two, coarse to fine); a frame is predicted by the
 // linear interpolation of its two already reconstructed neighbours at distance s
 // (or a copy of the earlier one at the group's end). Then space: the residual of
-// each component is coded by a dyadic scheme in 3D (along z, then y, then x, at each
-// level), with the brick's far faces coded first so that every point has known
+// each component is coded by a dyadic scheme in 3D (along x, then y, then z, at each
+// level; format 1.1's z, y, x order measured 8-14 % larger on the demo plume and the
+// turbulent field), with the brick's far faces coded first so that every point has known
 // neighbours on both sides: cubic interpolation inside, Lagrange through the nearest
 // known points next to the faces (format 1.0's scheme copied the left neighbour at
 // the far faces; at 16^3 bricks that cost 10 % of the ratio on turbulent fields).
@@ -24,7 +25,7 @@
 // little (1-5 % of the ratio on the demo plume; on the turbulent field they gain 1 %, since
 // intra-coded and time-predicted frames have different statistics).
 //
-// Payload (unit mode coded_frames, format 1.1): [nt flag bytes], then per frame in coding order
+// Payload (unit modes coded_frames_xyz, format 1.2, and coded_frames, 1.1): [nt flag bytes], then per frame in coding order
 // varint stream bytes, varint varint_bytes, varint exact_count; then the frames' streams in coding
 // order, each decompressing to [codes, 1 byte per value, components of a voxel together][varints]
 // [exact float32s]; a frame whose codes are all zero has no stream (its three sizes are 0).
@@ -125,11 +126,10 @@ public:
             }
             runs_.push_back(runs);
         }
-        for (std::size_t l = 0; l < before_.size(); ++l) {  // leading multiples of the level's 2s
-            const int stride = l == 0 ? n : 2 * (top >> (l - 1));
-            int u = 0;
-            while (u < int(before_[l].size()) && before_[l][std::size_t(u)] == u * stride) ++u;
-            uniform_.push_back(u);
+        for (std::size_t l = 0; l < before_.size(); ++l) {  // leading multiples of the level's 2s (before), s (after)
+            const int s = l == 0 ? n : top >> (l - 1);
+            uniform_before_.push_back(leading_multiples(before_[l], l == 0 ? n : 2 * s));
+            uniform_after_.push_back(leading_multiples(after_[l], s));
         }
     }
     int levels() const { return int(coded_.size()); }
@@ -143,10 +143,17 @@ public:
     /// Positions known before level l (where the other axes' passes of level l run).
     const std::vector<int>& known_before(int l) const { return before_[std::size_t(l)]; }
     /// How many of those are 0, 2s, 4s, ... (evenly spaced, then the far face if it is not).
-    int uniform_before(int l) const { return uniform_[std::size_t(l)]; }
+    int uniform_before(int l) const { return uniform_before_[std::size_t(l)]; }
+    /// Positions known once level l is coded, and how many of them are 0, s, 2s, ...
     const std::vector<int>& known_after(int l) const { return after_[std::size_t(l)]; }
+    int uniform_after(int l) const { return uniform_after_[std::size_t(l)]; }
 
 private:
+    static int leading_multiples(const std::vector<int>& positions, int stride) {
+        int u = 0;
+        while (u < int(positions.size()) && positions[std::size_t(u)] == u * stride) ++u;
+        return u;
+    }
     static Tap plain_tap(int i, int s, int n) {
         Tap t;
         t.pos = i, t.s = s;
@@ -183,7 +190,7 @@ private:
     std::vector<std::vector<Tap>> coded_;
     std::vector<std::vector<Run>> runs_;
     std::vector<std::vector<int>> before_, after_;
-    std::vector<int> uniform_;
+    std::vector<int> uniform_before_, uniform_after_;
 };
 
 /// The three axes of a brick in one scheme, built once per thread and shape.
@@ -232,32 +239,32 @@ inline V3 interpolate(const float* a, std::ptrdiff_t unit, const Tap& t) {
     return p;
 }
 
-/// Visits every voxel of an nx x ny x nz AoS array once, coarse to fine, with the spatial
-/// prediction from voxels visited before: visit(voxel index, prediction). Per level: points
-/// coded on z (at the known x, y), then on y, then on x.
+/// Visits every voxel of an nx x ny x nz AoS array once, coarse to fine, in the faces scheme,
+/// with the spatial prediction from voxels visited before: visit(voxel index, prediction). Per
+/// level: points coded on x (at the known y, z), then on y, then on z (format 1.2's order).
 template <class Visit>
-inline void traverse_space(float* a, int nx, int ny, int nz, bool faces, Visit&& visit) {
-    const SpacePlan plan = space_plan(nx, ny, nz, faces);
+inline void traverse_space(float* a, int nx, int ny, int nz, Visit&& visit) {
+    const SpacePlan plan = space_plan(nx, ny, nz, true);
     visit(std::size_t(0), V3{{0.0f, 0.0f, 0.0f}});
     const std::ptrdiff_t sy = nx, sz = std::ptrdiff_t(nx) * ny;
     for (int l = 0; l < plan.x.levels(); ++l) {
-        for (const Tap& tz : plan.z.coded(l))
+        for (const int z : plan.z.known_before(l))
             for (const int y : plan.y.known_before(l))
-                for (const int x : plan.x.known_before(l)) {
-                    const std::size_t i = std::size_t(x + y * sy + tz.pos * sz);
-                    visit(i, interpolate(a + 3 * i, 3 * sz, tz));
-                }
-        for (const int z : plan.z.known_after(l))
-            for (const Tap& ty : plan.y.coded(l))
-                for (const int x : plan.x.known_before(l)) {
-                    const std::size_t i = std::size_t(x + ty.pos * sy + z * sz);
-                    visit(i, interpolate(a + 3 * i, 3 * sy, ty));
-                }
-        for (const int z : plan.z.known_after(l))
-            for (const int y : plan.y.known_after(l))
                 for (const Tap& tx : plan.x.coded(l)) {
                     const std::size_t i = std::size_t(tx.pos + y * sy + z * sz);
                     visit(i, interpolate(a + 3 * i, 3, tx));
+                }
+        for (const int z : plan.z.known_before(l))
+            for (const Tap& ty : plan.y.coded(l))
+                for (const int x : plan.x.known_after(l)) {
+                    const std::size_t i = std::size_t(x + ty.pos * sy + z * sz);
+                    visit(i, interpolate(a + 3 * i, 3 * sy, ty));
+                }
+        for (const Tap& tz : plan.z.coded(l))
+            for (const int y : plan.y.known_after(l))
+                for (const int x : plan.x.known_after(l)) {
+                    const std::size_t i = std::size_t(x + y * sy + tz.pos * sz);
+                    visit(i, interpolate(a + 3 * i, 3 * sz, tz));
                 }
     }
 }
@@ -320,7 +327,7 @@ double code_frame(const float* v, const float* pt, float* rr, float* recon, int 
     const double vector_bound_sq = 3.0 * double(bound) * double(bound) * (1.0 - 1e-9);
     double cost = 0.0;
     ByteWriter varint_writer(out.varints);
-    traverse_space(rr, nx, ny, nz, true, [&](std::size_t i, const V3& pred) {
+    traverse_space(rr, nx, ny, nz, [&](std::size_t i, const V3& pred) {
         const float* vi = v + 3 * i;
         const float base[3] = {pt ? pt[3 * i] : 0.0f, pt ? pt[3 * i + 1] : 0.0f, pt ? pt[3 * i + 2] : 0.0f};
         // Nearest bins; each is within e of the original unless float rounding or range says otherwise.
@@ -579,8 +586,12 @@ inline __m128 codes_to_floats(const std::int8_t* c) {
 }
 #endif
 
-/// Spatial reconstruction of one frame's residual (AoS) from its codes, in the order of
-/// traverse_space, with the branches on the interpolation kind hoisted out of the rows.
+/// The spatial scheme of a unit's codes, by format: 1.0 (plain taps, z then y then x at each
+/// level), 1.1 (faces, z then y then x) and 1.2 (faces, x then y then z: traverse_space).
+enum class SpaceScheme { plain_zyx, faces_zyx, faces_xyz };
+
+/// Spatial reconstruction of one frame's residual (AoS) from its codes, in the order of its
+/// scheme, with the branches on the interpolation kind hoisted out of the rows.
 /// `Checked`: the frame has codes that go to the side streams, handled by special(value
 /// pointer, prediction, code, code index); otherwise every code is a bin index.
 template <bool Checked, class Special>
@@ -589,56 +600,75 @@ public:
     SpaceDecoder(float* rr, const std::int8_t* codes, float twoe, Special& special)
         : rr_(rr), ci_(codes), codes_(codes), twoe_(twoe), special_(special) {}
 
-    void run(int nx, int ny, int nz, bool faces) {
-        const SpacePlan plan = space_plan(nx, ny, nz, faces);
+    void run(int nx, int ny, int nz, SpaceScheme scheme) {
+        const SpacePlan plan = space_plan(nx, ny, nz, scheme != SpaceScheme::plain_zyx);
         for (int c = 0; c < 3; ++c) value(rr_ + c, 0.0f, ci_ + c);
         ci_ += 3;
-        const std::ptrdiff_t sy = 3 * std::ptrdiff_t(nx), sz = sy * ny;
+        sy_ = 3 * std::ptrdiff_t(nx), sz_ = sy_ * ny;
+        // A voxel coded at a level depends only on voxels known before it (and special codes are
+        // looked up by their index), so the rows of one tap are done together, whatever the code
+        // order, with the tap held in registers. Along z and y one tap serves whole rows of known
+        // x: evenly spaced, then the far face; in format 1.2's order these rows are every x at
+        // the finest level, 7/8 of a brick's voxels, and contiguous.
         for (int l = 0; l < plan.x.levels(); ++l) {
-            // A voxel coded at a level depends only on voxels known before it (and special codes
-            // are looked up by their index), so the rows of one tap are done together, whatever
-            // the code order, with the tap held in registers.
-            //
-            // Along z and y one tap serves whole rows of known x: evenly spaced, then the far face.
-            const std::vector<int>& xs = plan.x.known_before(l);
-            const KnownX xr{xs, plan.x.uniform_before(l), std::size_t(plan.x.uniform_before(l)) < xs.size()};
-            const std::size_t x_codes = 3 * xr.xs.size();
-            const std::vector<Tap>&tz = plan.z.coded(l), &ty = plan.y.coded(l);
-            const std::vector<int>&y_before = plan.y.known_before(l), &z_after = plan.z.known_after(l);
-            for (std::size_t j = 0; j < tz.size(); ++j)  // codes: z, then y, then x
-                by_kind(tz[j], [&](auto kind) {
-                    known_x_rows<kind.value>(tz[j], rr_ + tz[j].pos * sz, y_before.data(), y_before.size(), sy, sz, xr,
-                                             ci_, x_codes);
-                });
-            {  // codes: z, then y, then x; done y first
-                const std::int8_t* codes = ci_;
-                for (std::size_t j = 0; j < ty.size(); ++j)
-                    by_kind(ty[j], [&](auto kind) {
-                        known_x_rows<kind.value>(ty[j], rr_ + ty[j].pos * sy, z_after.data(), z_after.size(), sz,
-                                                 sy, xr, codes + j * x_codes, ty.size() * x_codes);
-                    });
-                ci_ = codes + z_after.size() * ty.size() * x_codes;
+            const KnownX before(plan.x.known_before(l), plan.x.uniform_before(l));
+            if (scheme == SpaceScheme::faces_xyz) {
+                const KnownX after(plan.x.known_after(l), plan.x.uniform_after(l));
+                x_pass(plan.x, l, plan.z.known_before(l), plan.y.known_before(l));
+                y_pass(plan.y.coded(l), plan.z.known_before(l), after);
+                z_pass(plan.z.coded(l), plan.y.known_after(l), after);
+            } else {
+                z_pass(plan.z.coded(l), plan.y.known_before(l), before);
+                y_pass(plan.y.coded(l), plan.z.known_after(l), before);
+                x_pass(plan.x, l, plan.z.known_after(l), plan.y.known_after(l));
             }
-            // Along x, runs of the same evenly spaced kind, and each general tap alone.
-            const std::vector<Tap>& tx = plan.x.coded(l);
-            const std::vector<int>&zs = plan.z.known_after(l), &ys = plan.y.known_after(l);
-            const std::size_t per_row = 3 * tx.size();
-            const std::int8_t* codes = ci_;
-            for (const AxisPlan::Run& run : plan.x.runs(l)) {
-                const Tap& t = tx[run.first];
-                by_kind(t, [&](auto kind) { x_run<kind.value>(t, run, zs, ys, sy, sz, codes, per_row); });
-            }
-            ci_ = codes + per_row * zs.size() * ys.size();
         }
     }
 
 private:
-    /// The positions known on x at a level: the first `even` evenly spaced, then the far face.
+    /// Known positions on x: the first `even` evenly spaced, then (at most one) the far face.
     struct KnownX {
+        KnownX(const std::vector<int>& positions, int evenly_spaced)
+            : xs(positions), even(evenly_spaced), tail(std::size_t(evenly_spaced) < positions.size()),
+              contiguous(!tail && even > 1 && xs[1] == 1) {}
         const std::vector<int>& xs;
         int even;
-        bool tail;  // the far face follows the evenly spaced ones (at most one does)
+        bool tail;
+        bool contiguous;  // every x: a row is 3 nx consecutive floats
     };
+    /// Points coded along z at the taps tz, in rows of known x at the known y; codes in order
+    /// z, y, x.
+    void z_pass(const std::vector<Tap>& tz, const std::vector<int>& ys, const KnownX& xr) {
+        const std::size_t x_codes = 3 * xr.xs.size();
+        for (const Tap& t : tz)
+            by_kind(t, [&](auto kind) {
+                known_x_rows<kind.value>(t, rr_ + t.pos * sz_, ys.data(), ys.size(), sy_, sz_, xr, ci_, x_codes);
+            });
+    }
+    /// Points coded along y at the taps ty, in rows of known x at the known z; codes in order
+    /// z, y, x, done y first.
+    void y_pass(const std::vector<Tap>& ty, const std::vector<int>& zs, const KnownX& xr) {
+        const std::size_t x_codes = 3 * xr.xs.size();
+        const std::int8_t* codes = ci_;
+        for (std::size_t j = 0; j < ty.size(); ++j)
+            by_kind(ty[j], [&](auto kind) {
+                known_x_rows<kind.value>(ty[j], rr_ + ty[j].pos * sy_, zs.data(), zs.size(), sz_, sy_, xr,
+                                         codes + j * x_codes, ty.size() * x_codes);
+            });
+        ci_ = codes + zs.size() * ty.size() * x_codes;
+    }
+    /// Points coded along x at level l, in every row of the known z and y: runs of the same
+    /// evenly spaced kind, and each general tap alone.
+    void x_pass(const AxisPlan& px, int l, const std::vector<int>& zs, const std::vector<int>& ys) {
+        const std::vector<Tap>& tx = px.coded(l);
+        const std::size_t per_row = 3 * tx.size();
+        const std::int8_t* codes = ci_;
+        for (const AxisPlan::Run& run : px.runs(l)) {
+            const Tap& t = tx[run.first];
+            by_kind(t, [&](auto kind) { x_run<kind.value>(t, run, zs, ys, codes, per_row); });
+        }
+        ci_ = codes + per_row * zs.size() * ys.size();
+    }
     template <Kind K>
     struct KindTag {
         static constexpr Kind value = K;
@@ -694,13 +724,13 @@ private:
     /// One run of x taps in every row of the pass; the rows' codes are `per_row` apart.
     template <Kind K>
     void x_run(const Tap& t, const AxisPlan::Run& run, const std::vector<int>& zs, const std::vector<int>& ys,
-               std::ptrdiff_t sy, std::ptrdiff_t sz, const std::int8_t* codes, std::size_t per_row) {
+               const std::int8_t* codes, std::size_t per_row) {
         const std::ptrdiff_t vstep = 6 * std::ptrdiff_t(t.s);
         const std::int8_t* ci = codes + 3 * run.first;
         for (const int z : zs)
             for (const int y : ys) {
                 ci_ = ci;
-                row<K, true>(t, rr_ + y * sy + z * sz + 3 * t.pos, vstep, run.count, 3);
+                row<K, true>(t, rr_ + y * sy_ + z * sz_ + 3 * t.pos, vstep, run.count, 3);
                 ci += per_row;
             }
     }
@@ -755,6 +785,7 @@ private:
     }
 
     float* rr_;
+    std::ptrdiff_t sy_ = 0, sz_ = 0;  // floats between rows, slices
     const std::int8_t* ci_;     // the next row's codes
     const std::int8_t* codes_;  // the frame's first code
     float twoe_;
@@ -885,9 +916,9 @@ struct NeededFrames {
 /// a requested frame straight into `out`, a frame others depend on into the frame store.
 class UnitRebuilder {
 public:
-    UnitRebuilder(const UnitShape& shape, bool faces, const TimeOrder& to, const std::uint8_t* flags, float abs_bound,
+    UnitRebuilder(const UnitShape& shape, SpaceScheme scheme, const TimeOrder& to, const std::uint8_t* flags, float abs_bound,
                   float* out, const OutLayout& layout, int only_frame, DecodeScratch& s, const ByteReader& errors)
-        : shape_(shape), faces_(faces), to_(to), flags_(flags), twoe_(2.0f * abs_bound), out_(out), layout_(layout),
+        : shape_(shape), scheme_(scheme), to_(to), flags_(flags), twoe_(2.0f * abs_bound), out_(out), layout_(layout),
           only_frame_(only_frame), s_(s), errors_(errors), n_(3 * shape.voxels()) {
         s_.frames.resize(shape.values() + 4);  // + 4: voxels are read four floats at a time
         s_.rr.resize(n_ + 4);
@@ -935,9 +966,9 @@ public:
         if (!ci) {
             if (in_place) std::fill(keep, keep + n_, 0.0f);
         } else if (!s_.specials.empty()) {
-            SpaceDecoder<true, decltype(special)>(rr, ci, twoe_, special).run(shape_.nx, shape_.ny, shape_.nz, faces_);
+            SpaceDecoder<true, decltype(special)>(rr, ci, twoe_, special).run(shape_.nx, shape_.ny, shape_.nz, scheme_);
         } else {
-            SpaceDecoder<false, decltype(special)>(rr, ci, twoe_, special).run(shape_.nx, shape_.ny, shape_.nz, faces_);
+            SpaceDecoder<false, decltype(special)>(rr, ci, twoe_, special).run(shape_.nx, shape_.ny, shape_.nz, scheme_);
         }
         // Reconstruction = time prediction + residual.
         if (in_place) return;
@@ -993,7 +1024,7 @@ private:
     }
 
     const UnitShape& shape_;
-    bool faces_;  // the spatial scheme: faces (mode 3) or plain (format 1.0)
+    SpaceScheme scheme_;
     const TimeOrder& to_;
     const std::uint8_t* flags_;
     float twoe_;
@@ -1009,8 +1040,8 @@ private:
 
 }  // namespace
 
-void pred_decode(const std::uint8_t* payload, std::size_t size, const UnitShape& shape, float abs_bound, float* out,
-                 const OutLayout& layout, int only_frame, const char* what) {
+void pred_decode(UnitMode mode, const std::uint8_t* payload, std::size_t size, const UnitShape& shape,
+                 float abs_bound, float* out, const OutLayout& layout, int only_frame, const char* what) {
     ByteReader r(payload, size, what);
     const std::size_t n = 3 * shape.voxels();
     const std::uint8_t* flags = r.take(std::size_t(shape.nt));
@@ -1033,7 +1064,8 @@ void pred_decode(const std::uint8_t* payload, std::size_t size, const UnitShape&
     const std::uint8_t* streams = r.take(offset);
     const NeededFrames need(to, flags, only_frame);
     DecodeScratch& s = decode_scratch;
-    UnitRebuilder rebuild(shape, true, to, flags, abs_bound, out, layout, only_frame, s, r);
+    const SpaceScheme scheme = mode == UnitMode::coded_frames ? SpaceScheme::faces_zyx : SpaceScheme::faces_xyz;
+    UnitRebuilder rebuild(shape, scheme, to, flags, abs_bound, out, layout, only_frame, s, r);
     for (int k = 0; k <= need.last; ++k) {
         const int t = to.order[k];
         if (!need.needed[t]) continue;  // its stream is never read
@@ -1082,7 +1114,7 @@ void pred_decode_single_stream(const std::uint8_t* payload, std::size_t size, co
         raw.ensure(std::size_t(shape.nt) + std::size_t(need.last + 1) * n);
     else
         raw.finish();
-    UnitRebuilder rebuild(shape, false, to, flags, abs_bound, out, layout, only_frame, s, r);
+    UnitRebuilder rebuild(shape, SpaceScheme::plain_zyx, to, flags, abs_bound, out, layout, only_frame, s, r);
     for (int k = 0; k <= need.last; ++k) {
         const int t = to.order[k];
         const std::int8_t* ci = codes + std::size_t(k) * n;  // codes are in visiting order

@@ -14,9 +14,10 @@ enum class UnitMode : std::uint32_t {
     coded = 0,     ///< by the field's codec.
     constant = 1,  ///< one vector (3 float32) for every voxel and frame: quiet regions.
     exact = 2,     ///< float32 per value: the fallback when a codec cannot meet the bound.
-    coded_frames = 3,  ///< by the field's codec, one entropy stream per frame (pred, format 1.1).
+    coded_frames = 3,      ///< by the field's codec, one entropy stream per frame (pred, format 1.1).
+    coded_frames_xyz = 4,  ///< as coded_frames, each level's points coded along x, y, then z (pred, format 1.2).
 };
-inline constexpr std::uint32_t unit_mode_count = 4;
+inline constexpr std::uint32_t unit_mode_count = 5;
 
 /// The unit's actual extent: the brick clipped to the grid, and its group's frame count.
 struct UnitShape {
@@ -53,8 +54,9 @@ std::size_t max_payload_bytes(const UnitShape& shape);
 // Codec entry points (one file each).
 void pred_encode(const float* in, const UnitShape& shape, float abs_bound, int zstd_level,
                  std::vector<std::uint8_t>& out);
-void pred_decode(const std::uint8_t* payload, std::size_t size, const UnitShape& shape, float abs_bound, float* out,
-                 const OutLayout& layout, int only_frame, const char* what);
+/// Units of modes coded_frames and coded_frames_xyz: one entropy stream per frame.
+void pred_decode(UnitMode mode, const std::uint8_t* payload, std::size_t size, const UnitShape& shape,
+                 float abs_bound, float* out, const OutLayout& layout, int only_frame, const char* what);
 /// Format 1.0's pred units (mode coded): one entropy stream for the whole unit.
 void pred_decode_single_stream(const std::uint8_t* payload, std::size_t size, const UnitShape& shape,
                                float abs_bound, float* out, const OutLayout& layout, int only_frame,

@@ -131,7 +131,8 @@ Field::UnitCounts Field::unit_counts() const {
             case detail::UnitMode::constant: ++c.constant; break;
             case detail::UnitMode::exact: ++c.exact; break;
             case detail::UnitMode::coded: ++(codec() == Codec::raw ? c.exact : c.coded); break;
-            case detail::UnitMode::coded_frames: ++c.coded; break;
+            case detail::UnitMode::coded_frames:
+            case detail::UnitMode::coded_frames_xyz: ++c.coded; break;
         }
     return c;
 }
