@@ -575,8 +575,8 @@ inline void store3(float* p, __m128 v) {
     _mm_store_ss(p + 2, _mm_movehl_ps(v, v));
 }
 
-/// Four int8 codes (the last one ignored) as floats.
-inline __m128 codes_to_floats(const std::int8_t* c) {
+/// Four int8 codes as floats.
+inline __m128 codes_to_floats4(const std::int8_t* c) {
     int bytes;
     std::memcpy(&bytes, c, 4);
     __m128i b = _mm_cvtsi32_si128(bytes);
@@ -584,7 +584,17 @@ inline __m128 codes_to_floats(const std::int8_t* c) {
     b = _mm_unpacklo_epi16(b, b);
     return _mm_cvtepi32_ps(_mm_srai_epi32(b, 24));
 }
+/// A voxel's three codes (and the next byte, ignored) as floats.
+inline __m128 codes_to_floats(const std::int8_t* c) { return codes_to_floats4(c); }
 #endif
+
+/// Whether one of four codes is special (-128 or -127: bytes 0x80, 0x81).
+inline bool any_special4(const std::int8_t* c) {
+    std::uint32_t w;
+    std::memcpy(&w, c, 4);
+    const std::uint32_t x = (w & 0xfefefefeu) ^ 0x80808080u;  // a special byte becomes 0
+    return ((x - 0x01010101u) & ~x & 0x80808080u) != 0;
+}
 
 /// The spatial scheme of a unit's codes, by format: 1.0 (plain taps, z then y then x at each
 /// level), 1.1 (faces, z then y then x) and 1.2 (faces, x then y then z: traverse_space).
@@ -694,8 +704,50 @@ private:
         for (std::size_t i = 0; i < outer_count; ++i, codes += codes_stride) {
             float* first = base + outer[i] * outer_stride;
             ci_ = codes;
-            row<K, false>(t, first, vstep, xr.even, unit, xr.tail ? first + 3 * xr.xs.back() : nullptr);
+            if (xr.contiguous)
+                contiguous_row<K>(t, first, 3 * std::size_t(xr.even), unit);
+            else
+                row<K, false>(t, first, vstep, xr.even, unit, xr.tail ? first + 3 * xr.xs.back() : nullptr);
         }
+    }
+    /// A row of every x: `floats` consecutive values, each predicted by tap t from its
+    /// neighbours `unit` floats per position (other rows), four at a time.
+    template <Kind K>
+    void contiguous_row(const Tap& t, float* a, std::size_t floats, std::ptrdiff_t unit) {
+        const std::int8_t* c = ci_;
+        std::size_t j = 0;
+#if defined(__SSE2__)
+        const __m128 twoe = _mm_set1_ps(twoe_);
+        auto store4 = [&](float* p, __m128 pred, const std::int8_t* cj) {
+            _mm_storeu_ps(p, _mm_add_ps(pred, _mm_mul_ps(codes_to_floats4(cj), twoe)));
+            if (Checked && any_special4(cj)) {
+                float pr[4];
+                _mm_storeu_ps(pr, pred);
+                for (int k = 0; k < 4; ++k)
+                    if (special_code(cj[k])) special_(p + k, pr[k], cj[k], std::size_t(cj + k - codes_));
+            }
+        };
+        if constexpr (K == Kind::general) {  // summed in the taps' order, as predict_one
+            const std::ptrdiff_t o0 = t.off[0] * unit, o1 = t.off[1] * unit, o2 = t.off[2] * unit,
+                                 o3 = t.off[3] * unit;
+            const __m128 w0 = _mm_set1_ps(t.w[0]), w1 = _mm_set1_ps(t.w[1]), w2 = _mm_set1_ps(t.w[2]),
+                         w3 = _mm_set1_ps(t.w[3]);
+            const int taps = t.taps;
+            for (; j + 4 <= floats; j += 4) {
+                float* p = a + j;
+                __m128 v = _mm_mul_ps(w0, _mm_loadu_ps(p + o0));
+                v = _mm_add_ps(v, _mm_mul_ps(w1, _mm_loadu_ps(p + o1)));
+                if (taps > 2) v = _mm_add_ps(v, _mm_mul_ps(w2, _mm_loadu_ps(p + o2)));
+                if (taps > 3) v = _mm_add_ps(v, _mm_mul_ps(w3, _mm_loadu_ps(p + o3)));
+                store4(p, v, c + j);
+            }
+        } else {
+            const std::ptrdiff_t step = K == Kind::copy ? t.off[0] * unit : std::ptrdiff_t(t.s) * unit;
+            for (; j + 4 <= floats; j += 4) store4(a + j, predict_sse<K, false>(a + j, step), c + j);
+        }
+#endif
+        for (; j < floats; ++j) value(a + j, predict_one<K>(a + j, unit, t), c + j);
+        ci_ = c + floats;
     }
     static bool special_code(std::int8_t c) { return c <= code_exact; }
     void value(float* a, float pred, const std::int8_t* code) {
