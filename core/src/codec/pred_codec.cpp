@@ -1135,7 +1135,12 @@ void pred_decode(UnitMode mode, const std::uint8_t* payload, std::size_t size, c
         SideStreams side{ByteReader(s.raw.data() + n, e.varint_bytes, what), s.raw.data() + n + e.varint_bytes,
                          e.exact_count};
         const auto* codes = reinterpret_cast<const std::int8_t*>(s.raw.data());
-        read_specials(codes, n, side, s.specials);
+        // Without side values the encoder wrote no special code: the scan is skipped (and a forged
+        // one decodes as the bin it spells).
+        if (e.varint_bytes + e.exact_count > 0)
+            read_specials(codes, n, side, s.specials);
+        else
+            s.specials.clear();
         rebuild.frame(t, codes);
         if (side.varints.remaining() != 0 || side.exact_index != e.exact_count)
             r.fail("pred frame " + std::to_string(t) + "'s side streams do not match its codes");
