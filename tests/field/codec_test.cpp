@@ -107,6 +107,9 @@ TEST_P(CodecBound, MetOnEveryVoxel) {
         EXPECT_LE(err, c.tolerance * vmax) << c.field << " " << codec_name(c.codec);
         EXPECT_LE(field->max_rel_error(), c.tolerance);
         EXPECT_NEAR(field->max_rel_error() * vmax, err, 1e-6 * vmax + 1e-300);
+        // pred's decoder rebuilds exactly what its encoder predicted from, so no unit has to fall
+        // back to exact values (a decoder that drifted would, where its errors add up).
+        if (c.codec == Codec::pred) EXPECT_EQ(field->unit_counts().exact, 0u) << c.field;
     }
     EXPECT_GE(field->rms_rel_error(), 0.0);
     EXPECT_LE(field->rms_rel_error(), field->max_rel_error());
