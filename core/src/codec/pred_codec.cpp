@@ -406,7 +406,7 @@ double code_frame(const float* v, const float* pt, float* rr, float* recon, int 
 struct Scratch {
     std::vector<float> frames;  // reconstruction, AoS [t][voxel][3]
     std::vector<float> pt, rr, recon_try;
-    std::vector<std::uint8_t> raw, streams, header;
+    std::vector<std::uint8_t> raw, streams, header, zero_runs;
     Streams with_time, without_time;
 };
 thread_local Scratch scratch;
@@ -470,6 +470,35 @@ std::size_t compress_frame(const std::vector<std::uint8_t>& raw, std::size_t spl
     return zo.pos;
 }
 
+/// Appends `raw` to `out` as one zstd frame (parameters of zstd.c) whose only matches are its runs
+/// of more than `min_run` zero bytes, each a copy of the zero before it (offset 1); everything
+/// else is literals. Returns the bytes appended.
+std::size_t compress_zero_runs(const std::vector<std::uint8_t>& raw, std::size_t min_run, std::vector<std::uint8_t>& out) {
+    thread_local std::vector<ZSTD_Sequence> sequences;
+    sequences.clear();
+    unsigned literals = 0;
+    for (std::size_t p = 0; p < raw.size();) {
+        std::size_t end = p;
+        while (end < raw.size() && raw[end] == 0) ++end;
+        if (end - p > min_run) {  // one zero literal, then the copy of it
+            sequences.push_back({1, literals + 1, unsigned(end - p - 1), 0});
+            literals = 0;
+            p = end;
+        } else {
+            literals += unsigned(std::max<std::size_t>(end - p, 1));
+            p = std::max(end, p + 1);
+        }
+    }
+    const std::size_t start = out.size(), bound = ZSTD_compressBound(raw.size()) + 64;
+    out.resize(start + bound);
+    ZSTD_CCtx_reset(zstd.c, ZSTD_reset_session_only);
+    const std::size_t n = ZSTD_compressSequences(zstd.c, out.data() + start, bound, sequences.data(), sequences.size(),
+                                                 raw.data(), raw.size());
+    if (ZSTD_isError(n)) throw Error(std::string("codec pred: zstd failed: ") + ZSTD_getErrorName(n));
+    out.resize(start + n);
+    return n;
+}
+
 }  // namespace
 
 void pred_encode(const float* in, const UnitShape& shape, float abs_bound, int zstd_level,
@@ -531,7 +560,19 @@ void pred_encode(const float* in, const UnitShape& shape, float abs_bound, int z
         // One block, or a block ending after the coarse levels' codes so that the fine level
         // (7/8 of the codes, mostly small) gets entropy tables of its own, when that pays.
         const std::size_t coarse = 3 * coarse_voxels(shape);
-        const std::size_t size = compress_frame(s.raw, split_pays(f.codes, coarse) ? coarse : 0, s.streams);
+        const std::size_t start = s.streams.size();
+        std::size_t size = compress_frame(s.raw, split_pays(f.codes, coarse) ? coarse : 0, s.streams);
+        // The same bytes with runs of zeros as the only matches: on quiet bricks usually smaller than
+        // what zstd's parser finds (its many short matches cost more than they save) and faster to
+        // decode (fewer sequences); demo plume: 3-4 % smaller, decode_frame about 5 % faster. The
+        // smaller stream is kept (the zero-run one on a tie); decoders cannot tell them apart.
+        s.zero_runs.clear();
+        const std::size_t runs_size = compress_zero_runs(s.raw, 8, s.zero_runs);
+        if (runs_size <= size) {
+            s.streams.resize(start);
+            s.streams.insert(s.streams.end(), s.zero_runs.begin(), s.zero_runs.end());
+            size = runs_size;
+        }
         header.varint(size);
         header.varint(f.varints.size());
         header.varint(f.exacts.size());
