@@ -950,6 +950,13 @@ struct DecodeScratch {
 };
 thread_local DecodeScratch decode_scratch;
 
+/// Makes `v` hold at least n elements. Never shrinks: units differ in size, and growing back
+/// after a shrink would zero-fill the tail on every larger unit (2 % of a decode_frame).
+template <class T>
+void reserve_scratch(std::vector<T>& v, std::size_t n) {
+    if (v.size() < n) v.resize(n);
+}
+
 /// Where a frame's side values come from: its own streams (framed units) or the unit's
 /// shared ones (single-stream units, read in step with the codes).
 struct SideStreams {
@@ -1017,8 +1024,8 @@ public:
                   float* out, const OutLayout& layout, int only_frame, DecodeScratch& s, const ByteReader& errors)
         : shape_(shape), scheme_(scheme), to_(to), flags_(flags), twoe_(2.0f * abs_bound), out_(out), layout_(layout),
           only_frame_(only_frame), s_(s), errors_(errors), n_(3 * shape.voxels()) {
-        s_.frames.resize(shape.values() + 4);  // + 4: voxels are read four floats at a time
-        s_.rr.resize(n_ + 4);
+        reserve_scratch(s_.frames, shape.values() + 4);  // + 4: voxels are read four floats at a time
+        reserve_scratch(s_.rr, n_ + 4);
         std::fill(referenced_, referenced_ + 64, false);
         for (int k = 0; k < to.count; ++k) {
             const int t = to.order[k];
@@ -1174,7 +1181,7 @@ void pred_decode(UnitMode mode, const std::uint8_t* payload, std::size_t size, c
             continue;
         }
         const std::size_t raw_size = n + e.varint_bytes + 4 * e.exact_count;
-        s.raw.resize(raw_size + 4);  // + 4: codes are read four at a time
+        reserve_scratch(s.raw, raw_size + 4);  // + 4: codes are read four at a time
         const std::size_t got = ZSTD_decompressDCtx(zstd.framed_d, s.raw.data(), raw_size, streams + e.offset, e.bytes);
         if (ZSTD_isError(got) || got != raw_size) r.fail("pred frame " + std::to_string(t) + "'s stream is corrupt");
         SideStreams side{ByteReader(s.raw.data() + n, e.varint_bytes, what), s.raw.data() + n + e.varint_bytes,
@@ -1201,7 +1208,7 @@ void pred_decode_single_stream(const std::uint8_t* payload, std::size_t size, co
     if (varint_bytes > values * 10 || exact_count > values) r.fail("pred unit side streams larger than its brick");
     const std::size_t raw_size = std::size_t(shape.nt) + values + std::size_t(varint_bytes) + std::size_t(exact_count) * 4;
     DecodeScratch& s = decode_scratch;
-    s.raw.resize(raw_size + 4);  // + 4: codes are read four at a time
+    reserve_scratch(s.raw, raw_size + 4);  // + 4: codes are read four at a time
     ZstdPrefix raw(zstd.d, payload + (size - r.remaining()), r.remaining(), s.raw.data(), raw_size, r);
     raw.ensure(std::size_t(shape.nt));
     const std::uint8_t* flags = s.raw.data();
