@@ -41,6 +41,7 @@
 #endif
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -406,7 +407,9 @@ double code_frame(const float* v, const float* pt, float* rr, float* recon, int 
 struct Scratch {
     std::vector<float> frames;  // reconstruction, AoS [t][voxel][3]
     std::vector<float> pt, rr, recon_try;
-    std::vector<std::uint8_t> raw, streams, header, zero_runs;
+    std::vector<std::uint8_t> raw, streams, header;
+    std::array<std::vector<std::uint8_t>, 6> candidates;  // a frame's streams from our own sequences
+    std::array<std::size_t, 6> candidate_sequences{};
     Streams with_time, without_time;
 };
 thread_local Scratch scratch;
@@ -470,24 +473,35 @@ std::size_t compress_frame(const std::vector<std::uint8_t>& raw, std::size_t spl
     return zo.pos;
 }
 
-/// Appends `raw` to `out` as one zstd frame (parameters of zstd.c) whose only matches are its runs
-/// of more than `min_run` zero bytes, each a copy of the zero before it (offset 1); everything
-/// else is literals. Returns the bytes appended.
-std::size_t compress_zero_runs(const std::vector<std::uint8_t>& raw, std::size_t min_run, std::vector<std::uint8_t>& out) {
+/// Appends `raw` to `out` as one zstd frame (parameters of zstd.c) made from sequences of our own:
+/// runs of more than `min_run` zero bytes are copies of the zero before them (offset 1), all else
+/// literals; a block ends after the first `split` bytes (0: one block). Returns the number of
+/// sequences, which is what zstd's decoding time follows.
+std::size_t compress_runs(const std::vector<std::uint8_t>& raw, std::size_t split, std::size_t min_run,
+                          std::vector<std::uint8_t>& out) {
     thread_local std::vector<ZSTD_Sequence> sequences;
     sequences.clear();
-    unsigned literals = 0;
-    for (std::size_t p = 0; p < raw.size();) {
-        std::size_t end = p;
-        while (end < raw.size() && raw[end] == 0) ++end;
-        if (end - p > min_run) {  // one zero literal, then the copy of it
-            sequences.push_back({1, literals + 1, unsigned(end - p - 1), 0});
-            literals = 0;
-            p = end;
-        } else {
-            literals += unsigned(std::max<std::size_t>(end - p, 1));
-            p = std::max(end, p + 1);
+    auto block = [&](std::size_t begin, std::size_t end) {
+        unsigned literals = 0;
+        for (std::size_t p = begin; p < end;) {
+            std::size_t run = p;
+            while (run < end && raw[run] == 0) ++run;
+            if (run - p > min_run) {  // one zero literal, then the copy of it
+                sequences.push_back({1, literals + 1, unsigned(run - p - 1), 0});
+                literals = 0;
+                p = run;
+            } else {
+                literals += unsigned(std::max<std::size_t>(run - p, 1));
+                p = std::max(run, p + 1);
+            }
         }
+        sequences.push_back({0, literals, 0, 0});  // the block's last literals, ending it
+    };
+    if (split > 0 && split < raw.size()) {
+        block(0, split);
+        block(split, raw.size());
+    } else {
+        block(0, raw.size());
     }
     const std::size_t start = out.size(), bound = ZSTD_compressBound(raw.size()) + 64;
     out.resize(start + bound);
@@ -496,7 +510,7 @@ std::size_t compress_zero_runs(const std::vector<std::uint8_t>& raw, std::size_t
                                                  raw.data(), raw.size());
     if (ZSTD_isError(n)) throw Error(std::string("codec pred: zstd failed: ") + ZSTD_getErrorName(n));
     out.resize(start + n);
-    return n;
+    return sequences.size();
 }
 
 }  // namespace
@@ -521,6 +535,7 @@ void pred_encode(const float* in, const UnitShape& shape, float abs_bound, int z
     // than they save bytes (turbulent field at 0.5 %: zstd decodes 19 % faster and the unit is
     // 1.4 % smaller; the plume's quiet codes match in long runs either way).
     ZSTD_CCtx_setParameter(zstd.c, ZSTD_c_minMatch, 6);
+    ZSTD_CCtx_setParameter(zstd.c, ZSTD_c_blockDelimiters, ZSTD_sf_explicitBlockDelimiters);  // compress_runs
     s.streams.clear();
     s.header.clear();
     ByteWriter header(s.header);
@@ -562,16 +577,31 @@ void pred_encode(const float* in, const UnitShape& shape, float abs_bound, int z
         const std::size_t coarse = 3 * coarse_voxels(shape);
         const std::size_t start = s.streams.size();
         std::size_t size = compress_frame(s.raw, split_pays(f.codes, coarse) ? coarse : 0, s.streams);
-        // The same bytes with runs of zeros as the only matches: on quiet bricks usually smaller than
-        // what zstd's parser finds (its many short matches cost more than they save) and faster to
-        // decode (fewer sequences); demo plume: 3-4 % smaller, decode_frame about 5 % faster. The
-        // smaller stream is kept (the zero-run one on a tie); decoders cannot tell them apart.
-        s.zero_runs.clear();
-        const std::size_t runs_size = compress_zero_runs(s.raw, 8, s.zero_runs);
-        if (runs_size <= size) {
-            s.streams.resize(start);
-            s.streams.insert(s.streams.end(), s.zero_runs.begin(), s.zero_runs.end());
-            size = runs_size;
+        // The same bytes from sequences of our own, zero runs as the only matches, with and without
+        // the split: often smaller than what zstd's parser finds (its many short matches cost more
+        // than they save), always fewer sequences, so faster to decode. Within 1 % of the smallest
+        // stream, the one with the fewest sequences is kept (zstd's parse counts as the most).
+        // Demo plume: 3-4 % smaller; turbulent field: zstd decodes 18 % faster, same size.
+        if (s.raw.size() <= ZSTD_BLOCKSIZE_MAX) {  // our blocks must fit zstd's
+            constexpr std::size_t literals_only = std::size_t(-1);
+            const std::size_t splits[] = {0, coarse}, runs[] = {8, 16, literals_only};
+            std::size_t k = 0, smallest = size;
+            for (const std::size_t split : splits)
+                for (const std::size_t run : runs) {
+                    s.candidates[k].clear();
+                    s.candidate_sequences[k] = compress_runs(s.raw, split, run, s.candidates[k]);
+                    smallest = std::min(smallest, s.candidates[k].size());
+                    ++k;
+                }
+            std::size_t best = std::size_t(-1), best_sequences = std::size_t(-1);
+            for (k = 0; k < s.candidates.size(); ++k)
+                if (double(s.candidates[k].size()) <= 1.01 * double(smallest) && s.candidate_sequences[k] < best_sequences)
+                    best = k, best_sequences = s.candidate_sequences[k];
+            if (best != std::size_t(-1)) {
+                s.streams.resize(start);
+                s.streams.insert(s.streams.end(), s.candidates[best].begin(), s.candidates[best].end());
+                size = s.candidates[best].size();
+            }
         }
         header.varint(size);
         header.varint(f.varints.size());
