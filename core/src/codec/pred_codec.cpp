@@ -513,6 +513,41 @@ std::size_t compress_runs(const std::vector<std::uint8_t>& raw, std::size_t spli
     return sequences.size();
 }
 
+/// Appends a frame's bytes `raw` to s.streams as one zstd frame, the best of several codings of
+/// the same bytes; returns the bytes appended. `coarse`: bytes of the coarse levels' codes.
+///
+/// zstd's own parse, in one block or (`split_parse`) a block ending after the coarse codes so that
+/// the fine level (7/8 of the codes, mostly small) gets entropy tables of its own. Then the
+/// same bytes from sequences of our own, zero runs as the only matches, with and without the
+/// split: often smaller than zstd's parse (its many short matches cost more than they save),
+/// always fewer sequences, so faster to decode. Within 1 % of the smallest stream, the one with
+/// the fewest sequences is kept (zstd's parse counts as the most). Demo plume: 3-4 % smaller;
+/// turbulent field: zstd decodes 18 % faster at the same size.
+std::size_t compress_frame_stream(const std::vector<std::uint8_t>& raw, std::size_t coarse, bool split_parse,
+                                  Scratch& s) {
+    const std::size_t start = s.streams.size();
+    const std::size_t parsed = compress_frame(raw, split_parse ? coarse : 0, s.streams);
+    if (raw.size() > ZSTD_BLOCKSIZE_MAX) return parsed;  // our blocks must fit zstd's
+    constexpr std::size_t literals_only = std::size_t(-1);
+    const std::size_t splits[] = {0, coarse}, runs[] = {8, 16, literals_only};
+    std::size_t k = 0, smallest = parsed;
+    for (const std::size_t split : splits)
+        for (const std::size_t run : runs) {
+            s.candidates[k].clear();
+            s.candidate_sequences[k] = compress_runs(raw, split, run, s.candidates[k]);
+            smallest = std::min(smallest, s.candidates[k].size());
+            ++k;
+        }
+    std::size_t best = s.candidates.size(), best_sequences = std::size_t(-1);
+    for (k = 0; k < s.candidates.size(); ++k)
+        if (double(s.candidates[k].size()) <= 1.01 * double(smallest) && s.candidate_sequences[k] < best_sequences)
+            best = k, best_sequences = s.candidate_sequences[k];
+    if (best == s.candidates.size()) return parsed;
+    s.streams.resize(start);
+    s.streams.insert(s.streams.end(), s.candidates[best].begin(), s.candidates[best].end());
+    return s.candidates[best].size();
+}
+
 }  // namespace
 
 void pred_encode(const float* in, const UnitShape& shape, float abs_bound, int zstd_level,
@@ -572,37 +607,8 @@ void pred_encode(const float* in, const UnitShape& shape, float abs_bound, int z
         raw.bytes(f.codes.data(), f.codes.size());
         raw.bytes(f.varints.data(), f.varints.size());
         raw.bytes(f.exacts.data(), f.exacts.size() * sizeof(float));
-        // One block, or a block ending after the coarse levels' codes so that the fine level
-        // (7/8 of the codes, mostly small) gets entropy tables of its own, when that pays.
         const std::size_t coarse = 3 * coarse_voxels(shape);
-        const std::size_t start = s.streams.size();
-        std::size_t size = compress_frame(s.raw, split_pays(f.codes, coarse) ? coarse : 0, s.streams);
-        // The same bytes from sequences of our own, zero runs as the only matches, with and without
-        // the split: often smaller than what zstd's parser finds (its many short matches cost more
-        // than they save), always fewer sequences, so faster to decode. Within 1 % of the smallest
-        // stream, the one with the fewest sequences is kept (zstd's parse counts as the most).
-        // Demo plume: 3-4 % smaller; turbulent field: zstd decodes 18 % faster, same size.
-        if (s.raw.size() <= ZSTD_BLOCKSIZE_MAX) {  // our blocks must fit zstd's
-            constexpr std::size_t literals_only = std::size_t(-1);
-            const std::size_t splits[] = {0, coarse}, runs[] = {8, 16, literals_only};
-            std::size_t k = 0, smallest = size;
-            for (const std::size_t split : splits)
-                for (const std::size_t run : runs) {
-                    s.candidates[k].clear();
-                    s.candidate_sequences[k] = compress_runs(s.raw, split, run, s.candidates[k]);
-                    smallest = std::min(smallest, s.candidates[k].size());
-                    ++k;
-                }
-            std::size_t best = std::size_t(-1), best_sequences = std::size_t(-1);
-            for (k = 0; k < s.candidates.size(); ++k)
-                if (double(s.candidates[k].size()) <= 1.01 * double(smallest) && s.candidate_sequences[k] < best_sequences)
-                    best = k, best_sequences = s.candidate_sequences[k];
-            if (best != std::size_t(-1)) {
-                s.streams.resize(start);
-                s.streams.insert(s.streams.end(), s.candidates[best].begin(), s.candidates[best].end());
-                size = s.candidates[best].size();
-            }
-        }
+        const std::size_t size = compress_frame_stream(s.raw, coarse, split_pays(f.codes, coarse), s);
         header.varint(size);
         header.varint(f.varints.size());
         header.varint(f.exacts.size());
