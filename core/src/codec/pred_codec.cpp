@@ -41,7 +41,6 @@
 #endif
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -408,8 +407,6 @@ struct Scratch {
     std::vector<float> frames;  // reconstruction, AoS [t][voxel][3]
     std::vector<float> pt, rr, recon_try;
     std::vector<std::uint8_t> raw, streams, header;
-    std::array<std::vector<std::uint8_t>, 6> candidates;  // a frame's streams from our own sequences
-    std::array<std::size_t, 6> candidate_sequences{};
     Streams with_time, without_time;
 };
 thread_local Scratch scratch;
@@ -513,7 +510,7 @@ std::size_t compress_runs(const std::vector<std::uint8_t>& raw, std::size_t spli
     return sequences.size();
 }
 
-/// Appends a frame's bytes `raw` to s.streams as one zstd frame, the best of several codings of
+/// Appends a frame's bytes `raw` to `out` as one zstd frame, the best of several codings of
 /// the same bytes; returns the bytes appended. `coarse`: bytes of the coarse levels' codes.
 ///
 /// zstd's own parse, in one block or (`split_parse`) a block ending after the coarse codes so that
@@ -524,28 +521,33 @@ std::size_t compress_runs(const std::vector<std::uint8_t>& raw, std::size_t spli
 /// the fewest sequences is kept (zstd's parse counts as the most). Demo plume: 3-4 % smaller;
 /// turbulent field: zstd decodes 18 % faster at the same size.
 std::size_t compress_frame_stream(const std::vector<std::uint8_t>& raw, std::size_t coarse, bool split_parse,
-                                  Scratch& s) {
-    const std::size_t start = s.streams.size();
-    const std::size_t parsed = compress_frame(raw, split_parse ? coarse : 0, s.streams);
+                                  std::vector<std::uint8_t>& out) {
+    const std::size_t start = out.size();
+    const std::size_t parsed = compress_frame(raw, split_parse ? coarse : 0, out);
     if (raw.size() > ZSTD_BLOCKSIZE_MAX) return parsed;  // our blocks must fit zstd's
     constexpr std::size_t literals_only = std::size_t(-1);
-    const std::size_t splits[] = {0, coarse}, runs[] = {8, 16, literals_only};
+    constexpr std::size_t runs[] = {8, 16, literals_only};
+    const std::size_t splits[] = {0, coarse};
+    struct Candidate {
+        std::vector<std::uint8_t> bytes;
+        std::size_t sequences = 0;
+    };
+    thread_local Candidate candidates[std::size(splits) * std::size(runs)];
     std::size_t k = 0, smallest = parsed;
     for (const std::size_t split : splits)
         for (const std::size_t run : runs) {
-            s.candidates[k].clear();
-            s.candidate_sequences[k] = compress_runs(raw, split, run, s.candidates[k]);
-            smallest = std::min(smallest, s.candidates[k].size());
-            ++k;
+            Candidate& c = candidates[k++];
+            c.bytes.clear();
+            c.sequences = compress_runs(raw, split, run, c.bytes);
+            smallest = std::min(smallest, c.bytes.size());
         }
-    std::size_t best = s.candidates.size(), best_sequences = std::size_t(-1);
-    for (k = 0; k < s.candidates.size(); ++k)
-        if (double(s.candidates[k].size()) <= 1.01 * double(smallest) && s.candidate_sequences[k] < best_sequences)
-            best = k, best_sequences = s.candidate_sequences[k];
-    if (best == s.candidates.size()) return parsed;
-    s.streams.resize(start);
-    s.streams.insert(s.streams.end(), s.candidates[best].begin(), s.candidates[best].end());
-    return s.candidates[best].size();
+    const Candidate* best = nullptr;
+    for (const Candidate& c : candidates)
+        if (double(c.bytes.size()) <= 1.01 * double(smallest) && (!best || c.sequences < best->sequences)) best = &c;
+    if (!best) return parsed;
+    out.resize(start);
+    out.insert(out.end(), best->bytes.begin(), best->bytes.end());
+    return best->bytes.size();
 }
 
 }  // namespace
@@ -608,7 +610,7 @@ void pred_encode(const float* in, const UnitShape& shape, float abs_bound, int z
         raw.bytes(f.varints.data(), f.varints.size());
         raw.bytes(f.exacts.data(), f.exacts.size() * sizeof(float));
         const std::size_t coarse = 3 * coarse_voxels(shape);
-        const std::size_t size = compress_frame_stream(s.raw, coarse, split_pays(f.codes, coarse), s);
+        const std::size_t size = compress_frame_stream(s.raw, coarse, split_pays(f.codes, coarse), s.streams);
         header.varint(size);
         header.varint(f.varints.size());
         header.varint(f.exacts.size());
@@ -656,8 +658,8 @@ inline void store3(float* p, __m128 v) {
     _mm_store_ss(p + 2, _mm_movehl_ps(v, v));
 }
 
-/// Four int8 codes as floats.
-inline __m128 codes_to_floats4(const std::int8_t* c) {
+/// Four int8 codes as floats (for a voxel: its three, and the next byte, ignored).
+inline __m128 codes_to_floats(const std::int8_t* c) {
     int bytes;
     std::memcpy(&bytes, c, 4);
     __m128i b = _mm_cvtsi32_si128(bytes);
@@ -665,17 +667,7 @@ inline __m128 codes_to_floats4(const std::int8_t* c) {
     b = _mm_unpacklo_epi16(b, b);
     return _mm_cvtepi32_ps(_mm_srai_epi32(b, 24));
 }
-/// A voxel's three codes (and the next byte, ignored) as floats.
-inline __m128 codes_to_floats(const std::int8_t* c) { return codes_to_floats4(c); }
 #endif
-
-/// Whether one of four codes is special (-128 or -127: bytes 0x80, 0x81).
-inline bool any_special4(const std::int8_t* c) {
-    std::uint32_t w;
-    std::memcpy(&w, c, 4);
-    const std::uint32_t x = (w & 0xfefefefeu) ^ 0x80808080u;  // a special byte becomes 0
-    return ((x - 0x01010101u) & ~x & 0x80808080u) != 0;
-}
 
 /// The spatial scheme of a unit's codes, by format: 1.0 (plain taps, z then y then x at each
 /// level), 1.1 (faces, z then y then x) and 1.2 (faces, x then y then z: traverse_space).
@@ -799,15 +791,6 @@ private:
         std::size_t j = 0;
 #if defined(__SSE2__)
         const __m128 twoe = _mm_set1_ps(twoe_);
-        auto store4 = [&](float* p, __m128 pred, const std::int8_t* cj) {
-            _mm_storeu_ps(p, _mm_add_ps(pred, _mm_mul_ps(codes_to_floats4(cj), twoe)));
-            if (Checked && any_special4(cj)) {
-                float pr[4];
-                _mm_storeu_ps(pr, pred);
-                for (int k = 0; k < 4; ++k)
-                    if (special_code(cj[k])) special_(p + k, pr[k], cj[k], std::size_t(cj + k - codes_));
-            }
-        };
         if constexpr (K == Kind::general) {  // summed in the taps' order, as predict_one
             const std::ptrdiff_t o0 = t.off[0] * unit, o1 = t.off[1] * unit, o2 = t.off[2] * unit,
                                  o3 = t.off[3] * unit;
@@ -820,11 +803,11 @@ private:
                 v = _mm_add_ps(v, _mm_mul_ps(w1, _mm_loadu_ps(p + o1)));
                 if (taps > 2) v = _mm_add_ps(v, _mm_mul_ps(w2, _mm_loadu_ps(p + o2)));
                 if (taps > 3) v = _mm_add_ps(v, _mm_mul_ps(w3, _mm_loadu_ps(p + o3)));
-                store4(p, v, c + j);
+                store_values<4>(p, v, c + j, twoe, true);
             }
         } else {
             const std::ptrdiff_t step = K == Kind::copy ? t.off[0] * unit : std::ptrdiff_t(t.s) * unit;
-            for (; j + 4 <= floats; j += 4) store4(a + j, predict_sse<K, false>(a + j, step), c + j);
+            for (; j + 4 <= floats; j += 4) store_values<4>(a + j, predict_sse<K, false>(a + j, step), c + j, twoe, true);
         }
 #endif
         for (; j < floats; ++j) value(a + j, predict_one<K>(a + j, unit, t), c + j);
@@ -838,18 +821,23 @@ private:
             special_(a, pred, *code, std::size_t(code - codes_));
     }
 #if defined(__SSE2__)
-    /// Stores a voxel: prediction p plus its codes' bins; special codes through special_.
-    /// `wide`: the float after the voxel is free (a voxel coded later), so one store will do.
-    void store_voxel(float* a, __m128 p, const std::int8_t* c, __m128 twoe, bool wide) {
+    /// Stores `Values` floats (3: a voxel, 4: four of a contiguous row): prediction p plus their
+    /// codes' bins; special codes through special_. `wide`: the float after a voxel is free (a
+    /// voxel coded later), so one store will do.
+    template <int Values>
+    void store_values(float* a, __m128 p, const std::int8_t* c, __m128 twoe, bool wide) {
         const __m128 v = _mm_add_ps(p, _mm_mul_ps(codes_to_floats(c), twoe));
-        if (wide)
+        if (Values == 4 || wide)
             _mm_storeu_ps(a, v);
         else
             store3(a, v);
-        if (Checked && (special_code(c[0]) | special_code(c[1]) | special_code(c[2]))) {
+        if constexpr (Checked) {
+            bool any = false;
+            for (int k = 0; k < Values; ++k) any |= special_code(c[k]);
+            if (!any) return;
             float pred[4];
             _mm_storeu_ps(pred, p);
-            for (int k = 0; k < 3; ++k)
+            for (int k = 0; k < Values; ++k)
                 if (special_code(c[k])) special_(a + k, pred[k], c[k], std::size_t(c + k - codes_));
         }
     }
@@ -895,7 +883,7 @@ private:
                 v = _mm_add_ps(v, _mm_mul_ps(w1, o1 < 0 ? left(p + o1) : _mm_loadu_ps(p + o1)));
                 if (taps > 2) v = _mm_add_ps(v, _mm_mul_ps(w2, _mm_loadu_ps(p + o2)));
                 if (taps > 3) v = _mm_add_ps(v, _mm_mul_ps(w3, _mm_loadu_ps(p + o3)));
-                store_voxel(p, v, c, twoe, wide);
+                store_values<3>(p, v, c, twoe, wide);
             });
             return;
         }
@@ -903,7 +891,7 @@ private:
             const __m128 twoe = _mm_set1_ps(twoe_);
             const std::ptrdiff_t step = K == Kind::copy ? t.off[0] * unit : std::ptrdiff_t(t.s) * unit;
             each([&](float* p, const std::int8_t* c, bool wide) {
-                store_voxel(p, predict_sse<K, AlongX>(p, step), c, twoe, wide);
+                store_values<3>(p, predict_sse<K, AlongX>(p, step), c, twoe, wide);
             });
             return;
         }
