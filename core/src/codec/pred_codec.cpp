@@ -652,6 +652,27 @@ inline __m128 predict_sse(const float* a, std::ptrdiff_t step) {
     }
 }
 
+/// A general tap's prediction, its weights broadcast and offsets scaled once. Taps are ordered
+/// left to right: the first (and the second, when three or four lie around the point) are on the
+/// left, where along x the far left neighbour's fourth float may be the voxel stored just before.
+template <bool AlongX>
+struct GeneralTapSse {
+    GeneralTapSse(const Tap& t, std::ptrdiff_t unit) : taps(t.taps) {
+        for (int k = 0; k < 4; ++k) w[k] = _mm_set1_ps(t.w[k]), o[k] = t.off[k] * unit;
+    }
+    __m128 operator()(const float* p) const {
+        auto left = [](const float* q) { return AlongX ? load3(q) : _mm_loadu_ps(q); };
+        __m128 v = _mm_mul_ps(w[0], left(p + o[0]));
+        v = _mm_add_ps(v, _mm_mul_ps(w[1], o[1] < 0 ? left(p + o[1]) : _mm_loadu_ps(p + o[1])));
+        if (taps > 2) v = _mm_add_ps(v, _mm_mul_ps(w[2], _mm_loadu_ps(p + o[2])));
+        if (taps > 3) v = _mm_add_ps(v, _mm_mul_ps(w[3], _mm_loadu_ps(p + o[3])));
+        return v;
+    }
+    __m128 w[4];
+    std::ptrdiff_t o[4];
+    int taps;
+};
+
 /// Stores lanes 0-2 (the voxel), leaving the next float alone.
 inline void store3(float* p, __m128 v) {
     _mm_storel_pi(reinterpret_cast<__m64*>(p), v);
@@ -692,15 +713,15 @@ public:
         // looked up by their index), so the rows of one tap are done together, whatever the code
         // order, with the tap held in registers. Along z and y one tap serves whole rows of known
         // x: evenly spaced, then the far face; in format 1.2's order these rows are every x at
-        // the finest level, 7/8 of a brick's voxels, and contiguous.
+        // the finest level (3/4 of a brick's voxels) and contiguous.
         for (int l = 0; l < plan.x.levels(); ++l) {
-            const KnownX before(plan.x.known_before(l), plan.x.uniform_before(l));
             if (scheme == SpaceScheme::faces_xyz) {
                 const KnownX after(plan.x.known_after(l), plan.x.uniform_after(l));
                 x_pass(plan.x, l, plan.z.known_before(l), plan.y.known_before(l));
                 y_pass(plan.y.coded(l), plan.z.known_before(l), after);
                 z_pass(plan.z.coded(l), plan.y.known_after(l), after);
             } else {
+                const KnownX before(plan.x.known_before(l), plan.x.uniform_before(l));
                 z_pass(plan.z.coded(l), plan.y.known_before(l), before);
                 y_pass(plan.y.coded(l), plan.z.known_after(l), before);
                 x_pass(plan.x, l, plan.z.known_after(l), plan.y.known_after(l));
@@ -791,20 +812,9 @@ private:
         std::size_t j = 0;
 #if defined(__SSE2__)
         const __m128 twoe = _mm_set1_ps(twoe_);
-        if constexpr (K == Kind::general) {  // summed in the taps' order, as predict_one
-            const std::ptrdiff_t o0 = t.off[0] * unit, o1 = t.off[1] * unit, o2 = t.off[2] * unit,
-                                 o3 = t.off[3] * unit;
-            const __m128 w0 = _mm_set1_ps(t.w[0]), w1 = _mm_set1_ps(t.w[1]), w2 = _mm_set1_ps(t.w[2]),
-                         w3 = _mm_set1_ps(t.w[3]);
-            const int taps = t.taps;
-            for (; j + 4 <= floats; j += 4) {
-                float* p = a + j;
-                __m128 v = _mm_mul_ps(w0, _mm_loadu_ps(p + o0));
-                v = _mm_add_ps(v, _mm_mul_ps(w1, _mm_loadu_ps(p + o1)));
-                if (taps > 2) v = _mm_add_ps(v, _mm_mul_ps(w2, _mm_loadu_ps(p + o2)));
-                if (taps > 3) v = _mm_add_ps(v, _mm_mul_ps(w3, _mm_loadu_ps(p + o3)));
-                store_values<4>(p, v, c + j, twoe, true);
-            }
+        if constexpr (K == Kind::general) {
+            const GeneralTapSse<false> predict(t, unit);
+            for (; j + 4 <= floats; j += 4) store_values<4>(a + j, predict(a + j), c + j, twoe, true);
         } else {
             const std::ptrdiff_t step = K == Kind::copy ? t.off[0] * unit : std::ptrdiff_t(t.s) * unit;
             for (; j + 4 <= floats; j += 4) store_values<4>(a + j, predict_sse<K, false>(a + j, step), c + j, twoe, true);
@@ -868,23 +878,10 @@ private:
             ci_ = ci;
         };
 #if defined(__SSE2__)
-        if constexpr (K == Kind::general) {  // weights broadcast once, taps unrolled
+        if constexpr (K == Kind::general) {  // a local copy of the tap: the stores may alias anything
             const __m128 twoe = _mm_set1_ps(twoe_);
-            const __m128 w0 = _mm_set1_ps(t.w[0]), w1 = _mm_set1_ps(t.w[1]), w2 = _mm_set1_ps(t.w[2]),
-                         w3 = _mm_set1_ps(t.w[3]);
-            const std::ptrdiff_t o0 = t.off[0] * unit, o1 = t.off[1] * unit, o2 = t.off[2] * unit,
-                                 o3 = t.off[3] * unit;
-            const int taps = t.taps;  // locals: the stores below may alias anything
-            // Taps are ordered left to right: the first (and the second, when three or four lie
-            // around the voxel) are on the left.
-            auto left = [](const float* q) { return AlongX ? load3(q) : _mm_loadu_ps(q); };
-            each([&](float* p, const std::int8_t* c, bool wide) {
-                __m128 v = _mm_mul_ps(w0, left(p + o0));
-                v = _mm_add_ps(v, _mm_mul_ps(w1, o1 < 0 ? left(p + o1) : _mm_loadu_ps(p + o1)));
-                if (taps > 2) v = _mm_add_ps(v, _mm_mul_ps(w2, _mm_loadu_ps(p + o2)));
-                if (taps > 3) v = _mm_add_ps(v, _mm_mul_ps(w3, _mm_loadu_ps(p + o3)));
-                store_values<3>(p, v, c, twoe, wide);
-            });
+            const GeneralTapSse<AlongX> predict(t, unit);
+            each([&](float* p, const std::int8_t* c, bool wide) { store_values<3>(p, predict(p), c, twoe, wide); });
             return;
         }
         if constexpr (K != Kind::general) {  // a voxel's three components in one register
