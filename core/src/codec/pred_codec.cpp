@@ -17,7 +17,8 @@
 // three components of a voxel together: among the nearest bins and the bins one step
 // nearer zero it picks the cheapest choice whose vector error is within the bound
 // (often all zero where per-component rounding would not be). The decoder does not
-// need to know. Per frame the encoder keeps time prediction only when it pays.
+// need to know. Per frame the encoder keeps time prediction only when it saves enough bits
+// for the frames it adds to a one-frame decode.
 //
 // Each frame's codes and side values are one zstd frame of their own (without the magic number),
 // so decoding one frame reads only the frames it was predicted from (at most
@@ -41,6 +42,7 @@
 #endif
 
 #include <algorithm>
+#include <bitset>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -59,6 +61,7 @@ constexpr int code_min = -126, code_max = 127;
 constexpr std::int8_t code_varint = -128;      // bin index in the varint stream
 constexpr std::int8_t code_exact = -127;       // value in the exact stream
 constexpr double varint_limit = 1073741824.0;  // 2^30
+constexpr double time_saving_per_added_frame = 0.1;  // see pred_encode
 
 struct V3 {
     float c[3];
@@ -576,6 +579,8 @@ void pred_encode(const float* in, const UnitShape& shape, float abs_bound, int z
     s.streams.clear();
     s.header.clear();
     ByteWriter header(s.header);
+    std::uint64_t path[64];  // bit f of path[t]: decoding frame t decodes frame f
+    for (int t = 0; t < shape.nt; ++t) path[t] = std::uint64_t(1) << t;
     for (int k = 0; k < to.count; ++k) {
         const int t = to.order[k];
         const float* v = in + std::size_t(t) * n;
@@ -589,8 +594,17 @@ void pred_encode(const float* in, const UnitShape& shape, float abs_bound, int z
             s.with_time.clear();
             const double cost_time = code_frame(v, s.pt.data(), s.rr.data(), s.recon_try.data(), shape.nx, shape.ny,
                                                 shape.nz, abs_bound, s.with_time);
-            use_time = cost_time < cost_plain;
-            if (use_time) std::copy(s.recon_try.begin(), s.recon_try.end(), recon);
+            // decode_frame reads every frame on the prediction path: each frame a time-predicted one
+            // adds to it must save a tenth of the frame's bits, or the frame is coded alone. On the
+            // turbulent field this drops frame 2's 16 % saving (it would need frames 0 and 4): 1.2 %
+            // larger, decode_frame 1.42 -> 1.13 ms at 0.5 %. The plume's savings are 30-99 %.
+            const std::uint64_t time_path = (std::uint64_t(1) << t) | path[to.lo[t]] | (to.hi[t] >= 0 ? path[to.hi[t]] : 0);
+            const double added = double(std::bitset<64>(time_path).count() - 1);
+            use_time = cost_time < cost_plain * (1.0 - time_saving_per_added_frame * added);
+            if (use_time) {
+                path[t] = time_path;
+                std::copy(s.recon_try.begin(), s.recon_try.end(), recon);
+            }
         }
         flags[std::size_t(t)] = use_time ? 1 : 0;
         // The frame's own stream: codes, varints, exacts.
