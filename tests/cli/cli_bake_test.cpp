@@ -108,8 +108,8 @@ TEST(CliBake, InfoReportsTheFilesOwnFormatVersion) {
                          &log))
         << log;
     ASSERT_EQ(0, run_cli("info " + asset + " --json", &log)) << log;
-    EXPECT_NE(log.find("\"format\": \"1.2\""), std::string::npos) << log;
-    // A file written before format 1.2 says so (it is read all the same).
+    EXPECT_NE(log.find("\"format\": \"1.3\""), std::string::npos) << log;
+    // A file written before format 1.3 says so (it is read all the same).
     ASSERT_EQ(0, run_cli("info " + std::string(LOOPFIELD_FIELD_TEST_DATA) + "/turbulent_v1_0.lfld --verify", &log)) << log;
     EXPECT_NE(log.find("format 1.0)"), std::string::npos) << log;
 }

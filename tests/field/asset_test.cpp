@@ -188,7 +188,7 @@ TEST(Asset, ForgedPredUnitsAreRefusedOrDecodeFinite) {
         std::memcpy(&offset, &image[entry], 8);
         std::memcpy(&size, &image[entry + 8], 4);
         std::memcpy(&mode, &image[entry + 16], 4);
-        if (mode != 4) continue;  // pred frame streams, as written since format 1.2
+        if (mode != 5) continue;  // pred detail frame streams, as written since format 1.3
         for (std::size_t i = 0; i < size; ++i)
             for (const std::uint8_t value : {std::uint8_t(0x00), std::uint8_t(0xff), std::uint8_t(0x80)}) {
                 std::vector<std::uint8_t> bad = image;
@@ -275,10 +275,12 @@ TEST(Asset, ReadsTheCommittedFilesOfEveryFormatVersion) {
     const struct {
         const char* file;
         const char* format;
+        const char* field;  // the synthetic field it holds (1.3: one whose frames are predicted in time)
         std::uint32_t decoded_crc;
-    } golden[] = {{"turbulent_v1_0.lfld", "1.0 golden", 0xde69d9e1u},
-                  {"turbulent_v1_1.lfld", "1.1 golden", 0xf267bf9fu},
-                  {"turbulent_v1_2.lfld", "1.2 golden", 0xc19b42adu}};
+    } golden[] = {{"turbulent_v1_0.lfld", "1.0 golden", "turbulent", 0xde69d9e1u},
+                  {"turbulent_v1_1.lfld", "1.1 golden", "turbulent", 0xf267bf9fu},
+                  {"turbulent_v1_2.lfld", "1.2 golden", "turbulent", 0xc19b42adu},
+                  {"smooth_v1_3.lfld", "1.3 golden", "smooth", 0x2482e2b9u}};
     for (const auto& g : golden) {
         SCOPED_TRACE(g.file);
         const auto f = Field::open(std::string(LOOPFIELD_FIELD_TEST_DATA) + "/" + g.file);
@@ -292,7 +294,7 @@ TEST(Asset, ReadsTheCommittedFilesOfEveryFormatVersion) {
         for (const Frame& frame : decoded)
             crc = crc32(crc, reinterpret_cast<const Bytef*>(frame.data()), uInt(frame.size() * sizeof(glm::vec3)));
         EXPECT_EQ(std::uint32_t(crc), g.decoded_crc);
-        const std::vector<Frame> original = synthetic::turbulent(f->grid(), 7);
+        const std::vector<Frame> original = synthetic::make(g.field, f->grid(), 7);
         // The generator's libm may round differently from the machine that wrote the file: a hair of slack.
         EXPECT_LE(test::max_error(original, decoded), f->max_rel_error() * f->max_speed() * (1 + 1e-4) + 1e-5);
         EXPECT_LE(f->max_rel_error(), 0.01);

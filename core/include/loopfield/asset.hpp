@@ -16,7 +16,7 @@ namespace loopfield::asset {
 /// "LFLD", CR LF, SUB, LF: catches text-mode transfers and truncated copies.
 inline constexpr unsigned char magic[8] = {'L', 'F', 'L', 'D', '\r', '\n', 0x1a, '\n'};
 inline constexpr std::uint16_t format_major = 1;
-inline constexpr std::uint16_t format_minor = 2;
+inline constexpr std::uint16_t format_minor = 3;
 /// Every section starts at a multiple of this, so a mapped file can be read in place.
 inline constexpr std::size_t alignment = 8;
 

@@ -218,7 +218,7 @@ AssetHeader parse_asset(const std::uint8_t* data, std::size_t size, bool check_u
                                  std::to_string(group) + ")";
         if (std::uint32_t(e.mode) >= unit_mode_count)
             throw fail("unit table", name + " has unknown mode " + std::to_string(std::uint32_t(e.mode)));
-        if ((e.mode == UnitMode::coded_frames || e.mode == UnitMode::coded_frames_xyz) && h.codec != Codec::pred)
+        if (frame_streams(e.mode) && h.codec != Codec::pred)
             throw fail("unit table", name + " has mode " + std::to_string(std::uint32_t(e.mode)) +
                                          " (frame streams), which only codec pred uses");
         if (e.offset != expected_offset)

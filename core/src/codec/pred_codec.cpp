@@ -1,16 +1,19 @@
 // `pred`: error-bounded prediction coding of one unit, in the manner of SZ3.
 //
-// Time first: the unit's frames are visited in a dyadic order (0, then the odd
-// multiples of each power of two, coarse to fine); a frame is predicted by the
-// linear interpolation of its two already reconstructed neighbours at distance s
-// (or a copy of the earlier one at the group's end). Then space: the residual of
-// each component is coded by a dyadic scheme in 3D (along x, then y, then z, at each
+// The unit's frames are visited in a dyadic order (0, then the odd multiples of each power
+// of two, coarse to fine). Each frame is coded by a dyadic scheme in 3D (along x, then y, then z, at each
 // level; format 1.1's z, y, x order measured 8-14 % larger on the demo plume and the
 // turbulent field), with the brick's far faces coded first so that every point has known
 // neighbours on both sides: cubic interpolation inside, Lagrange through the nearest
 // known points next to the faces (format 1.0's scheme copied the left neighbour at
 // the far faces; at 16^3 bricks that cost 10 % of the ratio on turbulent fields).
-// Each residual is quantised to a bin of width 2e around its prediction, so every
+// A value's detail is its difference from that spatial prediction. Time prediction (format 1.3)
+// is of the details: a frame's are predicted by the linear interpolation of those of its two
+// neighbours at distance s coded before it (or a copy of the earlier one at the group's end).
+// Space and time are linear, so this predicts as well as interpolating the reconstructed
+// frames (format 1.2) did, but a frame that others are predicted from needs no spatial pass
+// when only they are decoded: decode_frame 1.3x faster on the demo plume, 1.1x on the
+// turbulent field. Each detail is quantised to a bin of width 2e around its prediction, so every
 // component is within e of the original; a value whose bin index is large goes to
 // a varint side stream, one that float rounding would push past e is stored exactly.
 // The bound is on the vector, |error| <= sqrt(3) e, so the encoder quantises the
@@ -26,7 +29,7 @@
 // little (1-5 % of the ratio on the demo plume; on the turbulent field they gain 1 %, since
 // intra-coded and time-predicted frames have different statistics).
 //
-// Payload (unit modes coded_frames_xyz, format 1.2, and coded_frames, 1.1): [nt flag bytes], then per frame in coding order
+// Payload (unit modes detail_frames_xyz, 1.3, coded_frames_xyz, 1.2, and coded_frames, 1.1): [nt flag bytes], then per frame in coding order
 // varint stream bytes, varint varint_bytes, varint exact_count; then the frames' streams in coding
 // order, each decompressing to [codes, 1 byte per value, components of a voxel together][varints]
 // [exact float32s]; a frame whose codes are all zero has no stream (its three sizes are 0).
@@ -47,6 +50,7 @@
 #include <cstring>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "bytes.hpp"
@@ -320,9 +324,10 @@ struct Streams {
 
 inline double code_cost(double q) { return q == 0.0 ? 0.0 : 1.0 + std::log2(std::fabs(q)); }
 
-/// Codes one frame (AoS): v original, pt time prediction (null: none); writes the
-/// reconstruction to `recon`. Returns a cost estimate in bits.
-double code_frame(const float* v, const float* pt, float* rr, float* recon, int nx, int ny, int nz, float bound,
+/// Codes one frame (AoS): v original, pt the time prediction of its details (null: none).
+/// Each value's detail is pt plus its bin, its reconstruction the spatial prediction plus the
+/// detail (an exact value's detail is pt). Writes both; returns a cost estimate in bits.
+double code_frame(const float* v, const float* pt, float* recon, float* details, int nx, int ny, int nz, float bound,
                   Streams& out) {
     const float twoe = 2.0f * bound;
     const double inv = twoe > 0.0f ? 1.0 / double(twoe) : 0.0;
@@ -330,7 +335,7 @@ double code_frame(const float* v, const float* pt, float* rr, float* recon, int 
     const double vector_bound_sq = 3.0 * double(bound) * double(bound) * (1.0 - 1e-9);
     double cost = 0.0;
     ByteWriter varint_writer(out.varints);
-    traverse_space(rr, nx, ny, nz, [&](std::size_t i, const V3& pred) {
+    traverse_space(recon, nx, ny, nz, [&](std::size_t i, const V3& pred) {
         const float* vi = v + 3 * i;
         const float base[3] = {pt ? pt[3 * i] : 0.0f, pt ? pt[3 * i + 1] : 0.0f, pt ? pt[3 * i + 2] : 0.0f};
         // Nearest bins; each is within e of the original unless float rounding or range says otherwise.
@@ -343,7 +348,7 @@ double code_frame(const float* v, const float* pt, float* rr, float* recon, int 
         auto error_sq = [&](const double* qq, float* f) {
             double sum = 0.0;
             for (int c = 0; c < 3; ++c) {
-                f[c] = base[c] + (pred.c[c] + float(int(qq[c])) * twoe);
+                f[c] = pred.c[c] + (base[c] + float(int(qq[c])) * twoe);
                 const double d = double(f[c]) - double(vi[c]);
                 sum += d * d;
             }
@@ -381,7 +386,7 @@ double code_frame(const float* v, const float* pt, float* rr, float* recon, int 
             error_sq(best_q, f);
             for (int c = 0; c < 3; ++c) {
                 const int qi = int(best_q[c]);
-                rr[3 * i + c] = pred.c[c] + float(qi) * twoe;
+                details[3 * i + c] = base[c] + float(qi) * twoe;
                 recon[3 * i + c] = f[c];
                 if (qi >= code_min && qi <= code_max) {
                     out.codes.push_back(std::int8_t(qi));
@@ -398,7 +403,7 @@ double code_frame(const float* v, const float* pt, float* rr, float* recon, int 
             out.codes.push_back(code_exact);
             out.exacts.push_back(vi[c]);
             recon[3 * i + c] = vi[c];
-            rr[3 * i + c] = vi[c] - base[c];
+            details[3 * i + c] = base[c];
             cost += 40.0;
         }
     });
@@ -407,8 +412,8 @@ double code_frame(const float* v, const float* pt, float* rr, float* recon, int 
 
 /// Scratch reused by one thread (no allocation in steady state).
 struct Scratch {
-    std::vector<float> frames;  // reconstruction, AoS [t][voxel][3]
-    std::vector<float> pt, rr, recon_try;
+    std::vector<float> details;  // AoS [t][voxel][3]
+    std::vector<float> pt, recon, details_try;
     std::vector<std::uint8_t> raw, streams, header;
     Streams with_time, without_time;
 };
@@ -559,10 +564,10 @@ void pred_encode(const float* in, const UnitShape& shape, float abs_bound, int z
                  std::vector<std::uint8_t>& out) {
     const std::size_t n = 3 * shape.voxels();  // floats per frame
     Scratch& s = scratch;
-    s.frames.assign(shape.values(), 0.0f);
+    s.details.assign(shape.values(), 0.0f);
     s.pt.resize(n);
-    s.rr.resize(n);
-    s.recon_try.resize(n);
+    s.recon.resize(n);
+    s.details_try.resize(n);
     const TimeOrder to(shape.nt);
     std::vector<std::uint8_t> flags(std::size_t(shape.nt), 0);
     ZSTD_CCtx_reset(zstd.c, ZSTD_reset_session_and_parameters);
@@ -584,16 +589,16 @@ void pred_encode(const float* in, const UnitShape& shape, float abs_bound, int z
     for (int k = 0; k < to.count; ++k) {
         const int t = to.order[k];
         const float* v = in + std::size_t(t) * n;
-        float* recon = &s.frames[std::size_t(t) * n];
+        float* details = &s.details[std::size_t(t) * n];
         s.without_time.clear();
         const double cost_plain =
-            code_frame(v, nullptr, s.rr.data(), recon, shape.nx, shape.ny, shape.nz, abs_bound, s.without_time);
+            code_frame(v, nullptr, s.recon.data(), details, shape.nx, shape.ny, shape.nz, abs_bound, s.without_time);
         bool use_time = false;
         if (to.lo[t] >= 0) {
-            predict_time(to, s.frames.data(), n, t, s.pt.data());
+            predict_time(to, s.details.data(), n, t, s.pt.data());
             s.with_time.clear();
-            const double cost_time = code_frame(v, s.pt.data(), s.rr.data(), s.recon_try.data(), shape.nx, shape.ny,
-                                                shape.nz, abs_bound, s.with_time);
+            const double cost_time = code_frame(v, s.pt.data(), s.recon.data(), s.details_try.data(), shape.nx,
+                                                shape.ny, shape.nz, abs_bound, s.with_time);
             // decode_frame reads every frame on the prediction path: each frame a time-predicted one
             // adds to it must save a tenth of the frame's bits, or the frame is coded alone. On the
             // turbulent field this drops frame 2's 16 % saving (it would need frames 0 and 4): 1.2 %
@@ -603,7 +608,7 @@ void pred_encode(const float* in, const UnitShape& shape, float abs_bound, int z
             use_time = cost_time < cost_plain * (1.0 - time_saving_per_added_frame * added);
             if (use_time) {
                 path[t] = time_path;
-                std::copy(s.recon_try.begin(), s.recon_try.end(), recon);
+                std::copy(s.details_try.begin(), s.details_try.end(), details);
             }
         }
         flags[std::size_t(t)] = use_time ? 1 : 0;
@@ -712,11 +717,14 @@ enum class SpaceScheme { plain_zyx, faces_zyx, faces_xyz };
 /// scheme, with the branches on the interpolation kind hoisted out of the rows.
 /// `Checked`: the frame has codes that go to the side streams, handled by special(value
 /// pointer, prediction, code, code index); otherwise every code is a bin index.
-template <bool Checked, class Special>
+template <bool Checked, class Special, class Coef = std::int8_t>
 class SpaceDecoder {
 public:
-    SpaceDecoder(float* rr, const std::int8_t* codes, float twoe, Special& special)
-        : rr_(rr), ci_(codes), codes_(codes), twoe_(twoe), special_(special) {}
+    /// `coefs`: the frame's codes (Coef int8: bin indices) or its details (Coef float, format
+    /// 1.3's time-predicted frames); with details, `codes` tells where the special codes are.
+    SpaceDecoder(float* rr, const Coef* coefs, float twoe, Special& special, const std::int8_t* codes = nullptr)
+        : rr_(rr), ci_(coefs), codes_(coefs), twoe_(twoe), special_(special),
+          special_codes_(std::is_same_v<Coef, float> ? codes : reinterpret_cast<const std::int8_t*>(coefs)) {}
 
     void run(int nx, int ny, int nz, SpaceScheme scheme) {
         const SpacePlan plan = space_plan(nx, ny, nz, scheme != SpaceScheme::plain_zyx);
@@ -767,7 +775,7 @@ private:
     /// z, y, x, done y first.
     void y_pass(const std::vector<Tap>& ty, const std::vector<int>& zs, const KnownX& xr) {
         const std::size_t x_codes = 3 * xr.xs.size();
-        const std::int8_t* codes = ci_;
+        const Coef* codes = ci_;
         for (std::size_t j = 0; j < ty.size(); ++j)
             by_kind(ty[j], [&](auto kind) {
                 known_x_rows<kind.value>(ty[j], rr_ + ty[j].pos * sy_, zs.data(), zs.size(), sz_, sy_, xr,
@@ -780,7 +788,7 @@ private:
     void x_pass(const AxisPlan& px, int l, const std::vector<int>& zs, const std::vector<int>& ys) {
         const std::vector<Tap>& tx = px.coded(l);
         const std::size_t per_row = 3 * tx.size();
-        const std::int8_t* codes = ci_;
+        const Coef* codes = ci_;
         for (const AxisPlan::Run& run : px.runs(l)) {
             const Tap& t = tx[run.first];
             by_kind(t, [&](auto kind) { x_run<kind.value>(t, run, zs, ys, codes, per_row); });
@@ -806,7 +814,7 @@ private:
     /// the next ones `codes_stride` further. Leaves ci_ after the last row's codes.
     template <Kind K>
     void known_x_rows(const Tap& t, float* base, const int* outer, std::size_t outer_count,
-                      std::ptrdiff_t outer_stride, std::ptrdiff_t unit, const KnownX& xr, const std::int8_t* codes,
+                      std::ptrdiff_t outer_stride, std::ptrdiff_t unit, const KnownX& xr, const Coef* codes,
                       std::size_t codes_stride) {
         const std::ptrdiff_t vstep = xr.even > 1 ? 3 * std::ptrdiff_t(xr.xs[1]) : 0;
         for (std::size_t i = 0; i < outer_count; ++i, codes += codes_stride) {
@@ -822,7 +830,7 @@ private:
     /// neighbours `unit` floats per position (other rows), four at a time.
     template <Kind K>
     void contiguous_row(const Tap& t, float* a, std::size_t floats, std::ptrdiff_t unit) {
-        const std::int8_t* c = ci_;
+        const Coef* c = ci_;
         std::size_t j = 0;
 #if defined(__SSE2__)
         const __m128 twoe = _mm_set1_ps(twoe_);
@@ -838,40 +846,48 @@ private:
         ci_ = c + floats;
     }
     static bool special_code(std::int8_t c) { return c <= code_exact; }
-    void value(float* a, float pred, const std::int8_t* code) {
-        if (!Checked || !special_code(*code))
-            *a = pred + float(*code) * twoe_;
+    /// The code at a coefficient.
+    std::int8_t code_at(const Coef* c) const { return special_codes_[c - codes_]; }
+    void value(float* a, float pred, const Coef* coef) {
+        if (Checked && special_code(code_at(coef)))
+            special_(a, pred, code_at(coef), std::size_t(coef - codes_));
+        else if constexpr (std::is_same_v<Coef, float>)
+            *a = pred + *coef;
         else
-            special_(a, pred, *code, std::size_t(code - codes_));
+            *a = pred + float(*coef) * twoe_;
     }
 #if defined(__SSE2__)
     /// Stores `Values` floats (3: a voxel, 4: four of a contiguous row): prediction p plus their
     /// codes' bins; special codes through special_. `wide`: the float after a voxel is free (a
     /// voxel coded later), so one store will do.
     template <int Values>
-    void store_values(float* a, __m128 p, const std::int8_t* c, __m128 twoe, bool wide) {
-        const __m128 v = _mm_add_ps(p, _mm_mul_ps(codes_to_floats(c), twoe));
+    void store_values(float* a, __m128 p, const Coef* c, __m128 twoe, bool wide) {
+        __m128 v;
+        if constexpr (std::is_same_v<Coef, float>)
+            v = _mm_add_ps(p, _mm_loadu_ps(c));
+        else
+            v = _mm_add_ps(p, _mm_mul_ps(codes_to_floats(c), twoe));
         if (Values == 4 || wide)
             _mm_storeu_ps(a, v);
         else
             store3(a, v);
         if constexpr (Checked) {
             bool any = false;
-            for (int k = 0; k < Values; ++k) any |= special_code(c[k]);
+            for (int k = 0; k < Values; ++k) any |= special_code(code_at(c + k));
             if (!any) return;
             float pred[4];
             _mm_storeu_ps(pred, p);
             for (int k = 0; k < Values; ++k)
-                if (special_code(c[k])) special_(a + k, pred[k], c[k], std::size_t(c + k - codes_));
+                if (special_code(code_at(c + k))) special_(a + k, pred[k], code_at(c + k), std::size_t(c + k - codes_));
         }
     }
 #endif
     /// One run of x taps in every row of the pass; the rows' codes are `per_row` apart.
     template <Kind K>
     void x_run(const Tap& t, const AxisPlan::Run& run, const std::vector<int>& zs, const std::vector<int>& ys,
-               const std::int8_t* codes, std::size_t per_row) {
+               const Coef* codes, std::size_t per_row) {
         const std::ptrdiff_t vstep = 6 * std::ptrdiff_t(t.s);
-        const std::int8_t* ci = codes + 3 * run.first;
+        const Coef* ci = codes + 3 * run.first;
         for (const int z : zs)
             for (const int y : ys) {
                 ci_ = ci;
@@ -885,7 +901,7 @@ private:
     /// to a voxel of odd x, coded later and read by nobody before: its store may cover it.
     template <Kind K, bool AlongX>
     void row(const Tap& t, float* a, std::ptrdiff_t vstep, int count, std::ptrdiff_t unit, float* tail = nullptr) {
-        const std::int8_t* ci = ci_;
+        const Coef* ci = ci_;
         auto each = [&](auto&& one) {
             for (int v = 0; v < count; ++v, a += vstep, ci += 3) one(a, ci, !AlongX && v + 1 < count);
             if (tail) one(tail, ci, false), ci += 3;
@@ -895,19 +911,19 @@ private:
         if constexpr (K == Kind::general) {  // a local copy of the tap: the stores may alias anything
             const __m128 twoe = _mm_set1_ps(twoe_);
             const GeneralTapSse<AlongX> predict(t, unit);
-            each([&](float* p, const std::int8_t* c, bool wide) { store_values<3>(p, predict(p), c, twoe, wide); });
+            each([&](float* p, const Coef* c, bool wide) { store_values<3>(p, predict(p), c, twoe, wide); });
             return;
         }
         if constexpr (K != Kind::general) {  // a voxel's three components in one register
             const __m128 twoe = _mm_set1_ps(twoe_);
             const std::ptrdiff_t step = K == Kind::copy ? t.off[0] * unit : std::ptrdiff_t(t.s) * unit;
-            each([&](float* p, const std::int8_t* c, bool wide) {
+            each([&](float* p, const Coef* c, bool wide) {
                 store_values<3>(p, predict_sse<K, AlongX>(p, step), c, twoe, wide);
             });
             return;
         }
 #endif
-        each([&](float* p, const std::int8_t* c, bool) {
+        each([&](float* p, const Coef* c, bool) {
             const float p0 = predict_one<K>(p, unit, t), p1 = predict_one<K>(p + 1, unit, t),
                         p2 = predict_one<K>(p + 2, unit, t);
             value(p, p0, c);
@@ -918,10 +934,11 @@ private:
 
     float* rr_;
     std::ptrdiff_t sy_ = 0, sz_ = 0;  // floats between rows, slices
-    const std::int8_t* ci_;     // the next row's codes
-    const std::int8_t* codes_;  // the frame's first code
+    const Coef* ci_;     // the next row's coefficients
+    const Coef* codes_;  // the frame's first coefficient
     float twoe_;
     Special& special_;
+    const std::int8_t* special_codes_;  // the frame's codes, where Checked looks for special ones
 };
 
 /// Decompresses a zstd frame block by block, straight into `dst`, as far as asked.
@@ -977,8 +994,9 @@ struct SpecialValue {
 };
 
 struct DecodeScratch {
-    std::vector<float> frames;  // reconstruction, AoS [t][voxel][3], of the frames others depend on
-    std::vector<float> rr;      // one frame's spatial residual
+    std::vector<float> frames;   // of the frames others depend on, AoS [t][voxel][3]: reconstruction (details in 1.3)
+    std::vector<float> rr;       // one frame's spatial residual (reconstruction in 1.3)
+    std::vector<float> details;  // one frame's details (1.3)
     std::vector<std::uint8_t> raw;
     std::vector<SpecialValue> specials;                 // of the frame being decoded
     std::vector<std::pair<std::size_t, float>> exacts;  // (float index in the frame, value)
@@ -1055,12 +1073,16 @@ struct NeededFrames {
 /// a requested frame straight into `out`, a frame others depend on into the frame store.
 class UnitRebuilder {
 public:
-    UnitRebuilder(const UnitShape& shape, SpaceScheme scheme, const TimeOrder& to, const std::uint8_t* flags, float abs_bound,
-                  float* out, const OutLayout& layout, int only_frame, DecodeScratch& s, const ByteReader& errors)
-        : shape_(shape), scheme_(scheme), to_(to), flags_(flags), twoe_(2.0f * abs_bound), out_(out), layout_(layout),
-          only_frame_(only_frame), s_(s), errors_(errors), n_(3 * shape.voxels()) {
+    /// `details`: format 1.3's time prediction, of the frames' details rather than of their
+    /// reconstruction.
+    UnitRebuilder(const UnitShape& shape, SpaceScheme scheme, bool details, const TimeOrder& to,
+                  const std::uint8_t* flags, float abs_bound, float* out, const OutLayout& layout, int only_frame,
+                  DecodeScratch& s, const ByteReader& errors)
+        : shape_(shape), scheme_(scheme), details_(details), to_(to), flags_(flags), twoe_(2.0f * abs_bound),
+          out_(out), layout_(layout), only_frame_(only_frame), s_(s), errors_(errors), n_(3 * shape.voxels()) {
         reserve_scratch(s_.frames, shape.values() + 4);  // + 4: voxels are read four floats at a time
         reserve_scratch(s_.rr, n_ + 4);
+        if (details_) reserve_scratch(s_.details, n_ + 4);
         std::fill(referenced_, referenced_ + 64, false);
         for (int k = 0; k < to.count; ++k) {
             const int t = to.order[k];
@@ -1074,6 +1096,10 @@ public:
     /// read into the scratch's `specials` by read_specials.
     void frame(int t, const std::int8_t* ci) {
         if (flags_[t] && to_.lo[t] < 0) errors_.fail("pred unit predicts its first frame in time");
+        if (details_) {
+            detail_frame(t, ci);
+            return;
+        }
         const FrameRef lo = flags_[t] ? reference(to_.lo[t]) : FrameRef{};
         const FrameRef hi = flags_[t] && to_.hi[t] >= 0 ? reference(to_.hi[t]) : FrameRef{};
         s_.exacts.clear();
@@ -1140,6 +1166,59 @@ public:
     }
 
 private:
+    /// Format 1.3: a frame's details are its time prediction (the mean of the details of the
+    /// frames it is predicted from, or a copy of one) plus its codes' bins; its reconstruction
+    /// is one spatial pass over them. A frame that is not output needs no spatial pass at all.
+    void detail_frame(int t, const std::int8_t* ci) {
+        const bool timed = flags_[t] != 0, output = t == only_frame_ || only_frame_ < 0;
+        const float* lo = timed ? &s_.frames[std::size_t(to_.lo[t]) * n_] : nullptr;
+        const float* hi = timed && to_.hi[t] >= 0 ? &s_.frames[std::size_t(to_.hi[t]) * n_] : nullptr;
+        auto time_prediction = [&](std::size_t j) { return lo ? (hi ? 0.5f * (lo[j] + hi[j]) : lo[j]) : 0.0f; };
+        float* d = referenced_[t] ? &s_.frames[std::size_t(t) * n_] : timed ? s_.details.data() : nullptr;
+        if (d) {
+            auto fill = [&](auto prediction) {  // one loop per kind of time prediction
+                if (ci)
+                    for (std::size_t j = 0; j < n_; ++j) d[j] = prediction(j) + float(ci[j]) * twoe_;
+                else
+                    for (std::size_t j = 0; j < n_; ++j) d[j] = prediction(j);
+            };
+            if (hi)
+                fill([&](std::size_t j) { return 0.5f * (lo[j] + hi[j]); });
+            else if (lo)
+                fill([&](std::size_t j) { return lo[j]; });
+            else
+                fill([](std::size_t) { return 0.0f; });
+            for (const SpecialValue& v : s_.specials)  // an exact value's detail is its time prediction
+                d[v.index] = time_prediction(v.index) + (v.is_bin ? float(int(v.bin)) * twoe_ : 0.0f);
+        }
+        if (!output) return;
+        float* recon = s_.rr.data();
+        auto special = [&](float* a, float pred, std::int8_t code, std::size_t index) {
+            const auto it = std::lower_bound(s_.specials.begin(), s_.specials.end(), index,
+                                             [](const SpecialValue& v, std::size_t i) { return v.index < i; });
+            if (it == s_.specials.end() || it->index != index || (code == code_varint) != it->is_bin)
+                errors_.fail("pred unit's side streams do not match its codes");
+            *a = !it->is_bin ? it->exact : timed ? pred + d[index] : pred + float(int(it->bin)) * twoe_;
+        };
+        const bool checked = !s_.specials.empty();
+        if (timed && checked)
+            SpaceDecoder<true, decltype(special), float>(recon, d, twoe_, special, ci).run(shape_.nx, shape_.ny, shape_.nz, scheme_);
+        else if (timed)
+            SpaceDecoder<false, decltype(special), float>(recon, d, twoe_, special).run(shape_.nx, shape_.ny, shape_.nz, scheme_);
+        else if (!ci)
+            std::fill(recon, recon + n_, 0.0f);
+        else if (checked)
+            SpaceDecoder<true, decltype(special)>(recon, ci, twoe_, special).run(shape_.nx, shape_.ny, shape_.nz, scheme_);
+        else
+            SpaceDecoder<false, decltype(special)>(recon, ci, twoe_, special).run(shape_.nx, shape_.ny, shape_.nz, scheme_);
+        float* dst = out_ + std::size_t(t) * layout_.frame;
+        const std::size_t row = 3 * std::size_t(shape_.nx);
+        for (int z = 0; z < shape_.nz; ++z)
+            for (int y = 0; y < shape_.ny; ++y)
+                std::memcpy(dst + std::size_t(z) * layout_.slice + std::size_t(y) * layout_.row,
+                            recon + (std::size_t(z) * std::size_t(shape_.ny) + std::size_t(y)) * row, row * sizeof(float));
+    }
+
     /// A reconstructed frame that others are predicted from: in the frame store (brick-local
     /// rows) or in `out` (the caller's layout).
     struct FrameRef {
@@ -1164,6 +1243,7 @@ private:
 
     const UnitShape& shape_;
     SpaceScheme scheme_;
+    bool details_;
     const TimeOrder& to_;
     const std::uint8_t* flags_;
     float twoe_;
@@ -1204,7 +1284,8 @@ void pred_decode(UnitMode mode, const std::uint8_t* payload, std::size_t size, c
     const NeededFrames need(to, flags, only_frame);
     DecodeScratch& s = decode_scratch;
     const SpaceScheme scheme = mode == UnitMode::coded_frames ? SpaceScheme::faces_zyx : SpaceScheme::faces_xyz;
-    UnitRebuilder rebuild(shape, scheme, to, flags, abs_bound, out, layout, only_frame, s, r);
+    UnitRebuilder rebuild(shape, scheme, mode == UnitMode::detail_frames_xyz, to, flags, abs_bound, out, layout,
+                          only_frame, s, r);
     for (int k = 0; k <= need.last; ++k) {
         const int t = to.order[k];
         if (!need.needed[t]) continue;  // its stream is never read
@@ -1258,7 +1339,7 @@ void pred_decode_single_stream(const std::uint8_t* payload, std::size_t size, co
         raw.ensure(std::size_t(shape.nt) + std::size_t(need.last + 1) * n);
     else
         raw.finish();
-    UnitRebuilder rebuild(shape, SpaceScheme::plain_zyx, to, flags, abs_bound, out, layout, only_frame, s, r);
+    UnitRebuilder rebuild(shape, SpaceScheme::plain_zyx, false, to, flags, abs_bound, out, layout, only_frame, s, r);
     for (int k = 0; k <= need.last; ++k) {
         const int t = to.order[k];
         const std::int8_t* ci = codes + std::size_t(k) * n;  // codes are in visiting order

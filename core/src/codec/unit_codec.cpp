@@ -148,7 +148,7 @@ UnitMode encode_unit(Codec codec, const float* in, const UnitShape& shape, float
             return UnitMode::exact;
         case Codec::zfp3d:
         case Codec::zfp4d: zfp_encode(codec == Codec::zfp4d, in, shape, abs_bound, out); return UnitMode::coded;
-        case Codec::pred: pred_encode(in, shape, abs_bound, zstd_level, out); return UnitMode::coded_frames_xyz;
+        case Codec::pred: pred_encode(in, shape, abs_bound, zstd_level, out); return UnitMode::detail_frames_xyz;
     }
     throw Error("codec: unknown codec value " + std::to_string(int(codec)));
 }
@@ -190,7 +190,7 @@ void decode_unit(Codec codec, UnitMode mode, const std::uint8_t* payload, std::s
         case Codec::zfp3d:
         case Codec::zfp4d: zfp_decode(codec == Codec::zfp4d, payload, size, shape, out, layout, only_frame, what); return;
         case Codec::pred:
-            if (mode == UnitMode::coded_frames || mode == UnitMode::coded_frames_xyz)
+            if (frame_streams(mode))
                 pred_decode(mode, payload, size, shape, abs_bound, out, layout, only_frame, what);
             else
                 pred_decode_single_stream(payload, size, shape, abs_bound, out, layout, only_frame, what);

@@ -16,8 +16,14 @@ enum class UnitMode : std::uint32_t {
     exact = 2,     ///< float32 per value: the fallback when a codec cannot meet the bound.
     coded_frames = 3,      ///< by the field's codec, one entropy stream per frame (pred, format 1.1).
     coded_frames_xyz = 4,  ///< as coded_frames, each level's points coded along x, y, then z (pred, format 1.2).
+    detail_frames_xyz = 5,  ///< as coded_frames_xyz, with time prediction of the frames' details (pred, format 1.3).
 };
-inline constexpr std::uint32_t unit_mode_count = 5;
+inline constexpr std::uint32_t unit_mode_count = 6;
+
+/// Whether units of this mode hold one entropy stream per frame (codec pred, format 1.1 on).
+inline bool frame_streams(UnitMode m) {
+    return m == UnitMode::coded_frames || m == UnitMode::coded_frames_xyz || m == UnitMode::detail_frames_xyz;
+}
 
 /// The unit's actual extent: the brick clipped to the grid, and its group's frame count.
 struct UnitShape {
@@ -54,7 +60,7 @@ std::size_t max_payload_bytes(const UnitShape& shape);
 // Codec entry points (one file each).
 void pred_encode(const float* in, const UnitShape& shape, float abs_bound, int zstd_level,
                  std::vector<std::uint8_t>& out);
-/// Units of modes coded_frames and coded_frames_xyz: one entropy stream per frame.
+/// Units of the frame_streams modes.
 void pred_decode(UnitMode mode, const std::uint8_t* payload, std::size_t size, const UnitShape& shape,
                  float abs_bound, float* out, const OutLayout& layout, int only_frame, const char* what);
 /// Format 1.0's pred units (mode coded): one entropy stream for the whole unit.

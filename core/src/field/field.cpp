@@ -132,7 +132,8 @@ Field::UnitCounts Field::unit_counts() const {
             case detail::UnitMode::exact: ++c.exact; break;
             case detail::UnitMode::coded: ++(codec() == Codec::raw ? c.exact : c.coded); break;
             case detail::UnitMode::coded_frames:
-            case detail::UnitMode::coded_frames_xyz: ++c.coded; break;
+            case detail::UnitMode::coded_frames_xyz:
+            case detail::UnitMode::detail_frames_xyz: ++c.coded; break;
         }
     return c;
 }
