@@ -602,7 +602,7 @@ void pred_encode(const float* in, const UnitShape& shape, float abs_bound, int z
             // decode_frame reads every frame on the prediction path: each frame a time-predicted one
             // adds to it must save a tenth of the frame's bits, or the frame is coded alone. On the
             // turbulent field this drops frame 2's 16 % saving (it would need frames 0 and 4): 1.2 %
-            // larger, decode_frame 1.42 -> 1.13 ms at 0.5 %. The plume's savings are 30-99 %.
+            // larger, decode_frame 1.28 -> 1.05 ms at 0.5 %. The plume's savings are 30-99 %.
             const std::uint64_t time_path = (std::uint64_t(1) << t) | path[to.lo[t]] | (to.hi[t] >= 0 ? path[to.hi[t]] : 0);
             const double added = double(std::bitset<64>(time_path).count() - 1);
             use_time = cost_time < cost_plain * (1.0 - time_saving_per_added_frame * added);
