@@ -451,11 +451,15 @@ int main(int argc, char** argv) try {
             }) / K;
             lf::Sampler sampler(field);
             sampler_cache_bytes = sampler.cache_bytes();
-            // Frames in order through a Sampler's unit cache (a texture streamed frame after frame):
-            // the second pass over the loop, so each unit is decoded once per group.
-            for (int k = 0; k < K; ++k) sampler.decode_frame(k, frame_out.data());
+            // Frames in order through a Sampler's unit cache (a texture streamed frame after frame),
+            // in steady state with room for two frame groups: each unit is decoded once per group.
+            // (The default cache may hold a small loop whole, and then times copies alone.)
+            lf::SamplerOptions two_groups;
+            two_groups.cache_bytes = 2 * std::size_t(field->frames_per_group()) * frame_bytes;
+            lf::Sampler player(field, two_groups);
+            for (int k = 0; k < K; ++k) player.decode_frame(k, frame_out.data());
             const double sequential_s = best_time(2, [&] {
-                for (int k = 0; k < K; ++k) sampler.decode_frame(k, frame_out.data());
+                for (int k = 0; k < K; ++k) player.decode_frame(k, frame_out.data());
             }) / K;
             auto field_batch = [&](double t, const float* p, std::size_t n, float* out) { sampler.sample_batch(t, p, n, out); };
             const double memcpy_here = std::min(memcpy_before, memcpy_now());
