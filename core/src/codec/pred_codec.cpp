@@ -518,6 +518,49 @@ std::size_t compress_runs(const std::vector<std::uint8_t>& raw, std::size_t spli
     return sequences.size();
 }
 
+/// The sequences of a zstd frame (magicless, as zstd.c writes it), from its block and section
+/// headers (RFC 8878), plus one per block, as compress_runs counts them.
+std::size_t count_sequences(const std::uint8_t* p, std::size_t size) {
+    std::size_t i = 0;
+    const std::uint8_t descriptor = p[i++];
+    const int content_size_flag = descriptor >> 6, single_segment = (descriptor >> 5) & 1;
+    constexpr std::size_t dictionary_id_bytes[] = {0, 1, 2, 4}, content_size_bytes[] = {0, 2, 4, 8};
+    i += single_segment ? 0 : 1;  // window descriptor
+    i += dictionary_id_bytes[descriptor & 3];
+    i += content_size_flag == 0 ? std::size_t(single_segment) : content_size_bytes[content_size_flag];
+    std::size_t sequences = 0;
+    for (bool last = false; !last && i + 3 <= size;) {
+        const std::uint32_t header = std::uint32_t(p[i]) | std::uint32_t(p[i + 1]) << 8 | std::uint32_t(p[i + 2]) << 16;
+        i += 3;
+        last = header & 1;
+        const int type = (header >> 1) & 3;  // 0 raw, 1 RLE, 2 compressed
+        const std::size_t block_size = header >> 3;
+        ++sequences;
+        if (type == 2) {
+            const std::uint8_t* b = p + i;
+            const int literals_type = b[0] & 3, size_format = (b[0] >> 2) & 3;
+            std::size_t j;
+            if (literals_type <= 1) {  // raw or RLE literals
+                const std::size_t h = size_format == 1 ? 2 : size_format == 3 ? 3 : 1;
+                const std::size_t regenerated = h == 1 ? std::size_t(b[0] >> 3)
+                                                : h == 2 ? std::size_t(b[0] >> 4) + (std::size_t(b[1]) << 4)
+                                                         : std::size_t(b[0] >> 4) + (std::size_t(b[1]) << 4) + (std::size_t(b[2]) << 12);
+                j = h + (literals_type == 0 ? regenerated : 1);
+            } else {  // Huffman-coded literals: regenerated then compressed size after the 4 type bits
+                const std::size_t h = size_format <= 1 ? 3 : size_format == 2 ? 4 : 5;
+                const int bits = size_format <= 1 ? 10 : size_format == 2 ? 14 : 18;
+                std::uint64_t v = 0;
+                for (std::size_t k = 0; k < h; ++k) v |= std::uint64_t(b[k]) << (8 * k);
+                j = h + std::size_t((v >> (4 + bits)) & ((std::uint64_t(1) << bits) - 1));
+            }
+            const std::uint8_t s0 = b[j];
+            sequences += s0 < 128 ? s0 : s0 < 255 ? (std::size_t(s0 - 128) << 8) + b[j + 1] : b[j + 1] + (std::size_t(b[j + 2]) << 8) + 0x7F00;
+        }
+        i += type == 1 ? 1 : block_size;
+    }
+    return sequences;
+}
+
 /// Appends a frame's bytes `raw` to `out` as one zstd frame, the best of several codings of
 /// the same bytes; returns the bytes appended. `coarse`: bytes of the coarse levels' codes.
 ///
@@ -525,9 +568,11 @@ std::size_t compress_runs(const std::vector<std::uint8_t>& raw, std::size_t spli
 /// the fine level (7/8 of the codes, mostly small) gets entropy tables of its own. Then the
 /// same bytes from sequences of our own, zero runs as the only matches, with and without the
 /// split: often smaller than zstd's parse (its many short matches cost more than they save),
-/// always fewer sequences, so faster to decode. Within 1 % of the smallest stream, the one with
-/// the fewest sequences is kept (zstd's parse counts as the most). Demo plume: 3-4 % smaller;
-/// turbulent field: zstd decodes 18 % faster at the same size.
+/// always fewer sequences, so faster to decode. Kept: the stream of fewest bytes plus sequences,
+/// so each sequence has to save a byte. zstd's decoding time follows its sequences, and on busy
+/// frames its parse finds many short matches (chance repeats of small codes) that save less:
+/// there, literals alone decode 1.6x faster for 11 % more bytes. Against keeping the smallest
+/// stream, at 0.5 %: turbulent field 3.7 % larger, decode_frame 1.05 -> 0.83 ms; plume 1 % larger.
 std::size_t compress_frame_stream(const std::vector<std::uint8_t>& raw, std::size_t coarse, bool split_parse,
                                   std::vector<std::uint8_t>& out) {
     const std::size_t start = out.size();
@@ -549,9 +594,11 @@ std::size_t compress_frame_stream(const std::vector<std::uint8_t>& raw, std::siz
             c.sequences = compress_runs(raw, split, run, c.bytes);
             smallest = std::min(smallest, c.bytes.size());
         }
+    auto cost = [](std::size_t bytes, std::size_t sequences) { return bytes + sequences; };  // a byte per sequence
     const Candidate* best = nullptr;
+    std::size_t best_cost = cost(parsed, count_sequences(out.data() + start, parsed));
     for (const Candidate& c : candidates)
-        if (double(c.bytes.size()) <= 1.01 * double(smallest) && (!best || c.sequences < best->sequences)) best = &c;
+        if (cost(c.bytes.size(), c.sequences) < best_cost) best = &c, best_cost = cost(c.bytes.size(), c.sequences);
     if (!best) return parsed;
     out.resize(start);
     out.insert(out.end(), best->bytes.begin(), best->bytes.end());
