@@ -209,15 +209,20 @@ TEST(Sampler, DecodeFrameEqualsTheField) {
     o.brick = 4;
     o.frames_per_group = 3;
     const auto field = encode_field(g, 24.0, synthetic::plume(g, 7), o);
-    SamplerOptions so;
-    so.cache_bytes = 0;  // 2 frames per brick: fewer than a group's 3, so frames are evicted and decoded again
-    Sampler s(field, so);
     std::vector<float> a(g.voxel_count() * 3), b(a.size());
-    for (int k : {0, 1, 2, 3, 6, 5, 0}) {
-        field->decode_frame(k, a.data());
-        s.decode_frame(k, b.data());
-        ASSERT_EQ(a, b) << "frame " << k;
+    // 0: 2 frames per brick, fewer than a group's 3, so units go through a scratch unit and frames
+    // are evicted and decoded again; the default: whole groups decoded in place in the cache.
+    for (const std::size_t cache_bytes : {std::size_t(0), SamplerOptions{}.cache_bytes}) {
+        SamplerOptions so;
+        so.cache_bytes = cache_bytes;
+        Sampler s(field, so);
+        for (int k : {0, 1, 2, 3, 6, 5, 0}) {
+            field->decode_frame(k, a.data());
+            s.decode_frame(k, b.data());
+            ASSERT_EQ(a, b) << "frame " << k << ", cache " << cache_bytes;
+        }
     }
+    Sampler s(field);
     expect_error([&] { s.decode_frame(7, b.data()); }, {"frame 7"});
     expect_error([&] { s.decode_frame(0, nullptr); }, {"null"});
 }

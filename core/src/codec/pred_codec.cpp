@@ -773,11 +773,13 @@ public:
         : rr_(rr), ci_(coefs), codes_(coefs), twoe_(twoe), special_(special),
           special_codes_(std::is_same_v<Coef, float> ? codes : reinterpret_cast<const std::int8_t*>(coefs)) {}
 
-    void run(int nx, int ny, int nz, SpaceScheme scheme) {
+    /// `row`, `slice`: floats between rows and slices of rr (0: nx x ny x nz packed).
+    void run(int nx, int ny, int nz, SpaceScheme scheme, std::size_t row = 0, std::size_t slice = 0) {
         const SpacePlan plan = space_plan(nx, ny, nz, scheme != SpaceScheme::plain_zyx);
         for (int c = 0; c < 3; ++c) value(rr_ + c, 0.0f, ci_ + c);
         ci_ += 3;
-        sy_ = 3 * std::ptrdiff_t(nx), sz_ = sy_ * ny;
+        sy_ = row ? std::ptrdiff_t(row) : 3 * std::ptrdiff_t(nx);
+        sz_ = slice ? std::ptrdiff_t(slice) : sy_ * ny;
         // A voxel coded at a level depends only on voxels known before it (and special codes are
         // looked up by their index), so the rows of one tap are done together, whatever the code
         // order, with the tap held in registers. Along z and y one tap serves whole rows of known
@@ -1239,7 +1241,12 @@ private:
                 d[v.index] = time_prediction(v.index) + (v.is_bin ? float(int(v.bin)) * twoe_ : 0.0f);
         }
         if (!output) return;
-        float* recon = s_.rr.data();
+        // Straight into `out` where the caller allows it, else brick-local and copied.
+        float* const dst = out_ + std::size_t(t) * layout_.frame;
+        const std::size_t local_row = 3 * std::size_t(shape_.nx);
+        const std::size_t row = layout_.in_place ? layout_.row : local_row;
+        const std::size_t slice = layout_.in_place ? layout_.slice : local_row * std::size_t(shape_.ny);
+        float* recon = layout_.in_place ? dst : s_.rr.data();
         auto special = [&](float* a, float pred, std::int8_t code, std::size_t index) {
             const auto it = std::lower_bound(s_.specials.begin(), s_.specials.end(), index,
                                              [](const SpecialValue& v, std::size_t i) { return v.index < i; });
@@ -1248,22 +1255,23 @@ private:
             *a = !it->is_bin ? it->exact : timed ? pred + d[index] : pred + float(int(it->bin)) * twoe_;
         };
         const bool checked = !s_.specials.empty();
+        const int nx = shape_.nx, ny = shape_.ny, nz = shape_.nz;
         if (timed && checked)
-            SpaceDecoder<true, decltype(special), float>(recon, d, twoe_, special, ci).run(shape_.nx, shape_.ny, shape_.nz, scheme_);
+            SpaceDecoder<true, decltype(special), float>(recon, d, twoe_, special, ci).run(nx, ny, nz, scheme_, row, slice);
         else if (timed)
-            SpaceDecoder<false, decltype(special), float>(recon, d, twoe_, special).run(shape_.nx, shape_.ny, shape_.nz, scheme_);
-        else if (!ci)
-            std::fill(recon, recon + n_, 0.0f);
+            SpaceDecoder<false, decltype(special), float>(recon, d, twoe_, special).run(nx, ny, nz, scheme_, row, slice);
         else if (checked)
-            SpaceDecoder<true, decltype(special)>(recon, ci, twoe_, special).run(shape_.nx, shape_.ny, shape_.nz, scheme_);
-        else
-            SpaceDecoder<false, decltype(special)>(recon, ci, twoe_, special).run(shape_.nx, shape_.ny, shape_.nz, scheme_);
-        float* dst = out_ + std::size_t(t) * layout_.frame;
-        const std::size_t row = 3 * std::size_t(shape_.nx);
-        for (int z = 0; z < shape_.nz; ++z)
-            for (int y = 0; y < shape_.ny; ++y)
-                std::memcpy(dst + std::size_t(z) * layout_.slice + std::size_t(y) * layout_.row,
-                            recon + (std::size_t(z) * std::size_t(shape_.ny) + std::size_t(y)) * row, row * sizeof(float));
+            SpaceDecoder<true, decltype(special)>(recon, ci, twoe_, special).run(nx, ny, nz, scheme_, row, slice);
+        else if (ci)
+            SpaceDecoder<false, decltype(special)>(recon, ci, twoe_, special).run(nx, ny, nz, scheme_, row, slice);
+        for (int z = 0; z < nz; ++z)
+            for (int y = 0; y < ny; ++y) {
+                float* const to = dst + std::size_t(z) * layout_.slice + std::size_t(y) * layout_.row;
+                if (!timed && !ci)  // all codes zero: every value is 0
+                    std::fill(to, to + local_row, 0.0f);
+                else if (!layout_.in_place)
+                    std::memcpy(to, recon + std::size_t(z) * slice + std::size_t(y) * row, local_row * sizeof(float));
+            }
     }
 
     /// A reconstructed frame that others are predicted from: in the frame store (brick-local

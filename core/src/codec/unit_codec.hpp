@@ -36,6 +36,9 @@ struct UnitShape {
 /// out[c + x * 3 + y * row + z * slice + t * frame].
 struct OutLayout {
     std::size_t row = 0, slice = 0, frame = 0;
+    /// `out` is the caller's alone while it is decoded, and 4 floats past any value may be read
+    /// (never written): a decoder may then rebuild values in place (pred, format 1.3).
+    bool in_place = false;
 };
 
 /// Encodes `in` (contiguous float32, order [t][z][y][x][component], the unit's extent)

@@ -130,7 +130,7 @@ struct Sampler::Impl {
             // Untagged first: a decode that throws half way leaves no row claiming a frame it lost.
             for (int j = 0; j < frames; ++j) tags[std::size_t(row_of[std::size_t(first + j)]) * brick_count + b] = 0;
             source->decode(unit, row_data(std::size_t(row_of[std::size_t(first)])) + corner,
-                           {row_y, row_z, frame_floats}, -1);
+                           {row_y, row_z, frame_floats, true}, -1);  // the storage's slack: in place
             for (int j = 0; j < frames; ++j)
                 tags[std::size_t(row_of[std::size_t(first + j)]) * brick_count + b] = first + j + 1;
             return;
@@ -140,8 +140,8 @@ struct Sampler::Impl {
         const detail::UnitShape shape = layout.shape(b, group);
         const std::size_t ux = 3 * std::size_t(shape.nx), uy = ux * std::size_t(shape.ny),
                           uf = uy * std::size_t(shape.nz);
-        unit_scratch.resize(uf * std::size_t(frames_per_group));
-        source->decode(unit, unit_scratch.data(), {ux, uy, uf}, -1);
+        unit_scratch.resize(uf * std::size_t(frames_per_group) + 4);  // + 4: decoded in place
+        source->decode(unit, unit_scratch.data(), {ux, uy, uf, true}, -1);
         const int last = std::min(first + frames - 1, f + int(rows) - 1);
         for (int j = f; j <= last; ++j) {
             if (!may_store(j)) continue;
