@@ -586,13 +586,12 @@ std::size_t compress_frame_stream(const std::vector<std::uint8_t>& raw, std::siz
         std::size_t sequences = 0;
     };
     thread_local Candidate candidates[std::size(splits) * std::size(runs)];
-    std::size_t k = 0, smallest = parsed;
+    std::size_t k = 0;
     for (const std::size_t split : splits)
         for (const std::size_t run : runs) {
             Candidate& c = candidates[k++];
             c.bytes.clear();
             c.sequences = compress_runs(raw, split, run, c.bytes);
-            smallest = std::min(smallest, c.bytes.size());
         }
     auto cost = [](std::size_t bytes, std::size_t sequences) { return bytes + sequences; };  // a byte per sequence
     const Candidate* best = nullptr;
@@ -760,8 +759,9 @@ inline __m128 codes_to_floats(const std::int8_t* c) {
 /// level), 1.1 (faces, z then y then x) and 1.2 (faces, x then y then z: traverse_space).
 enum class SpaceScheme { plain_zyx, faces_zyx, faces_xyz };
 
-/// Spatial reconstruction of one frame's residual (AoS) from its codes, in the order of its
-/// scheme, with the branches on the interpolation kind hoisted out of the rows.
+/// Spatial reconstruction of one frame (AoS: its residual before format 1.3, its values since)
+/// from its codes or details, in the order of its scheme, with the branches on the
+/// interpolation kind hoisted out of the rows.
 /// `Checked`: the frame has codes that go to the side streams, handled by special(value
 /// pointer, prediction, code, code index); otherwise every code is a bin index.
 template <bool Checked, class Special, class Coef = std::int8_t>
@@ -770,8 +770,9 @@ public:
     /// `coefs`: the frame's codes (Coef int8: bin indices) or its details (Coef float, format
     /// 1.3's time-predicted frames); with details, `codes` tells where the special codes are.
     SpaceDecoder(float* rr, const Coef* coefs, float twoe, Special& special, const std::int8_t* codes = nullptr)
-        : rr_(rr), ci_(coefs), codes_(coefs), twoe_(twoe), special_(special),
-          special_codes_(std::is_same_v<Coef, float> ? codes : reinterpret_cast<const std::int8_t*>(coefs)) {}
+        : rr_(rr), ci_(coefs), codes_(coefs), twoe_(twoe), special_(special), special_codes_(codes) {
+        if constexpr (std::is_same_v<Coef, std::int8_t>) special_codes_ = coefs;
+    }
 
     /// `row`, `slice`: floats between rows and slices of rr (0: nx x ny x nz packed).
     void run(int nx, int ny, int nz, SpaceScheme scheme, std::size_t row = 0, std::size_t slice = 0) {
@@ -907,7 +908,7 @@ private:
     }
 #if defined(__SSE2__)
     /// Stores `Values` floats (3: a voxel, 4: four of a contiguous row): prediction p plus their
-    /// codes' bins; special codes through special_. `wide`: the float after a voxel is free (a
+    /// codes' bins or their details; special codes through special_. `wide`: the float after a voxel is free (a
     /// voxel coded later), so one store will do.
     template <int Values>
     void store_values(float* a, __m128 p, const Coef* c, __m128 twoe, bool wide) {
