@@ -44,6 +44,15 @@
 #include <emmintrin.h>
 #endif
 
+// For the per-row predictors the compiler would call out of line (GCC did: 2-4 % of a decode_frame).
+#if defined(__GNUC__)
+#define LOOPFIELD_ALWAYS_INLINE __attribute__((always_inline)) inline
+#elif defined(_MSC_VER)
+#define LOOPFIELD_ALWAYS_INLINE __forceinline
+#else
+#define LOOPFIELD_ALWAYS_INLINE inline
+#endif
+
 #include <algorithm>
 #include <bitset>
 #include <cmath>
@@ -725,7 +734,7 @@ struct GeneralTapSse {
     GeneralTapSse(const Tap& t, std::ptrdiff_t unit) : taps(t.taps) {
         for (int k = 0; k < 4; ++k) w[k] = _mm_set1_ps(t.w[k]), o[k] = t.off[k] * unit;
     }
-    __m128 operator()(const float* p) const {
+    LOOPFIELD_ALWAYS_INLINE __m128 operator()(const float* p) const {
         auto left = [](const float* q) { return AlongX ? load3(q) : _mm_loadu_ps(q); };
         __m128 v = _mm_mul_ps(w[0], left(p + o[0]));
         v = _mm_add_ps(v, _mm_mul_ps(w[1], o[1] < 0 ? left(p + o[1]) : _mm_loadu_ps(p + o[1])));
