@@ -205,26 +205,28 @@ TEST(Sampler, SmallCacheStillCorrect) {
 
 TEST(Sampler, DecodeFrameEqualsTheField) {
     const Grid g = test::small_grid(19, 9, 6);
-    EncodeOptions o;
-    o.brick = 4;
-    o.frames_per_group = 3;
-    const auto field = encode_field(g, 24.0, synthetic::plume(g, 7), o);
     std::vector<float> a(g.voxel_count() * 3), b(a.size());
-    // 0: 2 frames per brick, fewer than a group's 3, so units go through a scratch unit and frames
-    // are evicted and decoded again; the default: whole groups decoded in place in the cache.
-    for (const std::size_t cache_bytes : {std::size_t(0), SamplerOptions{}.cache_bytes}) {
-        SamplerOptions so;
-        so.cache_bytes = cache_bytes;
-        Sampler s(field, so);
-        for (int k : {0, 1, 2, 3, 6, 5, 0}) {
-            field->decode_frame(k, a.data());
-            s.decode_frame(k, b.data());
-            ASSERT_EQ(a, b) << "frame " << k << ", cache " << cache_bytes;
+    // The smallest cache holds 3 frames per brick (2, and one more so that frames K - 1 and 0
+    // differ): a group of 3 is decoded in place in it, a group of 4 through a scratch unit, with
+    // frames evicted and decoded again. The default cache holds every group in place.
+    for (const int frames_per_group : {3, 4}) {
+        EncodeOptions o;
+        o.brick = 4;
+        o.frames_per_group = frames_per_group;
+        const auto field = encode_field(g, 24.0, synthetic::plume(g, 7), o);
+        for (const std::size_t cache_bytes : {std::size_t(0), SamplerOptions{}.cache_bytes}) {
+            SamplerOptions so;
+            so.cache_bytes = cache_bytes;
+            Sampler s(field, so);
+            for (int k : {0, 1, 2, 3, 6, 5, 0}) {
+                field->decode_frame(k, a.data());
+                s.decode_frame(k, b.data());
+                ASSERT_EQ(a, b) << "frame " << k << ", groups of " << frames_per_group << ", cache " << cache_bytes;
+            }
+            expect_error([&] { s.decode_frame(7, b.data()); }, {"frame 7"});
+            expect_error([&] { s.decode_frame(0, nullptr); }, {"null"});
         }
     }
-    Sampler s(field);
-    expect_error([&] { s.decode_frame(7, b.data()); }, {"frame 7"});
-    expect_error([&] { s.decode_frame(0, nullptr); }, {"null"});
 }
 
 TEST(Sampler, ManyThreadsOneField) {
