@@ -1175,17 +1175,14 @@ public:
         };
         // A special code's value, found by its index among the frame's codes.
         auto special = [&](float* a, float pred, std::int8_t code, std::size_t index) {
-            const auto it = std::lower_bound(s_.specials.begin(), s_.specials.end(), index,
-                                             [](const SpecialValue& v, std::size_t i) { return v.index < i; });
-            if (it == s_.specials.end() || it->index != index || (code == code_varint) != it->is_bin)
-                errors_.fail("pred unit's side streams do not match its codes");
-            if (it->is_bin) {
-                *a = pred + float(int(it->bin)) * twoe_;
+            const SpecialValue& v = special_at(index, code);
+            if (v.is_bin) {
+                *a = pred + float(int(v.bin)) * twoe_;
                 return;
             }
             const std::size_t j = std::size_t(a - rr);
-            *a = it->exact - time_prediction(j);
-            s_.exacts.emplace_back(j, it->exact);
+            *a = v.exact - time_prediction(j);
+            s_.exacts.emplace_back(j, v.exact);
         };
         if (!ci) {
             if (in_place) std::fill(keep, keep + n_, 0.0f);
@@ -1225,6 +1222,16 @@ public:
     }
 
 private:
+    /// The side value of the special code `code` at `index` among the frame's codes, which
+    /// read_specials must have read for it.
+    const SpecialValue& special_at(std::size_t index, std::int8_t code) const {
+        const auto it = std::lower_bound(s_.specials.begin(), s_.specials.end(), index,
+                                         [](const SpecialValue& v, std::size_t i) { return v.index < i; });
+        if (it == s_.specials.end() || it->index != index || (code == code_varint) != it->is_bin)
+            errors_.fail("pred unit's side streams do not match its codes");
+        return *it;
+    }
+
     /// Format 1.3: a frame's details are its time prediction (the mean of the details of the
     /// frames it is predicted from, or a copy of one) plus its codes' bins; its reconstruction
     /// is one spatial pass over them. A frame that is not output needs no spatial pass at all.
@@ -1258,11 +1265,8 @@ private:
         const std::size_t slice = layout_.in_place ? layout_.slice : local_row * std::size_t(shape_.ny);
         float* recon = layout_.in_place ? dst : s_.rr.data();
         auto special = [&](float* a, float pred, std::int8_t code, std::size_t index) {
-            const auto it = std::lower_bound(s_.specials.begin(), s_.specials.end(), index,
-                                             [](const SpecialValue& v, std::size_t i) { return v.index < i; });
-            if (it == s_.specials.end() || it->index != index || (code == code_varint) != it->is_bin)
-                errors_.fail("pred unit's side streams do not match its codes");
-            *a = !it->is_bin ? it->exact : timed ? pred + d[index] : pred + float(int(it->bin)) * twoe_;
+            const SpecialValue& v = special_at(index, code);
+            *a = !v.is_bin ? v.exact : timed ? pred + d[index] : pred + float(int(v.bin)) * twoe_;
         };
         const bool checked = !s_.specials.empty();
         const int nx = shape_.nx, ny = shape_.ny, nz = shape_.nz;
