@@ -1239,7 +1239,6 @@ private:
         const bool timed = flags_[t] != 0, output = t == only_frame_ || only_frame_ < 0;
         const float* lo = timed ? &s_.frames[std::size_t(to_.lo[t]) * n_] : nullptr;
         const float* hi = timed && to_.hi[t] >= 0 ? &s_.frames[std::size_t(to_.hi[t]) * n_] : nullptr;
-        auto time_prediction = [&](std::size_t j) { return lo ? (hi ? 0.5f * (lo[j] + hi[j]) : lo[j]) : 0.0f; };
         float* d = referenced_[t] ? &s_.frames[std::size_t(t) * n_] : timed ? s_.details.data() : nullptr;
         if (d) {
             auto fill = [&](auto prediction) {  // one loop per kind of time prediction
@@ -1247,6 +1246,8 @@ private:
                     for (std::size_t j = 0; j < n_; ++j) d[j] = prediction(j) + float(ci[j]) * twoe_;
                 else
                     for (std::size_t j = 0; j < n_; ++j) d[j] = prediction(j);
+                for (const SpecialValue& v : s_.specials)  // an exact value's detail is its time prediction
+                    d[v.index] = prediction(v.index) + (v.is_bin ? float(int(v.bin)) * twoe_ : 0.0f);
             };
             if (hi)
                 fill([&](std::size_t j) { return 0.5f * (lo[j] + hi[j]); });
@@ -1254,8 +1255,6 @@ private:
                 fill([&](std::size_t j) { return lo[j]; });
             else
                 fill([](std::size_t) { return 0.0f; });
-            for (const SpecialValue& v : s_.specials)  // an exact value's detail is its time prediction
-                d[v.index] = time_prediction(v.index) + (v.is_bin ? float(int(v.bin)) * twoe_ : 0.0f);
         }
         if (!output) return;
         // Straight into `out` where the caller allows it, else brick-local and copied.
