@@ -1,6 +1,7 @@
 #include "loopfield/bake.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <limits>
 #include <map>
@@ -13,19 +14,43 @@
 
 namespace loopfield {
 
+const char* to_string(Overlap overlap) {
+    switch (overlap) {
+        case Overlap::average: return "average";
+        case Overlap::smooth: return "smooth";
+    }
+    return "?";
+}
+
+Overlap parse_overlap(const std::string& name) {
+    for (Overlap o : {Overlap::average, Overlap::smooth})
+        if (name == to_string(o)) return o;
+    throw Error("overlap: '" + name + "' is not one of average, smooth");
+}
+
 const char* to_string(Fill fill) {
     switch (fill) {
         case Fill::zero: return "zero";
         case Fill::simple: return "simple";
         case Fill::nearest: return "nearest";
+        case Fill::blend: return "blend";
     }
     return "?";
 }
 
 Fill parse_fill(const std::string& name) {
-    for (Fill f : {Fill::zero, Fill::simple, Fill::nearest})
+    for (Fill f : {Fill::zero, Fill::simple, Fill::nearest, Fill::blend})
         if (name == to_string(f)) return f;
-    throw Error("fill: '" + name + "' is not one of zero, simple, nearest");
+    throw Error("fill: '" + name + "' is not one of zero, simple, nearest, blend");
+}
+
+BakeOptions BakeOptions::paper() {
+    BakeOptions o;
+    o.overlap = Overlap::average;
+    o.fill = Fill::nearest;
+    o.schedule.seam_blend = 0;
+    o.keep_variance = false;
+    return o;
 }
 
 namespace {
@@ -37,6 +62,45 @@ int validated_block_count(const BakeOptions& o) {
     if (o.blocks < 1) throw Error("blocks: count is " + std::to_string(o.blocks) + ", must be at least 1");
     return o.blocks;
 }
+
+// The smooth phase at a point: the blocks' phases weighted by exp(-d^2 / (2 sigma^2)), d the
+// distance to each block's centre and sigma half a block side. A partition of unity that is
+// smooth everywhere, close to the nearest blocks' phases inside the blocks and a
+// distance-weighted blend of the nearest ones outside. Summed relative to the nearest block,
+// so far from every block the weights do not underflow.
+class SmoothPhase {
+public:
+    SmoothPhase(const std::vector<Block>& blocks, const Schedule& schedule, double sigma)
+        : inv_two_sigma2_(1.0 / (2.0 * sigma * sigma)) {
+        for (std::size_t i = 0; i < blocks.size(); ++i) {
+            centres_.push_back(blocks[i].center);
+            phases_.push_back(double(schedule.phase(int(i))));
+        }
+        d2_.resize(centres_.size());
+    }
+
+    double operator()(const glm::dvec3& p) {
+        double nearest = std::numeric_limits<double>::infinity();
+        for (std::size_t i = 0; i < centres_.size(); ++i) {
+            const glm::dvec3 d = centres_[i] - p;
+            d2_[i] = glm::dot(d, d);
+            nearest = std::min(nearest, d2_[i]);
+        }
+        double sum = 0.0, weighted = 0.0;
+        for (std::size_t i = 0; i < centres_.size(); ++i) {
+            const double w = std::exp((nearest - d2_[i]) * inv_two_sigma2_);
+            sum += w;
+            weighted += w * phases_[i];
+        }
+        return weighted / sum;
+    }
+
+private:
+    double inv_two_sigma2_;
+    std::vector<glm::dvec3> centres_;
+    std::vector<double> phases_;
+    std::vector<double> d2_;  // scratch
+};
 
 }  // namespace
 
@@ -90,13 +154,25 @@ BakePlan::BakePlan(const Grid& grid, const BakeOptions& options)
                 }
     }
 
+    // Voxels that loop at their own, smooth phase: the covered ones with the smooth overlap,
+    // the uncovered ones with the blend fill.
+    const bool smooth_covered = options_.overlap == Overlap::smooth;
+    if (smooth_covered || options_.fill == Fill::blend) {
+        phase_group_ = std::uint32_t(group_blocks_.size());
+        group_blocks_.push_back({});
+        group_zero_.push_back(false);
+    }
+
     // Voxels left in group 0 are covered by no block: the fill decides what they read.
     std::uint32_t zero_group = UINT32_MAX;
     for (int z = 0; z < grid_.dims.z; ++z)
         for (int y = 0; y < grid_.dims.y; ++y)
             for (int x = 0; x < grid_.dims.x; ++x) {
                 std::uint32_t& g = voxel_group_[grid_.index(x, y, z)];
-                if (g != 0) continue;
+                if (g != 0) {
+                    if (smooth_covered) g = phase_group_;
+                    continue;
+                }
                 ++uncovered_;
                 switch (options_.fill) {
                     case Fill::simple: break;  // group 0: the empty set follows the global (simple) recipe
@@ -123,23 +199,45 @@ BakePlan::BakePlan(const Grid& grid, const BakeOptions& options)
                         g = child(0, best);  // the node of the set {best}
                         break;
                     }
+                    case Fill::blend: g = phase_group_; break;
                 }
             }
+
+    if (phase_group_ != UINT32_MAX) {
+        voxel_phase_.assign(voxels, 0.0f);
+        const double sigma = 0.5 * double(options_.block_size) * grid_.voxel_size;
+        detail::parallel_for(std::size_t(grid_.dims.z), options_.threads, [&](std::size_t z0, std::size_t z1) {
+            SmoothPhase phase(blocks_, schedule_, sigma);
+            for (int z = int(z0); z < int(z1); ++z)
+                for (int y = 0; y < grid_.dims.y; ++y)
+                    for (int x = 0; x < grid_.dims.x; ++x) {
+                        const std::size_t v = grid_.index(x, y, z);
+                        if (voxel_group_[v] == phase_group_) voxel_phase_[v] = float(phase(grid_.voxel_center(x, y, z)));
+                    }
+        });
+    }
     group_sizes_.assign(group_blocks_.size(), 0);
     for (std::uint32_t g : voxel_group_) ++group_sizes_[g];
 }
 
 std::vector<FrameWeight> BakePlan::recipe(std::size_t group, long long t) const {
     if (group >= group_blocks_.size()) throw Error("bake plan: group " + std::to_string(group) + " out of range");
+    if (group == phase_group_) throw Error("bake plan: the phase group's voxels each have their own recipe");
     if (group_zero_[group]) return {};
     const std::vector<int>& set = group_blocks_[group];
     if (set.empty()) return schedule_.global_recipe(t);
-    std::map<int, int> count_per_frame;  // ordered: terms come out ascending by frame
-    for (int block : set) ++count_per_frame[schedule_.block_frame(block, t)];
+    // Each block's share (1 / blocks, split by its seam blend) summed per frame. Without a seam
+    // blend the sums are whole counts, so the weights are exactly count / blocks.
+    std::map<int, double> share_per_frame;  // ordered: terms come out ascending by frame
+    for (int block : set) {
+        FrameWeight parts[2];
+        const int count = schedule_.phase_recipe(double(schedule_.phase(block)), t, parts);
+        for (int p = 0; p < count; ++p) share_per_frame[parts[p].frame] += double(parts[p].weight);
+    }
     std::vector<FrameWeight> terms;
-    terms.reserve(count_per_frame.size());
-    for (const auto& [frame, count] : count_per_frame)
-        terms.push_back({frame, count == int(set.size()) ? 1.0f : float(double(count) / double(set.size()))});
+    terms.reserve(share_per_frame.size());
+    for (const auto& [frame, share] : share_per_frame)
+        terms.push_back({frame, share == double(set.size()) ? 1.0f : float(share / double(set.size()))});
     return terms;
 }
 
@@ -149,15 +247,61 @@ std::string BakePlan::summary() const {
     s << to_string(so.kind) << ", K = " << so.loop << ", start " << so.start;
     if (so.kind == ScheduleKind::crossfade) s << ", blend " << so.blend;
     if (so.kind == ScheduleKind::staggered) {
-        s << ", step " << so.step << ", " << blocks_.size() << " blocks of " << options_.block_size << " voxels, fill "
-          << to_string(options_.fill) << "; " << uncovered_ << " of " << grid_.voxel_count()
-          << " voxels covered by no block";
+        s << ", step " << so.step << ", " << blocks_.size() << " blocks of " << options_.block_size << " voxels, overlap "
+          << to_string(options_.overlap) << ", fill " << to_string(options_.fill) << ", seam blend " << so.seam_blend;
+        if (options_.keep_variance) s << " keeping variance";
+        s << "; " << uncovered_ << " of " << grid_.voxel_count() << " voxels covered by no block";
         const auto empty = std::count_if(blocks_.begin(), blocks_.end(), [](const Block& b) { return b.empty(); });
         if (empty) s << ", " << empty << " blocks outside the grid";
     }
     s << "; needs " << required_frames() << " input frames";
     return s.str();
 }
+
+namespace {
+
+// Per voxel, the mean over the input frames the plan reads: the centre about which
+// keep_variance scales blended fluctuations.
+std::vector<glm::vec3> temporal_mean(FrameSource& input, const BakePlan& plan, const BakeControl& control) {
+    const std::size_t voxels = plan.grid().voxel_count();
+    const int first = plan.schedule().options().start, count = plan.schedule().span();
+    std::vector<glm::dvec3> sum(voxels, glm::dvec3(0.0));
+    for (int f = first; f < first + count; ++f) {
+        if (control.cancel && control.cancel->load()) throw Cancelled();
+        const std::shared_ptr<const Frame> frame = input.load(f);
+        validate_frame(plan.grid(), *frame, "input frame " + std::to_string(f));
+        detail::parallel_for(voxels, plan.options().threads, [&](std::size_t v0, std::size_t v1) {
+            for (std::size_t v = v0; v < v1; ++v) sum[v] += glm::dvec3((*frame)[v]);
+        });
+    }
+    std::vector<glm::vec3> mean(voxels);
+    for (std::size_t v = 0; v < voxels; ++v) mean[v] = glm::vec3(sum[v] / double(count));
+    return mean;
+}
+
+// One output voxel from its recipe's input values: the weighted sum, or with keep_variance the
+// mean plus the weighted sum of fluctuations over sqrt(sum of squared weights).
+struct Blender {
+    const glm::vec3* mean;  // null: plain weighted sum
+
+    template <class Term, class Value>
+    glm::vec3 operator()(const Term* terms, int count, std::size_t v, const Value& value) const {
+        glm::vec3 acc(0.0f);
+        if (!mean) {
+            for (int i = 0; i < count; ++i) acc += terms[i].weight * value(terms[i], v);
+            return acc;
+        }
+        if (count == 0) return acc;
+        float w2 = 0.0f;
+        for (int i = 0; i < count; ++i) {
+            acc += terms[i].weight * (value(terms[i], v) - mean[v]);
+            w2 += terms[i].weight * terms[i].weight;
+        }
+        return mean[v] + acc / std::sqrt(w2);
+    }
+};
+
+}  // namespace
 
 void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const BakeControl& control) {
     if (input.grid() != plan.grid())
@@ -169,8 +313,14 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
     if (!sink) throw Error("bake: no frame sink given");
 
     const int K = plan.loop();
+    const Schedule& schedule = plan.schedule();
     const std::size_t voxels = plan.grid().voxel_count();
     const std::vector<std::uint32_t>& voxel_group = plan.voxel_groups();
+    const std::vector<float>& voxel_phase = plan.voxel_phases();
+    const std::uint32_t phase_group = plan.phase_group();
+    const std::vector<glm::vec3> mean =
+        plan.options().keep_variance ? temporal_mean(input, plan, control) : std::vector<glm::vec3>();
+    const Blender blend{mean.empty() ? nullptr : mean.data()};
 
     // Per group, the recipe terms as (slot in `frames`, weight).
     struct Term {
@@ -191,16 +341,26 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
         if (runs.empty() || runs.back().group != voxel_group[v]) runs.push_back({v, v, voxel_group[v]});
         runs.back().end = v + 1;
     }
+    auto phase_recipe = [&](std::size_t v, int t, FrameWeight parts[2]) {
+        return schedule.phase_recipe(double(voxel_phase[v]), t, parts);
+    };
 
     for (int t = 0; t < K; ++t) {
         if (control.cancel && control.cancel->load()) throw Cancelled();
         std::vector<std::vector<FrameWeight>> recipes(plan.group_count());
         std::map<int, std::uint32_t> slot_of_frame;
         for (std::size_t g = 0; g < recipes.size(); ++g) {
-            if (plan.group_size(g) == 0) continue;  // no voxel reads it: load nothing for it
+            if (plan.group_size(g) == 0 || g == phase_group) continue;  // no voxel reads it: load nothing for it
             recipes[g] = plan.recipe(g, t);
             for (const FrameWeight& fw : recipes[g]) slot_of_frame.emplace(fw.frame, 0);
         }
+        if (phase_group < plan.group_count() && plan.group_size(phase_group) > 0)
+            for (std::size_t v = 0; v < voxels; ++v) {
+                if (voxel_group[v] != phase_group) continue;
+                FrameWeight parts[2];
+                const int count = phase_recipe(v, t, parts);
+                for (int p = 0; p < count; ++p) slot_of_frame.emplace(parts[p].frame, 0);
+            }
         // Keep the frames still needed, drop the others, load the new ones.
         for (auto it = loaded.begin(); it != loaded.end();)
             it = slot_of_frame.count(it->first) ? std::next(it) : loaded.erase(it);
@@ -219,20 +379,35 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
             terms[g].clear();
             for (const FrameWeight& fw : recipes[g]) terms[g].push_back({slot_of_frame[fw.frame], fw.weight});
         }
+        const auto slot_value = [&](const Term& term, std::size_t v) { return frames[term.slot][v]; };
+        // A phase voxel reads start + t + jK, j in {0, 1, 2}.
+        const int first_frame = schedule.options().start + t;
+        const glm::vec3* by_wrap[3] = {nullptr, nullptr, nullptr};
+        for (int j = 0; j < 3; ++j) {
+            const auto it = slot_of_frame.find(first_frame + j * K);
+            if (it != slot_of_frame.end()) by_wrap[j] = frames[it->second];
+        }
+        const auto frame_value = [&](const FrameWeight& fw, std::size_t v) {
+            return by_wrap[(fw.frame - first_frame) / K][v];
+        };
 
         detail::parallel_for(runs.size(), plan.options().threads, [&](std::size_t first, std::size_t last) {
             for (std::size_t r = first; r < last; ++r) {
                 const Run& run = runs[r];
+                if (run.group == phase_group) {
+                    for (std::size_t v = run.begin; v < run.end; ++v) {
+                        FrameWeight parts[2];
+                        const int count = phase_recipe(v, t, parts);
+                        out[v] = count == 1 ? frame_value(parts[0], v) : blend(parts, count, v, frame_value);
+                    }
+                    continue;
+                }
                 const std::vector<Term>& ts = terms[run.group];
                 if (ts.size() == 1 && ts[0].weight == 1.0f) {  // the blocks agree: an exact copy
                     std::memcpy(&out[run.begin], frames[ts[0].slot] + run.begin, (run.end - run.begin) * sizeof(glm::vec3));
                     continue;
                 }
-                for (std::size_t v = run.begin; v < run.end; ++v) {
-                    glm::vec3 acc(0.0f);
-                    for (const Term& term : ts) acc += term.weight * frames[term.slot][v];
-                    out[v] = acc;
-                }
+                for (std::size_t v = run.begin; v < run.end; ++v) out[v] = blend(ts.data(), int(ts.size()), v, slot_value);
             }
         });
         sink(t, out);

@@ -36,7 +36,10 @@ std::string bake_provenance_json(const BakePlan& plan, const FrameSource& input,
         j["block_count"] = o.blocks;
         j["block_size"] = o.block_size;
         j["blocks"] = blocks;
+        j["overlap"] = to_string(o.overlap);
         j["fill"] = to_string(o.fill);
+        j["seam_blend"] = s.seam_blend;
+        j["keep_variance"] = o.keep_variance;
         j["uncovered_voxels"] = plan.uncovered_voxels();
     }
     return j.dump();

@@ -41,6 +41,9 @@ Schedule::Schedule(const ScheduleOptions& options, int block_count) : options_(o
             throw Error(s.str());
         }
         if (options_.step * double(block_count) > 1e8) throw Error("schedule: step x blocks is implausibly large");
+        if (options_.seam_blend < 0 || options_.seam_blend > options_.loop)
+            throw Error("schedule: seam blend is " + std::to_string(options_.seam_blend) + " frames, must be in [0, K = " +
+                        std::to_string(options_.loop) + "]");
         phases_.resize(std::size_t(block_count));
         for (int i = 0; i < block_count; ++i) phases_[std::size_t(i)] = int(std::lround(double(i) * options_.step));
     } else {
@@ -58,6 +61,26 @@ int Schedule::block_frame(int block, long long t) const {
     if (options_.kind != ScheduleKind::staggered) return options_.start + int(positive_mod(t, options_.loop));
     const int p = phase(block);
     return options_.start + p + int(positive_mod(t - p, options_.loop));
+}
+
+int Schedule::phase_recipe(double phase, long long t, FrameWeight out[2]) const {
+    const int K = options_.loop;
+    const double wraps = std::floor((double(t) - phase) / double(K));
+    const double local = double(t) - phase - wraps * double(K);  // time since the voxel's last loop instant, [0, K)
+    const int frame = options_.start + int(t - (long long)(wraps) * K);
+    const int B = options_.kind == ScheduleKind::staggered ? options_.seam_blend : 0;
+    const float w = local >= double(B) ? 1.0f : float(local / double(B));
+    if (w == 1.0f) {
+        out[0] = {frame, 1.0f};
+        return 1;
+    }
+    if (w == 0.0f) {
+        out[0] = {frame + K, 1.0f};
+        return 1;
+    }
+    out[0] = {frame, w};
+    out[1] = {frame + K, 1.0f - w};
+    return 2;
 }
 
 std::vector<FrameWeight> Schedule::global_recipe(long long t) const {
@@ -79,7 +102,8 @@ int Schedule::span() const {
     switch (options_.kind) {
         case ScheduleKind::simple: return K;
         case ScheduleKind::crossfade: return K + options_.blend;
-        case ScheduleKind::staggered: return *std::max_element(phases_.begin(), phases_.end()) + K;
+        case ScheduleKind::staggered:
+            return *std::max_element(phases_.begin(), phases_.end()) + K + options_.seam_blend;
     }
     return K;
 }

@@ -1,6 +1,9 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <random>
+
+#include <glm/geometric.hpp>
 
 #include "loopfield/bake.hpp"
 #include "test_util.hpp"
@@ -226,4 +229,116 @@ TEST(Bake, CancelStopsWithCancelled) {
                       {[&](int done, int total) { if (done == total) cancel = true; }, &cancel}),
                  Cancelled);
     EXPECT_EQ(seen, 10);
+}
+
+TEST(Bake, PaperOptionsAreThePapersLoop) {
+    const BakeOptions paper = BakeOptions::paper();
+    EXPECT_EQ(paper.overlap, Overlap::average);
+    EXPECT_EQ(paper.fill, Fill::nearest);
+    EXPECT_EQ(paper.schedule.seam_blend, 0);
+    EXPECT_FALSE(paper.keep_variance);
+    EXPECT_EQ(parse_overlap("smooth"), Overlap::smooth);
+    EXPECT_EQ(parse_fill("blend"), Fill::blend);
+    EXPECT_ERROR_WITH(parse_overlap("max"), "'max' is not one of average, smooth");
+}
+
+TEST(Bake, EveryOptionReturnsAConstantInputUnchanged) {
+    // Blends of identical frames return the frame: the options move the loop instant, never the values.
+    Sequence in;
+    in.grid.dims = {6, 5, 12};
+    in.frames.assign(40, Frame(in.grid.voxel_count(), glm::vec3(0.25f, -1.5f, 3.0f)));
+    for (Overlap overlap : {Overlap::average, Overlap::smooth})
+        for (Fill fill : {Fill::simple, Fill::nearest, Fill::blend})
+            for (int seam_blend : {0, 5})
+                for (bool keep : {false, true}) {
+                    BakeOptions o = staggered_options(10, 8, 3, FlowLine{{{3, 2.5, 0.5}, {3, 2.5, 11.5}}});
+                    o.overlap = overlap;
+                    o.fill = fill;
+                    o.schedule.seam_blend = seam_blend;
+                    o.keep_variance = keep;
+                    const Sequence out = bake_sequence(in, o);
+                    for (const Frame& f : out.frames)
+                        for (const glm::vec3& v : f) {
+                            ASSERT_NEAR(v.x, 0.25f, 1e-6f) << to_string(overlap) << " " << to_string(fill);
+                            ASSERT_NEAR(v.y, -1.5f, 1e-6f);
+                            ASSERT_NEAR(v.z, 3.0f, 1e-6f);
+                        }
+                }
+}
+
+TEST(Bake, SmoothPhasesVarySlowlyAndStayInTheBlocksRange) {
+    // A line up z through a 12 x 12 x 40 grid, 20 blocks of 6 voxels: one phase per 2 voxels.
+    Grid g;
+    g.dims = {12, 12, 40};
+    BakeOptions o = staggered_options(30, 20, 6, FlowLine{{{6, 6, 1}, {6, 6, 39}}});
+    o.overlap = Overlap::smooth;
+    o.fill = Fill::blend;
+    const BakePlan plan(g, o);
+    EXPECT_EQ(plan.group_size(plan.phase_group()), g.voxel_count());
+    const std::vector<float>& phase = plan.voxel_phases();
+    float largest_step = 0.0f;
+    for (int z = 0; z < g.dims.z; ++z)
+        for (int y = 0; y < g.dims.y; ++y)
+            for (int x = 0; x < g.dims.x; ++x) {
+                const float p = phase[g.index(x, y, z)];
+                ASSERT_GE(p, 0.0f);
+                ASSERT_LE(p, 19.0f);
+                if (x + 1 < g.dims.x) largest_step = std::max(largest_step, std::abs(phase[g.index(x + 1, y, z)] - p));
+                if (y + 1 < g.dims.y) largest_step = std::max(largest_step, std::abs(phase[g.index(x, y + 1, z)] - p));
+                if (z + 1 < g.dims.z) largest_step = std::max(largest_step, std::abs(phase[g.index(x, y, z + 1)] - p));
+            }
+    // Along the line the phase rises by 19 over 38 voxels; the smooth field never steps by a whole frame.
+    EXPECT_LT(largest_step, 0.75f);
+    EXPECT_GT(largest_step, 0.3f);
+    // Nearest fill with the average overlap keeps hard boundaries: phase groups are absent.
+    EXPECT_EQ(BakePlan(g, staggered_options(30, 20, 6, FlowLine{{{6, 6, 1}, {6, 6, 39}}})).phase_group(), UINT32_MAX);
+}
+
+TEST(Bake, SmoothLoopIsPeriodicAndCopiesInputAwayFromItsInstant) {
+    // Each output voxel reads start + t + jK; away from its instant (and the seam blend) it is an exact copy.
+    const Sequence in = tagged_sequence({4, 4, 16}, 40);
+    BakeOptions o = staggered_options(12, 8, 4, FlowLine{{{2, 2, 1}, {2, 2, 15}}});
+    o.overlap = Overlap::smooth;
+    o.fill = Fill::blend;
+    o.schedule.seam_blend = 3;
+    const BakePlan plan(in.grid, o);
+    const Sequence out = bake_sequence(in, o);
+    ASSERT_EQ(out.frame_count(), 12);
+    for (int t = 0; t < 12; ++t)
+        for (std::size_t v = 0; v < in.grid.voxel_count(); ++v) {
+            FrameWeight parts[2];
+            const int n = plan.schedule().phase_recipe(plan.voxel_phases()[v], t, parts);
+            glm::vec3 expect(0.0f);
+            for (int i = 0; i < n; ++i) expect += parts[i].weight * in.frames[std::size_t(parts[i].frame)][v];
+            if (n == 1) ASSERT_EQ(out.frames[t][v], in.frames[std::size_t(parts[0].frame)][v]);
+            else ASSERT_EQ(out.frames[t][v], expect);
+            // The frame read is start + t modulo K.
+            ASSERT_EQ((parts[0].frame - t) % 12, 0);
+        }
+}
+
+TEST(Bake, KeepVarianceRestoresTheEnergyOfBlendedNoise) {
+    // Independent noise frames: a plain 50/50 blend halves the fluctuation's energy, keep_variance does not.
+    Sequence in;
+    in.grid.dims = {16, 16, 16};
+    std::mt19937 rng(3);
+    std::normal_distribution<float> noise(0.0f, 1.0f);
+    for (int f = 0; f < 24; ++f) {
+        Frame frame(in.grid.voxel_count());
+        for (glm::vec3& v : frame) v = glm::vec3(noise(rng), noise(rng), noise(rng));
+        in.frames.push_back(frame);
+    }
+    BakeOptions o;
+    o.schedule.kind = ScheduleKind::crossfade;  // seam blend with one phase everywhere
+    o.schedule.loop = 12;
+    o.schedule.blend = 12;
+    auto energy_at = [&](bool keep, int t) {
+        o.keep_variance = keep;
+        const Sequence out = bake_sequence(in, o);
+        double e = 0.0;
+        for (const glm::vec3& v : out.frames[std::size_t(t)]) e += double(glm::dot(v, v));
+        return e / double(in.grid.voxel_count());
+    };
+    EXPECT_NEAR(energy_at(false, 6), 1.5, 0.1);  // 3 components x (0.5^2 + 0.5^2)
+    EXPECT_NEAR(energy_at(true, 6), 3.0, 0.2);
 }

@@ -127,3 +127,64 @@ TEST(Schedule, RefusesBadOptions) {
     EXPECT_ERROR_WITH(parse_schedule_kind("bounce"), "'bounce' is not one of");
     EXPECT_ERROR_WITH(Schedule(staggered(5), 3).phase(3), "block 3 out of range");
 }
+
+TEST(Schedule, PhaseRecipeOfABlockPhaseIsItsFrame) {
+    ScheduleOptions o;
+    o.loop = 7;
+    o.start = 3;
+    o.step = 1.0;
+    const Schedule s(o, 5);
+    for (int b = 0; b < 5; ++b)
+        for (long long t = -9; t < 20; ++t) {
+            FrameWeight parts[2];
+            ASSERT_EQ(s.phase_recipe(double(s.phase(b)), t, parts), 1);
+            EXPECT_EQ(parts[0].frame, s.block_frame(b, t)) << b << " " << t;
+            EXPECT_EQ(parts[0].weight, 1.0f);
+        }
+}
+
+TEST(Schedule, SeamBlendPassesFromFrameFToFMinusKOverBFrames) {
+    ScheduleOptions o;
+    o.loop = 10;
+    o.start = 2;
+    o.seam_blend = 4;
+    const Schedule s(o, 3);
+    EXPECT_EQ(s.span(), 2 + 10 + 4);  // max phase 2 + K + B
+    // A voxel whose loop instant is 2: just before it reads start + 2 + K - 1 = 13, at the instant
+    // the frame K later than the one it starts on (continuing), then blends towards 4, 5, ... .
+    const double phase = 2.0;
+    auto at = [&](long long t) {
+        FrameWeight parts[2];
+        const int n = s.phase_recipe(phase, t, parts);
+        return std::vector<FrameWeight>(parts, parts + n);
+    };
+    EXPECT_EQ(at(1), (std::vector<FrameWeight>{{13, 1.0f}}));
+    EXPECT_EQ(at(2), (std::vector<FrameWeight>{{14, 1.0f}}));
+    EXPECT_EQ(at(3), (std::vector<FrameWeight>{{5, 0.25f}, {15, 0.75f}}));
+    EXPECT_EQ(at(4), (std::vector<FrameWeight>{{6, 0.5f}, {16, 0.5f}}));
+    EXPECT_EQ(at(5), (std::vector<FrameWeight>{{7, 0.75f}, {17, 0.25f}}));
+    EXPECT_EQ(at(6), (std::vector<FrameWeight>{{8, 1.0f}}));
+    EXPECT_EQ(at(11), at(1));  // periodic
+    // Every frame read lies inside the span, for real phases too.
+    for (double p : {0.0, 0.3, 1.7, 2.0})
+        for (long long t = 0; t < 10; ++t) {
+            FrameWeight parts[2];
+            const int n = s.phase_recipe(p, t, parts);
+            float sum = 0.0f;
+            for (int i = 0; i < n; ++i) {
+                EXPECT_GE(parts[i].frame, o.start);
+                EXPECT_LT(parts[i].frame, s.required_frames());
+                sum += parts[i].weight;
+            }
+            EXPECT_FLOAT_EQ(sum, 1.0f);
+        }
+}
+
+TEST(Schedule, RefusesASeamBlendLongerThanTheLoop) {
+    ScheduleOptions o;
+    o.loop = 10;
+    o.seam_blend = 11;
+    EXPECT_ERROR_WITH(Schedule(o, 3), "seam blend is 11 frames, must be in [0, K = 10]");
+    o.seam_blend = -1;
+    EXPECT_ERROR_WITH(Schedule(o, 3), "seam blend is -1");
+}

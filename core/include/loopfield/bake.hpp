@@ -14,13 +14,22 @@
 
 namespace loopfield {
 
+/// How the blocks' schedules combine where blocks overlap (staggered only).
+enum class Overlap {
+    average,  // the paper: the plain average of the input frames the covering blocks read
+    smooth,   // each voxel loops at its own instant, a smooth blend of the nearby blocks' phases
+              // (weights falling off from each block's centre over half a block side)
+};
+const char* to_string(Overlap overlap);
+Overlap parse_overlap(const std::string& name);
+
 /// What voxels that no block covers read (staggered only).
 enum class Fill {
     zero,     // zero velocity, as the paper literally leaves them
     simple,   // the simple loop: the whole uncovered region jumps at K-1 -> 0
-    nearest,  // the schedule of the block whose centre is nearest (ties: lower index) — the default:
-              // uncovered voxels keep the flow and loop in step with the blocks next to them, so the
-              // field has no holes and no second, global seam
+    nearest,  // the schedule of the block whose centre is nearest (ties: lower index)
+    blend,    // the smooth phase of `Overlap::smooth` continued outward: the nearest blocks' phases,
+              // weighted by distance, so the loop instant varies smoothly across the whole grid
 };
 const char* to_string(Fill fill);
 Fill parse_fill(const std::string& name);
@@ -30,8 +39,17 @@ struct BakeOptions {
     FlowLine flowline;      // staggered only
     int blocks = 50;        // n, points along the flow line (staggered only)
     int block_size = 16;    // b, block side in voxels (staggered only)
+    Overlap overlap = Overlap::average;
     Fill fill = Fill::nearest;
+    /// Where output voxels blend input frames (overlaps, seam blends), keep the fluctuation's
+    /// energy: about the voxel's temporal mean over the frames read, the blend of fluctuations
+    /// is divided by sqrt(sum of squared weights), which restores the variance of a blend of
+    /// uncorrelated frames (and over-amplifies correlated ones by as much).
+    bool keep_variance = false;
     int threads = 0;        // 0: all hardware threads; results are bit-identical for any count
+
+    /// The paper's loop exactly: plain overlap average, nearest fill, no seam blend.
+    static BakeOptions paper();
 };
 
 /// Everything the bake decides before reading a frame. Blocks overlap, so each voxel
@@ -57,9 +75,14 @@ public:
     std::size_t group_size(std::size_t group) const { return group_sizes_.at(group); }
     /// Cover group of each voxel (x fastest).
     const std::vector<std::uint32_t>& voxel_groups() const { return voxel_group_; }
+    /// The group of voxels that loop at their own phase (smooth overlap, blend fill); no group
+    /// has this id when there are none.
+    std::uint32_t phase_group() const { return phase_group_; }
+    /// Each voxel's loop instant in frames (real; meaningful for voxels of phase_group()).
+    const std::vector<float>& voxel_phases() const { return voxel_phase_; }
     /// The input frames and weights group g reads at output frame t, ascending by frame;
     /// blocks reading the same frame merge into one term, so a voxel whose blocks agree
-    /// is an exact copy of its input.
+    /// is an exact copy of its input. Not for phase_group() (see voxel_phases()).
     std::vector<FrameWeight> recipe(std::size_t group, long long t) const;
 
     /// "staggered, K = 60, start 0, 50 blocks of 16 voxels, fill nearest; needs 109 input frames; ..."
@@ -76,6 +99,8 @@ private:
     std::vector<std::vector<int>> group_blocks_;
     std::vector<bool> group_zero_;
     std::vector<std::size_t> group_sizes_;
+    std::uint32_t phase_group_ = UINT32_MAX;
+    std::vector<float> voxel_phase_;
     std::size_t uncovered_ = 0;
 };
 

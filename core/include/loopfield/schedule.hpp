@@ -22,6 +22,8 @@ struct ScheduleOptions {
     int start = 0;      // first input frame used
     int blend = 0;      // crossfade length B in [1, K]; 0 picks K / 2
     double step = 1.0;  // staggered phase step: phase_i = round(i * step), >= 0
+    int seam_blend = 0; // staggered: each voxel passes from frame f to f - K over this many frames
+                        // around its own loop instant instead of in one step; 0 is the paper's jump
 };
 
 /// One term of an output voxel: weight * input frame.
@@ -47,12 +49,20 @@ public:
     /// Input frame block `block` reads at output frame t (any integer; periodic in K):
     /// start + phase_i + ((t - phase_i) mod K), the mod taken non-negative.
     int block_frame(int block, long long t) const;
+    /// The recipe at output frame t of a voxel whose loop instant is `phase` (real, in
+    /// [0, K)): it reads start + t + jK, the j that puts the frame in [start + phase,
+    /// start + phase + K), so an integer phase gives block_frame(). Within seam_blend
+    /// frames after the instant it blends that frame (weight w = local time / B) with
+    /// the one K later (1 - w), which continues the frames read just before the instant.
+    /// One or two terms, ascending by frame, weights summing to 1.
+    /// Writes the terms to `out` and returns their count (no allocation: called per voxel).
+    int phase_recipe(double phase, long long t, FrameWeight out[2]) const;
     /// The whole-field recipe of `simple` and `crossfade` at output frame t: the input
     /// frames and weights (summing to 1), ascending by frame. For `staggered` this is
     /// the simple loop's recipe (used by the `simple` fill of uncovered voxels).
     std::vector<FrameWeight> global_recipe(long long t) const;
 
-    /// Input frames the plan reads, counted from `start`: max phase + K for
+    /// Input frames the plan reads, counted from `start`: max phase + K + seam blend for
     /// staggered (n + K - 1 for the paper's step 1), K + B for crossfade, K for simple.
     int span() const;
     /// Frames the input sequence must have: start + span().
