@@ -104,8 +104,23 @@ private:
 
 }  // namespace
 
-BakePlan::BakePlan(const Grid& grid, const BakeOptions& options)
-    : grid_(grid), options_(options), schedule_(options.schedule, validated_block_count(options)) {
+BakeOptions fit_to_input(BakeOptions o, int input_frames) {
+    ScheduleOptions& s = o.schedule;
+    if (o.schedule.kind != ScheduleKind::staggered || s.step != ScheduleOptions::fit_step) return o;
+    if (input_frames <= 0) throw Error("bake plan: the step that fits the input needs the input's frame count");
+    const int spare = input_frames - s.start - s.loop - s.seam_blend;
+    if (spare < 0)
+        throw Error("bake plan: the input has " + std::to_string(input_frames) + " frames; from start " +
+                    std::to_string(s.start) + " a loop of K = " + std::to_string(s.loop) + " with a seam blend of " +
+                    std::to_string(s.seam_blend) + " needs at least " + std::to_string(s.start + s.loop + s.seam_blend));
+    s.step = o.blocks > 1 ? std::min(1.0, double(spare) / double(o.blocks - 1)) : 1.0;
+    return o;
+}
+
+BakePlan::BakePlan(const Grid& grid, const BakeOptions& options, int input_frames)
+    : grid_(grid),
+      options_(fit_to_input(options, input_frames)),
+      schedule_(options_.schedule, validated_block_count(options_)) {
     grid_.validate();
     if (options_.threads < 0) throw Error("bake: thread count is negative");
     const std::size_t voxels = grid_.voxel_count();
@@ -429,7 +444,7 @@ Sequence bake_sequence(FrameSource& input, const BakePlan& plan, const BakeContr
 Sequence bake_sequence(const Sequence& input, const BakeOptions& options, const BakeControl& control) {
     input.grid.validate();
     SequenceSource source(input);
-    return bake_sequence(source, BakePlan(input.grid, options), control);
+    return bake_sequence(source, BakePlan(input.grid, options, input.frame_count()), control);
 }
 
 }  // namespace loopfield

@@ -35,6 +35,8 @@ Schedule::Schedule(const ScheduleOptions& options, int block_count) : options_(o
     }
     if (options_.kind == ScheduleKind::staggered) {
         if (block_count < 1) throw Error("schedule: staggered needs at least one block");
+        if (options_.step == ScheduleOptions::fit_step)
+            throw Error("schedule: the step that fits the input needs the input's frame count (plan the bake with it)");
         if (!(std::isfinite(options_.step) && options_.step >= 0.0)) {
             std::ostringstream s;
             s << "schedule: step is " << options_.step << ", must be finite and >= 0";

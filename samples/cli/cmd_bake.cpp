@@ -34,11 +34,28 @@ FlowLine parse_flowline(const std::string& text) {
     return line;
 }
 
+// "fit" or a number >= 0.
+double parse_step(const std::string& text) {
+    if (text == "fit") return ScheduleOptions::fit_step;
+    std::size_t used = 0;
+    double step = -1.0;
+    try {
+        step = std::stod(text, &used);
+    } catch (const std::exception&) {
+        used = 0;
+    }
+    if (used != text.size() || !(step >= 0.0))
+        throw Error("--step: '" + text + "' is not 'fit' or a number >= 0");
+    return step;
+}
+
 struct BakeArgs {
     InputOptions input;
     std::string out;
     std::string schedule = "staggered";
-    std::string fill = "nearest";
+    std::string overlap = to_string(BakeOptions{}.overlap);
+    std::string fill = to_string(BakeOptions{}.fill);
+    std::string step = "fit";
     std::string flowline;
     std::string flowline_file;
     std::string flowline_node;
@@ -66,7 +83,9 @@ EncodeOptions encode_options(const BakeArgs& a) {
 void run_bake(const BakeArgs& a) {
     BakeOptions options = a.options;
     options.schedule.kind = parse_schedule_kind(a.schedule);
+    options.overlap = parse_overlap(a.overlap);
     options.fill = parse_fill(a.fill);
+    options.schedule.step = parse_step(a.step);
     if (options.schedule.kind == ScheduleKind::staggered) {
         if (!a.flowline.empty() && !a.flowline_file.empty())
             throw Error("bake: give --flowline or --flowline-file, not both");
@@ -87,7 +106,7 @@ void run_bake(const BakeArgs& a) {
     const std::unique_ptr<FrameSource> source = open_input(a.input);
     if (options.schedule.kind == ScheduleKind::staggered && a.flowline == "auto") {
         // From the frames the plan will read (as many as the input has, if it is short: the plan says so).
-        const int span = Schedule(options.schedule, options.blocks).span();
+        const int span = Schedule(fit_to_input(options, source->frame_count()).schedule, options.blocks).span();
         const int first = std::min(options.schedule.start, source->frame_count() - 1);
         const AutoFlowLine picked =
             pick_flowline(*source, first, std::min(span, source->frame_count() - first), options.blocks);
@@ -99,7 +118,7 @@ void run_bake(const BakeArgs& a) {
                     picked.line.points.front().z, picked.line.points.back().x, picked.line.points.back().y,
                     picked.line.points.back().z, options.block_size, 100.0 * picked.energy_covered);
     }
-    const BakePlan plan(source->grid(), options);
+    const BakePlan plan(source->grid(), options, source->frame_count());
     std::printf("input   %s: %d frames, %s\n", a.input.path.c_str(), source->frame_count(),
                 describe(source->grid()).c_str());
     std::printf("plan    %s\n", plan.summary().c_str());
@@ -134,12 +153,23 @@ void add_bake_command(CLI::App& app) {
     cmd->add_option("--start", s.start, "First input frame used")->capture_default_str();
     cmd->add_option("--schedule", args->schedule, "simple | crossfade | staggered")->capture_default_str();
     cmd->add_option("--blend", s.blend, "Crossfade length B in frames (default K/2)");
-    cmd->add_option("--step", s.step, "Staggered phase step per block")->capture_default_str();
+    cmd->add_option("--step", args->step,
+                    "Staggered phase step per block, or fit: the largest step <= 1 whose frames the input has")
+        ->capture_default_str();
+    cmd->add_option("--seam-blend", s.seam_blend,
+                    "Frames over which each voxel passes from frame f to f - K at its own loop instant (0: a jump)")
+        ->capture_default_str();
+    cmd->add_option("--overlap", args->overlap,
+                    "Where blocks overlap: average (the paper) | smooth (each voxel's own smooth phase)")
+        ->capture_default_str();
+    cmd->add_flag("--keep-variance,!--no-keep-variance", args->options.keep_variance,
+                  "Blends keep the fluctuation's energy (scaled about the voxel's temporal mean)")
+        ->capture_default_str();
     cmd->add_option("--blocks", args->options.blocks, "Number of blocks n along the flow line")->capture_default_str();
     args->block_size_option = cmd->add_option("--block-size", args->options.block_size,
                                               "Block side b in voxels (with --flowline auto: picked to cover the flow)")
                                   ->capture_default_str();
-    cmd->add_option("--fill", args->fill, "Voxels no block covers: zero | simple | nearest")->capture_default_str();
+    cmd->add_option("--fill", args->fill, "Voxels no block covers: zero | simple | nearest | blend")->capture_default_str();
     cmd->add_option("--flowline", args->flowline,
                     "Flow line, world coordinates: \"x,y,z x,y,z ...\", or auto: up the centre of the flow's kinetic "
                     "energy, layer by layer along z");

@@ -52,13 +52,19 @@ struct BakeOptions {
     static BakeOptions paper();
 };
 
+/// The options with ScheduleOptions::fit_step resolved for an input of `input_frames` frames:
+/// the staircase of n blocks spreads over the frames beyond start + K + seam blend, one frame
+/// per block at most. Throws Error naming the numbers when even K + seam blend do not fit.
+BakeOptions fit_to_input(BakeOptions options, int input_frames);
+
 /// Everything the bake decides before reading a frame. Blocks overlap, so each voxel
 /// belongs to a cover group — the voxels covered by exactly the same set of blocks —
 /// and a group's recipe at frame t is the average over its blocks' input frames.
 class BakePlan {
 public:
-    /// Validates the grid and options; throws Error naming the bad value.
-    BakePlan(const Grid& grid, const BakeOptions& options);
+    /// Validates the grid and options; throws Error naming the bad value. `input_frames`, the
+    /// input's frame count, resolves ScheduleOptions::fit_step (and is needed only for it).
+    BakePlan(const Grid& grid, const BakeOptions& options, int input_frames = 0);
 
     const Grid& grid() const { return grid_; }
     const BakeOptions& options() const { return options_; }

@@ -1,6 +1,7 @@
 // loopfield — which input frame each block reads at each output frame (DESIGN.md steps 5-6).
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -21,7 +22,10 @@ struct ScheduleOptions {
     int loop = 60;      // K, output frames per period, >= 2
     int start = 0;      // first input frame used
     int blend = 0;      // crossfade length B in [1, K]; 0 picks K / 2
-    double step = 1.0;  // staggered phase step: phase_i = round(i * step), >= 0
+    double step = 1.0;  // staggered phase step: phase_i = round(i * step), >= 0, or fit_step
+    /// The largest step <= 1 whose staircase and seam blend fit the input's frames; a BakePlan
+    /// given the input's frame count resolves it.
+    static constexpr double fit_step = -std::numeric_limits<double>::infinity();
     int seam_blend = 0; // staggered: each voxel passes from frame f to f - K over this many frames
                         // around its own loop instant instead of in one step; 0 is the paper's jump
 };
