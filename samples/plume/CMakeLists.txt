@@ -4,9 +4,7 @@ find_package(nlohmann_json REQUIRED)
 
 loopfield_add_library(plume SOURCES
   src/advect.cpp
-  src/multigrid.cpp
   src/plume.cpp
-  src/pressure.cpp
   src/solver.cpp
 )
 target_link_libraries(loopfield_plume

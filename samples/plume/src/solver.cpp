@@ -9,9 +9,9 @@
 #include "advect.hpp"
 #include "field3.hpp"
 #include "loopfield/plume.hpp"
+#include "loopfield/projection.hpp"
 #include "noise.hpp"
 #include "parallel.hpp"
-#include "pressure.hpp"
 
 namespace loopfield {
 namespace plume {
@@ -32,6 +32,13 @@ Stencil stencil(int i, int count) {
     return {lo, hi, float(hi - lo)};
 }
 
+/// Closed side walls and floor, open top.
+PressureBoundaries plume_boundaries() {
+    PressureBoundaries b = PressureBoundaries::all(Boundary::neumann);
+    b[Face::z_max] = Boundary::dirichlet;
+    return b;
+}
+
 // Per-slice partial sums of a frame's statistics, added in slice order.
 struct SliceSums {
     double speed = 0, kinetic = 0, fluctuation = 0, gradient2 = 0, centered_div2 = 0, mac_div2 = 0, smoke = 0;
@@ -46,7 +53,7 @@ struct Solver::Impl {
     glm::ivec3 n;
     double h;
     detail::SliceExecutor exec;
-    detail::PressureSolver pressure;
+    PressureSolver pressure;  // loopfield's core MGPCG, on its own threads
     detail::Advector advector;
     detail::SourceNoise noise;
 
@@ -69,7 +76,7 @@ struct Solver::Impl {
           n(p.dims),
           h(p.voxel_size),
           exec(p.threads),
-          pressure(p.dims, exec),
+          pressure(p.dims, plume_boundaries(), p.threads),
           advector(p.advection, p.dims),
           noise(p.seed, p.noise_scale * double(std::min(p.dims.x, p.dims.y)) * p.voxel_size, p.noise_period),
           velocity(p.dims),
@@ -275,7 +282,7 @@ struct Solver::Impl {
                velocity.w(i, j, k + 1) - velocity.w(i, j, k);
     }
 
-    detail::PressureSolver::Result project() {
+    PressureSolver::Result project() {
         exec.for_each(n.z, [&](int k) {
             for (int j = 0; j < n.y; ++j)
                 for (int i = 0; i < n.x; ++i) rhs[cell(i, j, k)] = -double(outflow(i, j, k));

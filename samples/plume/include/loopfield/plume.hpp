@@ -14,7 +14,9 @@
 //   (buoyancy * T - smoke_weight * density, upward); vorticity confinement; pressure projection by
 //   conjugate gradients preconditioned with one geometric multigrid V-cycle (MGPCG: red-black
 //   Gauss-Seidel, 2 x 2 x 2 coarsening), stopping when ||r||2 <= pcg_tolerance * ||b||2 (r being the
-//   cells' remaining net outflow), warm-started from the previous substep's pressure.
+//   cells' remaining net outflow), warm-started from the previous substep's pressure. The solver is
+//   loopfield's own PressureSolver (loopfield/projection.hpp), with walls on the sides and floor and
+//   the top open.
 // - Deterministic: bit-identical for equal parameters, whatever the thread count (every reduction is
 //   summed per z-slice, then in slice order; the noise is a counter-based hash of the seed).
 #pragma once
