@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 DEBIAN_PACKAGES=(
   build-essential cmake ninja-build pkg-config binutils
   libglm-dev libopenexr-dev openexr libtinygltf-dev nlohmann-json3-dev libstb-dev
-  libzfp-dev libzstd-dev libopenvdb-dev libboost-iostreams-dev libtbb-dev
+  libzfp-dev libzstd-dev libkissfft-dev libopenvdb-dev libboost-iostreams-dev libtbb-dev
   libcli11-dev libgtest-dev pybind11-dev
 )
 BUILD_DIR=${LOOPFIELD_BUILD_DIR:-build}

@@ -13,6 +13,8 @@ namespace loopfield::cli {
 class MetricsTable {
 public:
     void add(std::string name, const LoopMetrics& m) { rows_.emplace_back(std::move(name), m); }
+    /// Two tables, one per list of DESIGN.md "Measuring a loop": how smooth the loop is and what it
+    /// kept, then its own artefacts apart from the input's drift (each loop over input, 1: as the input).
     void print(std::FILE* out = stdout) const {
         std::fprintf(out, "%-24s %8s %8s %8s %8s %8s %8s\n", "", "seam", "peak", "energy", "fluct", "fluct", "diverg");
         std::fprintf(out, "%-24s %8s %8s %8s %8s %8s %8s\n", "", "ratio", "ratio", "kept", "kept", "worst", "ratio");
@@ -20,6 +22,12 @@ public:
             std::fprintf(out, "%-24s %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f\n", name.c_str(), m.seam_ratio,
                          m.voxel_peak_ratio, m.energy_retention, m.fluctuation_retention, m.fluctuation_retention_worst,
                          m.divergence_ratio);
+        std::fprintf(out, "\n%-24s %8s %8s %8s %8s %8s\n", "artefacts, over input", "seam", "step", "detail", "high-k",
+                     "diverg");
+        std::fprintf(out, "%-24s %8s %8s %8s %8s %8s\n", "", "excess", "promin", "", "energy", "ratio");
+        for (const auto& [name, m] : rows_)
+            std::fprintf(out, "%-24s %8.3f %8.3f %8.3f %8.3f %8.3f\n", name.c_str(), m.seam_excess, m.step_prominence,
+                         m.detail, m.high_k, m.divergence_ratio);
     }
 
 private:

@@ -1,4 +1,6 @@
 #include <cmath>
+#include <cstdint>
+#include <random>
 
 #include "loopfield/metrics.hpp"
 #include "test_util.hpp"
@@ -12,6 +14,49 @@ Sequence uniform_sequence(glm::ivec3 dims, const std::vector<glm::vec3>& per_fra
     for (const glm::vec3& v : per_frame) s.frames.emplace_back(s.grid.voxel_count(), v);
     return s;
 }
+
+// White noise, uniform in [-1, 1) per component, from mt19937's raw output (the same on every platform).
+Sequence noise_sequence(glm::ivec3 dims, int frames, std::uint32_t seed) {
+    std::mt19937 random(seed);
+    auto uniform = [&] { return float(double(random()) / 2147483648.0 - 1.0); };
+    Sequence s;
+    s.grid.dims = dims;
+    for (int f = 0; f < frames; ++f) {
+        Frame frame(s.grid.voxel_count());
+        for (glm::vec3& v : frame) {
+            v.x = uniform();
+            v.y = uniform();
+            v.z = uniform();
+        }
+        s.frames.push_back(std::move(frame));
+    }
+    return s;
+}
+
+// Frames from a function of the voxel (x, y, z) and the frame index.
+template <class F>
+Sequence function_sequence(glm::ivec3 dims, int frames, const F& velocity) {
+    Sequence s;
+    s.grid.dims = dims;
+    for (int t = 0; t < frames; ++t) {
+        Frame frame(s.grid.voxel_count());
+        for (int z = 0; z < dims.z; ++z)
+            for (int y = 0; y < dims.y; ++y)
+                for (int x = 0; x < dims.x; ++x) frame[s.grid.index(x, y, z)] = velocity(x, y, z, t);
+        s.frames.push_back(std::move(frame));
+    }
+    return s;
+}
+
+void expect_all_second_list_ratios_one(const LoopMetrics& m) {
+    EXPECT_EQ(m.seam_excess, 1.0);
+    EXPECT_EQ(m.step_prominence, 1.0);
+    EXPECT_EQ(m.detail, 1.0);
+    EXPECT_EQ(m.high_k, 1.0);
+    EXPECT_EQ(m.divergence_ratio, 1.0);
+}
+
+constexpr double kPi = 3.14159265358979323846;
 }  // namespace
 
 TEST(Metrics, HandComputedRampAndItsSimpleLoop) {
@@ -32,6 +77,170 @@ TEST(Metrics, HandComputedRampAndItsSimpleLoop) {
     EXPECT_DOUBLE_EQ(m.divergence_ratio, 1.0);  // 0 / 0: uniform fields have none
     const auto steps = step_rms(in.grid, frame_pointers(loop), true);
     EXPECT_EQ(steps, (std::vector<double>{1, 1, 1, 3}));
+
+    // The second list. The input's largest step is 1, the wrap's 3.
+    EXPECT_DOUBLE_EQ(m.input_step_rms_max, 1.0);
+    EXPECT_DOUBLE_EQ(m.seam_excess, 3.0);
+    // Every voxel's steps are {1, 1, 1, 3}: median 1, largest 3. The input's 3 steps are all 1.
+    EXPECT_DOUBLE_EQ(m.step_prominence, 3.0);
+    // The 4 input frames allow a 3-frame sliding mean, about which a ramp has no detail; the loop's
+    // wrap has some: frames {3, 0, 1} and {2, 3, 0} around t = 0 and 3.
+    EXPECT_EQ(m.detail, INFINITY);
+    EXPECT_DOUBLE_EQ(m.high_k, 1.0);  // 0 / 0: uniform fields have only k = 0
+    // The input against itself, as a plain sequence: every ratio of the second list is 1.
+    expect_all_second_list_ratios_one(measure_loop(in.grid, used, used, false));
+}
+
+TEST(Metrics, SeamExcessIsTheWorstStepOverTheInputsWorst) {
+    // Input steps of RMS 1, 2, 1, 4 (vx uniform): the largest is 4.
+    const Sequence in = uniform_sequence({3, 2, 1}, {{0, 0, 0}, {1, 0, 0}, {3, 0, 0}, {4, 0, 0}, {8, 0, 0}});
+    const LoopMetrics self = measure_loop(in.grid, frame_pointers(in), frame_pointers(in), false);
+    EXPECT_EQ(self.seam_excess, 1.0);
+    EXPECT_EQ(self.input_step_rms_max, 4.0);
+    EXPECT_DOUBLE_EQ(self.seam_ratio, 4.0 / 1.5);  // the first list's: over the median step
+    // Taken periodically the sequence wraps from 8 back to 0: a step twice the input's worst.
+    const LoopMetrics wrap = measure_loop(in.grid, frame_pointers(in), frame_pointers(in));
+    EXPECT_EQ(wrap.seam_excess, 2.0);
+    EXPECT_EQ(wrap.worst_step, 4);
+    // A loop of the first three frames wraps by 3: below the input's worst, though above its median.
+    const LoopMetrics short_loop = measure_loop(in.grid, frame_pointers(in, 0, 3), frame_pointers(in));
+    EXPECT_EQ(short_loop.seam_excess, 0.75);
+    EXPECT_EQ(short_loop.seam_ratio, 2.0);
+}
+
+TEST(Metrics, StepProminenceOfOneVoxelThatJumpsOncePerPeriod) {
+    // A smooth loop of K = 8: vx a triangle wave 0 1 2 3 4 3 2 1 (plus x), so every step of every
+    // voxel is 1, the wrap 1 -> 0 included. The jumping voxels also ramp vy = t, which wraps by
+    // 7 - 0: their steps are sqrt(2) seven times and sqrt(1 + 49) once, a prominence of
+    // sqrt(50 / 2) = 5. The input is the same smooth flow without the wrap (vy keeps rising):
+    // every step of every voxel equals its others, a prominence of 1 in every window.
+    const int K = 8;
+    auto triangle = [](int t) { return float(std::min(t % 8, 8 - t % 8)); };
+    auto make = [&](glm::ivec3 dims, int frames, int jumpers, bool wrap, bool half_still) {
+        return function_sequence(dims, frames, [&](int x, int y, int z, int t) {
+            const int v = x + dims.x * (y + dims.y * z);
+            if (half_still && z >= dims.z / 2) return glm::vec3(float(x), 0, 0);  // never moves
+            const bool jumper = v < jumpers;
+            return glm::vec3(triangle(t) + float(x), jumper ? float(wrap ? t % K : t) : 0.0f, 0.0f);
+        });
+    };
+    {
+        // 64 voxels: the 99th percentile is the largest, the one jumping voxel's.
+        const glm::ivec3 dims{4, 4, 4};
+        const Sequence loop = make(dims, K, 1, true, false), in = make(dims, 2 * K + 1, 1, false, false);
+        const LoopMetrics m = measure_loop(loop.grid, frame_pointers(loop), frame_pointers(in));
+        EXPECT_DOUBLE_EQ(m.step_prominence, 5.0);
+        EXPECT_EQ(measure_loop(in.grid, frame_pointers(in), frame_pointers(in), false).step_prominence, 1.0);
+        // Without its jump the loop is as even as the input.
+        const Sequence smooth = make(dims, K, 0, true, false);
+        EXPECT_EQ(measure_loop(loop.grid, frame_pointers(smooth), frame_pointers(in)).step_prominence, 1.0);
+    }
+    {
+        // 1000 voxels, the upper half still (median step 0: not moving, left out). Of the 500 that
+        // move, the 99th percentile is the 495th smallest prominence: 5 with 10 jumpers (6 would
+        // do), 1 with 4. Counting the still voxels it would be the 990th of 1000: 1 either way.
+        const glm::ivec3 dims{10, 10, 10};
+        const Sequence in = make(dims, 2 * K + 1, 10, false, true);
+        const Sequence ten = make(dims, K, 10, true, true), four = make(dims, K, 4, true, true);
+        EXPECT_DOUBLE_EQ(measure_loop(in.grid, frame_pointers(ten), frame_pointers(in)).step_prominence, 5.0);
+        EXPECT_EQ(measure_loop(in.grid, frame_pointers(four), frame_pointers(in)).step_prominence, 1.0);
+    }
+}
+
+TEST(Metrics, DetailOfAnAlternationIsExact) {
+    // vx = a (-1)^t: the mean of 9 frames around t is a (-1)^t / 9, the fluctuation 8/9 of it.
+    // A loop of K = 10 (even, so the alternation runs on through the wrap) with twice the
+    // amplitude has 4 times the detail; one of the input's own frames repeated has none.
+    auto alternation = [](float a) { return [a](int, int, int, int t) { return glm::vec3(t % 2 ? -a : a, 0, 0); }; };
+    const glm::ivec3 dims{3, 2, 2};
+    const Sequence in = function_sequence(dims, 20, alternation(1.0f));
+    const Sequence loop = function_sequence(dims, 10, alternation(2.0f));
+    EXPECT_DOUBLE_EQ(measure_loop(in.grid, frame_pointers(loop), frame_pointers(in)).detail, 4.0);
+    const Sequence still = uniform_sequence(dims, std::vector<glm::vec3>(10, glm::vec3(1, 0, 0)));
+    EXPECT_EQ(measure_loop(in.grid, frame_pointers(still), frame_pointers(in)).detail, 0.0);
+    EXPECT_EQ(measure_loop(in.grid, frame_pointers(in), frame_pointers(in), false).detail, 1.0);
+}
+
+TEST(Metrics, DetailOfWhiteNoise) {
+    // Stationary white noise: 1 against itself exactly, about 1 against another realisation (the
+    // fluctuation about a 9-frame mean is 8/9 of the variance on either side). 49152 voxel
+    // components over 24 frames: the sampling error of the ratio is about 0.3 %.
+    const glm::ivec3 dims{16, 16, 16};
+    const Sequence in = noise_sequence(dims, 40, 1);
+    const LoopMetrics self = measure_loop(in.grid, frame_pointers(in), frame_pointers(in), false);
+    expect_all_second_list_ratios_one(self);
+    const Sequence other = noise_sequence(dims, 24, 2);
+    const LoopMetrics m = measure_loop(in.grid, frame_pointers(other), frame_pointers(in));
+    EXPECT_NEAR(m.detail, 1.0, 0.015);
+    EXPECT_NEAR(m.high_k, 1.0, 0.015);  // white in space too: the same share above 0.25 cycles per voxel
+    // Each loop frame the mean of k independent noise frames: variance, and so detail, 1/k.
+    for (int k : {2, 4}) {
+        const Sequence parts = noise_sequence(dims, 24 * k, std::uint32_t(10 + k));
+        Sequence averaged;
+        averaged.grid = in.grid;
+        for (int t = 0; t < 24; ++t) {
+            Frame f(in.grid.voxel_count(), glm::vec3(0.0f));
+            for (int j = 0; j < k; ++j)
+                for (std::size_t v = 0; v < f.size(); ++v) f[v] += parts.frames[std::size_t(k * t + j)][v] / float(k);
+            averaged.frames.push_back(std::move(f));
+        }
+        const LoopMetrics a = measure_loop(in.grid, frame_pointers(averaged), frame_pointers(in));
+        EXPECT_NEAR(a.detail, 1.0 / k, 0.015 / k) << "k = " << k;
+        EXPECT_NEAR(a.high_k, 1.0 / k, 0.015 / k) << "k = " << k;
+    }
+}
+
+TEST(Metrics, HighKCountsModesAboveAQuarterCyclePerVoxel) {
+    // On 8 x 8 voxels (z of one voxel), cos(2 pi n x / 8) has |k| = n / 8 and mean square 1/2.
+    auto wave = [](int n, int x) { return float(std::cos(2.0 * kPi * n * x / 8.0)); };
+    const glm::ivec3 dims{8, 8, 1};
+    // Input: n = 1 (below) and n = 3 (|k| = 0.375, above): high-k energy 1/2.
+    const Sequence in = function_sequence(dims, 2, [&](int x, int, int, int) { return glm::vec3(wave(1, x) + wave(3, x), 0, 0); });
+    // Loop: n = 3 at twice the amplitude (2); n = 2 exactly at |k| = 0.25, not above (0); and a
+    // diagonal mode of k = (0.25, 0.25), |k| = 0.354, above (1/2): 2.5 in all, 5 times the input's.
+    const Sequence loop = function_sequence(dims, 2, [&](int x, int y, int, int) {
+        return glm::vec3(wave(1, x) + 2.0f * wave(3, x) + wave(2, x), 0, float(std::cos(2.0 * kPi * (2 * x + 2 * y) / 8.0)));
+    });
+    EXPECT_NEAR(measure_loop(in.grid, frame_pointers(loop), frame_pointers(in)).high_k, 5.0, 1e-5);
+    // Odd sizes: on 5 x 3 voxels cos(2 pi 2 x / 5) (|k| = 0.4) counts, cos(2 pi y / 3) (0.333)
+    // too, cos(2 pi x / 5) (0.2) does not.
+    const glm::ivec3 odd{5, 3, 1};
+    auto odd_wave = [](double k, int i) { return float(std::cos(2.0 * kPi * k * i)); };
+    const Sequence odd_in = function_sequence(odd, 2, [&](int x, int, int, int) { return glm::vec3(odd_wave(0.4, x), 0, 0); });
+    const Sequence odd_loop = function_sequence(odd, 2, [&](int x, int y, int, int) {
+        return glm::vec3(odd_wave(0.4, x) + odd_wave(0.2, x), odd_wave(1.0 / 3.0, y), 0);
+    });
+    EXPECT_NEAR(measure_loop(odd_in.grid, frame_pointers(odd_loop), frame_pointers(odd_in)).high_k, 2.0, 1e-5);
+}
+
+TEST(Metrics, HighKOfAPhaseBoundary) {
+    // A smooth flow, no noise: waves along x and y travelling with period 32 frames, one of them
+    // above 0.25 cycles per voxel so that the input has high-k energy of its own.
+    const glm::ivec3 dims{16, 16, 8};
+    auto flow = [](int x, int y, int, int t) {
+        const double phase = 2.0 * kPi * t / 32.0;
+        return glm::vec3(float(std::sin(2.0 * kPi * x / 16.0 + phase)), float(0.3 * std::sin(2.0 * kPi * 5 * y / 16.0 + phase)),
+                         float(std::cos(2.0 * kPi * y / 16.0 - phase)));
+    };
+    const Sequence in = function_sequence(dims, 64, flow);
+    // Every frame of the input has the same spectrum, so a loop of any of its frames keeps it.
+    const Sequence plain = function_sequence(dims, 16, flow);
+    EXPECT_NEAR(measure_loop(in.grid, frame_pointers(plain), frame_pointers(in)).high_k, 1.0, 1e-4);
+    // Half the grid (x >= 8) 16 frames later: the field changes sign across two planes.
+    const Sequence split =
+        function_sequence(dims, 16, [&](int x, int y, int z, int t) { return flow(x, y, z, x < 8 ? t : t + 16); });
+    EXPECT_GT(measure_loop(in.grid, frame_pointers(split), frame_pointers(in)).high_k, 2.0);
+}
+
+TEST(Metrics, TheSameForAnyThreadCount) {
+    // 30 x 20 x 17 voxels: several voxel blocks; 7 and 12 frames: several FFTs per thread.
+    const Sequence in = noise_sequence({30, 20, 17}, 12, 5), loop = noise_sequence({30, 20, 17}, 7, 6);
+    const LoopMetrics a = measure_loop(in.grid, frame_pointers(loop), frame_pointers(in), true, 1);
+    const LoopMetrics b = measure_loop(in.grid, frame_pointers(loop), frame_pointers(in), true, 3);
+    EXPECT_EQ(a.seam_excess, b.seam_excess);
+    EXPECT_EQ(a.step_prominence, b.step_prominence);
+    EXPECT_EQ(a.detail, b.detail);
+    EXPECT_EQ(a.high_k, b.high_k);
 }
 
 TEST(Metrics, EnergyAndDivergence) {
