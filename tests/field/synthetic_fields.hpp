@@ -5,9 +5,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
+
+#include <glm/geometric.hpp>
 
 #include "loopfield/error.hpp"
 #include "loopfield/grid.hpp"
@@ -133,6 +136,88 @@ inline std::vector<Frame> scaled(const Grid& g, int K, float scale) {
         for (glm::vec3& v : f) v *= scale;
     return frames;
 }
+
+/// A statistically stationary turbulent flow, not periodic in time: a mean upward wind plus
+/// random divergence-free Fourier modes (amplitude perpendicular to the wave vector, energy
+/// ~ k^-5/3) with continuous wavenumbers (wavelengths of 4 to 50 voxels) and continuous
+/// temporal frequencies, advected by the wind. Frames are made on demand, so any length and
+/// size can be measured; the same seed gives the same frames.
+class StationaryTurbulence final : public FrameSource {
+public:
+    StationaryTurbulence(const Grid& grid, int frames, int modes = 96, std::uint32_t seed = 11)
+        : grid_(grid), frames_(frames) {
+        grid_.validate();
+        std::mt19937 rng(seed);
+        std::uniform_real_distribution<double> uni(0.0, 1.0);
+        const double k_min = 1.0 / 50.0, k_max = 1.0 / 4.0;  // cycles per voxel
+        double energy = 0.0;
+        for (int m = 0; m < modes; ++m) {
+            Mode md;
+            const double kmag = k_min * std::pow(k_max / k_min, uni(rng));  // log-uniform
+            const double th = std::acos(2.0 * uni(rng) - 1.0), ph = two_pi * uni(rng);
+            const glm::dvec3 dir(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+            md.k = two_pi * kmag * dir;
+            // A random amplitude direction perpendicular to k: divergence-free.
+            glm::dvec3 a(uni(rng) - 0.5, uni(rng) - 0.5, uni(rng) - 0.5);
+            a -= glm::dot(a, dir) * dir;
+            // Log-uniform sampling already weights modes by 1/k; energy per mode ~ k^-2/3 gives E(k) ~ k^-5/3.
+            md.amp = a / std::max(1e-9, glm::length(a)) * std::pow(kmag / k_min, -1.0 / 3.0);
+            md.omega = two_pi * (0.01 + 0.04 * uni(rng)) * std::pow(kmag / k_min, 2.0 / 3.0) / 3.0;
+            md.phase = two_pi * uni(rng);
+            energy += 0.5 * glm::dot(md.amp, md.amp);
+            modes_.push_back(md);
+        }
+        const double scale = 1.0 / std::sqrt(energy);  // unit RMS speed of the fluctuation
+        for (Mode& md : modes_) md.amp *= scale;
+    }
+
+    const Grid& grid() const override { return grid_; }
+    double fps() const override { return 24.0; }
+    int frame_count() const override { return frames_; }
+
+    std::shared_ptr<const Frame> load(int index) override {
+        if (index < 0 || index >= frames_) throw Error("stationary turbulence: frame " + std::to_string(index) + " out of range");
+        auto frame = std::make_shared<Frame>(grid_.voxel_count(), glm::vec3(0.0f, 0.0f, float(wind_)));
+        const glm::ivec3 n = grid_.dims;
+        std::vector<double> cx(std::size_t(n.x) * 2), cy(std::size_t(n.y) * 2), cz(std::size_t(n.z) * 2);
+        for (const Mode& md : modes_) {
+            // e^{i (k . (x - wind t) + omega t + phase)} factored per axis.
+            const double t = double(index);
+            const double shift = md.phase + md.omega * t - md.k.z * wind_ * t;
+            auto axis = [](std::vector<double>& c, int count, double k, double offset) {
+                for (int i = 0; i < count; ++i) {
+                    c[2 * std::size_t(i)] = std::cos(k * i + offset);
+                    c[2 * std::size_t(i) + 1] = std::sin(k * i + offset);
+                }
+            };
+            axis(cx, n.x, md.k.x, shift);
+            axis(cy, n.y, md.k.y, 0.0);
+            axis(cz, n.z, md.k.z, 0.0);
+            const glm::vec3 amp(md.amp);
+            for (int z = 0; z < n.z; ++z)
+                for (int y = 0; y < n.y; ++y) {
+                    const double yzr = cy[2 * std::size_t(y)] * cz[2 * std::size_t(z)] - cy[2 * std::size_t(y) + 1] * cz[2 * std::size_t(z) + 1];
+                    const double yzi = cy[2 * std::size_t(y)] * cz[2 * std::size_t(z) + 1] + cy[2 * std::size_t(y) + 1] * cz[2 * std::size_t(z)];
+                    glm::vec3* row = frame->data() + grid_.index(0, y, z);
+                    for (int x = 0; x < n.x; ++x) {
+                        const double s = cx[2 * std::size_t(x)] * yzi + cx[2 * std::size_t(x) + 1] * yzr;  // Im(e^{i..})
+                        row[x] += float(s) * amp;
+                    }
+                }
+        }
+        return frame;
+    }
+
+private:
+    struct Mode {
+        glm::dvec3 k, amp;
+        double omega, phase;
+    };
+    Grid grid_;
+    int frames_;
+    double wind_ = 0.25;  // voxels per frame, up z
+    std::vector<Mode> modes_;
+};
 
 /// By name: smooth, turbulent, plume, discontinuous, constant, single, large, small.
 inline std::vector<Frame> make(const std::string& name, const Grid& g, int K) {
