@@ -22,6 +22,11 @@ class Metrics:
     fluctuation_retention_worst: float
     divergence_ratio: float
     input_step_rms_median: float
+    seam_excess: float
+    step_prominence: float
+    detail: float
+    high_k: float
+    input_step_rms_max: float
     def as_dict(self) -> dict: ...
     def __repr__(self) -> str: ...
 
@@ -72,10 +77,14 @@ def bake(
     flowline: Optional[ArrayLike] = None,
     blocks: int = ...,
     block_size: int = ...,
+    overlap: str = ...,
     fill: str = ...,
+    seam_blend: int = ...,
+    keep_variance: bool = ...,
+    project: bool = ...,
     start: int = ...,
     blend: int = ...,
-    step: float = ...,
+    step: Optional[float] = None,
     threads: int = ...,
     origin: Sequence[float] = ...,
     voxel_size: float = ...,
@@ -96,10 +105,14 @@ def bake_frames(
     flowline: Optional[ArrayLike] = None,
     blocks: int = ...,
     block_size: int = ...,
+    overlap: str = ...,
     fill: str = ...,
+    seam_blend: int = ...,
+    keep_variance: bool = ...,
+    project: bool = ...,
     start: int = ...,
     blend: int = ...,
-    step: float = ...,
+    step: Optional[float] = None,
     threads: int = ...,
     origin: Sequence[float] = ...,
     voxel_size: float = ...,

@@ -84,14 +84,27 @@ FlowLine flow_line_double(const py::object& flowline) {
     return line;
 }
 
+// The loop options of bake() and bake_frames(), beyond the schedule's basic ones.
+struct LoopOptions {
+    std::string overlap, fill;
+    int seam_blend;
+    bool keep_variance, project;
+};
+
 BakeOptions bake_options(int loop, const std::string& schedule, const py::object& flowline, int blocks,
-                         int block_size, const std::string& fill, int start, int blend, double step, int threads) {
+                         int block_size, const LoopOptions& l, int start, int blend, const py::object& step,
+                         int threads) {
     BakeOptions o;
     o.schedule.kind = parse_schedule_kind(schedule);
     o.schedule.loop = loop;
     o.schedule.start = start;
     o.schedule.blend = blend;
-    o.schedule.step = step;
+    o.schedule.step = step.is_none() ? ScheduleOptions::fit_step : step.cast<double>();
+    o.schedule.seam_blend = l.seam_blend;
+    o.overlap = parse_overlap(l.overlap);
+    o.keep_variance = l.keep_variance;
+    o.project = l.project;
+    const std::string& fill = l.fill;
     o.flowline = flow_line_double(flowline);
     o.blocks = blocks;
     o.block_size = block_size;
@@ -263,7 +276,9 @@ std::string repr_metrics(const LoopMetrics& m) {
     std::ostringstream s;
     s << "<loopfield.Metrics seam_ratio=" << m.seam_ratio << " worst_step=" << m.worst_step
       << " voxel_peak_ratio=" << m.voxel_peak_ratio << " energy_retention=" << m.energy_retention
-      << " fluctuation_retention=" << m.fluctuation_retention << " divergence_ratio=" << m.divergence_ratio << ">";
+      << " fluctuation_retention=" << m.fluctuation_retention << " divergence_ratio=" << m.divergence_ratio
+      << " seam_excess=" << m.seam_excess << " step_prominence=" << m.step_prominence << " detail=" << m.detail
+      << " high_k=" << m.high_k << ">";
     return s.str();
 }
 
@@ -287,6 +302,7 @@ PYBIND11_MODULE(_loopfield, m) {
     const Grid gd;
     const Sequence qd;
     const SamplerOptions samd;
+    const std::string overlap_default = to_string(bd.overlap);
     const std::string schedule_default = to_string(sd.kind), fill_default = to_string(bd.fill),
                       codec_default = codec_name(ed.codec), border_default = border_name(samd.border);
     const std::vector<double> origin_default{gd.origin.x, gd.origin.y, gd.origin.z};
@@ -295,7 +311,9 @@ PYBIND11_MODULE(_loopfield, m) {
     const py::exception<Error>& error = py::register_exception<Error>(m, "Error", PyExc_ValueError);
     py::register_exception<Cancelled>(m, "Cancelled", error.ptr());
 
-    py::class_<LoopMetrics>(m, "Metrics", "How smooth a loop is, and what it kept (DESIGN.md).")
+    py::class_<LoopMetrics>(m, "Metrics",
+                            "How smooth a loop is, what it kept, and its own artefacts apart from the input's drift "
+                            "(DESIGN.md \"Measuring a loop\").")
         .def_readonly("seam_ratio", &LoopMetrics::seam_ratio)
         .def_readonly("worst_step", &LoopMetrics::worst_step)
         .def_readonly("voxel_peak_ratio", &LoopMetrics::voxel_peak_ratio)
@@ -304,6 +322,11 @@ PYBIND11_MODULE(_loopfield, m) {
         .def_readonly("fluctuation_retention_worst", &LoopMetrics::fluctuation_retention_worst)
         .def_readonly("divergence_ratio", &LoopMetrics::divergence_ratio)
         .def_readonly("input_step_rms_median", &LoopMetrics::input_step_rms_median)
+        .def_readonly("seam_excess", &LoopMetrics::seam_excess)
+        .def_readonly("step_prominence", &LoopMetrics::step_prominence)
+        .def_readonly("detail", &LoopMetrics::detail)
+        .def_readonly("high_k", &LoopMetrics::high_k)
+        .def_readonly("input_step_rms_max", &LoopMetrics::input_step_rms_max)
         .def("as_dict",
              [](const LoopMetrics& x) {
                  py::dict d;
@@ -315,6 +338,11 @@ PYBIND11_MODULE(_loopfield, m) {
                  d["fluctuation_retention_worst"] = x.fluctuation_retention_worst;
                  d["divergence_ratio"] = x.divergence_ratio;
                  d["input_step_rms_median"] = x.input_step_rms_median;
+                 d["seam_excess"] = x.seam_excess;
+                 d["step_prominence"] = x.step_prominence;
+                 d["detail"] = x.detail;
+                 d["high_k"] = x.high_k;
+                 d["input_step_rms_max"] = x.input_step_rms_max;
                  return d;
              })
         .def("__repr__", &repr_metrics);
@@ -366,14 +394,17 @@ PYBIND11_MODULE(_loopfield, m) {
     m.def(
         "bake",
         [](const py::handle& frames, int loop, const std::string& schedule, const py::object& flowline, int blocks,
-           int block_size, const std::string& fill, int start, int blend, double step, int threads,
+           int block_size, const std::string& overlap, const std::string& fill, int seam_blend, bool keep_variance,
+           bool project, int start, int blend, const py::object& step, int threads,
            const std::vector<double>& origin, double voxel_size, double fps, const std::string& codec,
            double tolerance, int brick, int frames_per_group, int zstd_level, const py::object& progress,
            const std::string& border) {
             const FrameArray f = frame_array(frames, "frames", origin, voxel_size);
             bridge::BorrowedSource source = borrowed_source(f, fps);
             const BakePlan plan(f.grid,
-                                bake_options(loop, schedule, flowline, blocks, block_size, fill, start, blend, step, threads));
+                                bake_options(loop, schedule, flowline, blocks, block_size,
+                                             {overlap, fill, seam_blend, keep_variance, project}, start, blend, step, threads),
+                                int(f.array.shape(0)));
             const EncodeOptions e = encode_options(codec, tolerance, brick, frames_per_group, threads, zstd_level);
             const Border b = parse_border(border);
             PyProgress p(progress);
@@ -390,7 +421,9 @@ PYBIND11_MODULE(_loopfield, m) {
         },
         py::arg("frames"), py::kw_only(), py::arg("loop") = sd.loop, py::arg("schedule") = schedule_default,
         py::arg("flowline") = py::none(), py::arg("blocks") = bd.blocks, py::arg("block_size") = bd.block_size,
-        py::arg("fill") = fill_default, py::arg("start") = sd.start, py::arg("blend") = sd.blend, py::arg("step") = sd.step,
+        py::arg("overlap") = overlap_default, py::arg("fill") = fill_default, py::arg("seam_blend") = sd.seam_blend,
+        py::arg("keep_variance") = bd.keep_variance, py::arg("project") = bd.project, py::arg("start") = sd.start,
+        py::arg("blend") = sd.blend, py::arg("step") = py::none(),
         py::arg("threads") = bd.threads, py::arg("origin") = origin_default, py::arg("voxel_size") = gd.voxel_size,
         py::arg("fps") = qd.fps, py::arg("codec") = codec_default, py::arg("tolerance") = ed.tolerance, py::arg("brick") = ed.brick,
         py::arg("frames_per_group") = ed.frames_per_group, py::arg("zstd_level") = ed.zstd_level, py::arg("progress") = py::none(),
@@ -400,12 +433,15 @@ PYBIND11_MODULE(_loopfield, m) {
     m.def(
         "bake_frames",
         [](const py::handle& frames, int loop, const std::string& schedule, const py::object& flowline, int blocks,
-           int block_size, const std::string& fill, int start, int blend, double step, int threads,
+           int block_size, const std::string& overlap, const std::string& fill, int seam_blend, bool keep_variance,
+           bool project, int start, int blend, const py::object& step, int threads,
            const std::vector<double>& origin, double voxel_size, double fps, const py::object& progress) {
             const FrameArray f = frame_array(frames, "frames", origin, voxel_size);
             bridge::BorrowedSource source = borrowed_source(f, fps);
             const BakePlan plan(f.grid,
-                                bake_options(loop, schedule, flowline, blocks, block_size, fill, start, blend, step, threads));
+                                bake_options(loop, schedule, flowline, blocks, block_size,
+                                             {overlap, fill, seam_blend, keep_variance, project}, start, blend, step, threads),
+                                int(f.array.shape(0)));
             const std::size_t floats = 3 * f.grid.voxel_count();
             py::array_t<float> out(std::vector<py::ssize_t>{plan.loop(), f.array.shape(1), f.array.shape(2),
                                                             f.array.shape(3), 3});
@@ -427,7 +463,9 @@ PYBIND11_MODULE(_loopfield, m) {
         },
         py::arg("frames"), py::kw_only(), py::arg("loop") = sd.loop, py::arg("schedule") = schedule_default,
         py::arg("flowline") = py::none(), py::arg("blocks") = bd.blocks, py::arg("block_size") = bd.block_size,
-        py::arg("fill") = fill_default, py::arg("start") = sd.start, py::arg("blend") = sd.blend, py::arg("step") = sd.step,
+        py::arg("overlap") = overlap_default, py::arg("fill") = fill_default, py::arg("seam_blend") = sd.seam_blend,
+        py::arg("keep_variance") = bd.keep_variance, py::arg("project") = bd.project, py::arg("start") = sd.start,
+        py::arg("blend") = sd.blend, py::arg("step") = py::none(),
         py::arg("threads") = bd.threads, py::arg("origin") = origin_default, py::arg("voxel_size") = gd.voxel_size,
         py::arg("fps") = qd.fps, py::arg("progress") = py::none(),
         "Bakes the loop into K dense frames, an array (K, nz, ny, nx, 3) float32 (no compression).");

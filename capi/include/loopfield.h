@@ -183,8 +183,19 @@ typedef enum lf_schedule {
 typedef enum lf_fill {
     LF_FILL_ZERO = 0,    /* uncovered voxels are zero */
     LF_FILL_SIMPLE = 1,  /* uncovered voxels loop simply */
-    LF_FILL_NEAREST = 2  /* uncovered voxels follow the nearest block (the default) */
+    LF_FILL_NEAREST = 2, /* uncovered voxels follow the nearest block (the paper's loop) */
+    LF_FILL_BLEND = 3    /* uncovered voxels continue the smooth phase of the nearest blocks (the default) */
 } lf_fill;
+
+typedef enum lf_overlap {
+    LF_OVERLAP_AVERAGE = 0, /* overlapping blocks' frames are averaged (the paper's loop) */
+    LF_OVERLAP_SMOOTH = 1   /* each voxel loops at a smooth blend of the nearby blocks' phases (the default) */
+} lf_overlap;
+
+/* lf_bake_options.step: the largest step <= 1 whose staircase and seam blend the input has (the default). */
+#define LF_STEP_FIT (-1.0)
+/* lf_bake_options.seam_blend: 2K/3 frames (the default). */
+#define LF_SEAM_BLEND_DEFAULT (-1)
 
 /* Called after each output frame; return nonzero to cancel (the bake then returns
  * LF_ERROR_CANCELLED). Called on the thread that called the bake. */
@@ -196,7 +207,7 @@ typedef struct lf_bake_options {
     int32_t loop;              /* K, output frames per period, >= 2; default 60 */
     int32_t start;             /* first input frame used; default 0 */
     int32_t blend;             /* crossfade length in [1, K]; 0 = K / 2 */
-    double step;               /* staggered phase step per block, >= 0; default 1 */
+    double step;               /* staggered phase step per block, >= 0, or LF_STEP_FIT (the default) */
     const double* flowline;    /* staggered: flowline_count points x, y, z (world); copied during the call */
     int32_t flowline_count;    /* >= 2 for staggered */
     int32_t blocks;            /* n, blocks along the flow line; default 50 */
@@ -205,6 +216,13 @@ typedef struct lf_bake_options {
     int32_t threads;           /* 0 = all hardware threads; results are identical for any count */
     lf_progress_fn progress;   /* optional */
     void* user_data;           /* passed to progress */
+    /* Added after the first release: a caller built with the earlier header passes the earlier
+       size, and these keep the paper's loop for it (average, 0, 0, 0). */
+    int32_t overlap;           /* lf_overlap; default LF_OVERLAP_SMOOTH */
+    int32_t seam_blend;        /* frames over which each voxel passes from frame f to f - K at its own
+                                  loop instant, in [0, K], or LF_SEAM_BLEND_DEFAULT (2K/3) */
+    int32_t keep_variance;     /* nonzero: seam blends keep the fluctuation's energy; default 1 */
+    int32_t project;           /* nonzero: each looped frame made divergence-free; default 0 */
 } lf_bake_options;
 
 /* Fills defaults and sets size. Thread-safe. */
@@ -263,6 +281,9 @@ LF_API lf_result LF_CALL lf_encode(lf_sequence frames, const lf_encode_options* 
 
 /* ----------------------------------------------------------------- metrics */
 
+/* The caller sets `size`; the library fills that many bytes. Two sizes are accepted:
+ * sizeof(lf_metrics), and offsetof(lf_metrics, seam_excess), the struct as first
+ * shipped (up to input_step_rms_median), so older callers keep working. */
 typedef struct lf_metrics {
     uint32_t size;                        /* set by the caller: sizeof(lf_metrics) */
     double seam_ratio;                    /* max_t step RMS over the input's median step RMS (1 = as smooth as the input) */
@@ -273,6 +294,12 @@ typedef struct lf_metrics {
     double fluctuation_retention_worst;   /* the lowest frame's figure */
     double divergence_ratio;              /* RMS divergence of out over the input's */
     double input_step_rms_median;         /* the seam ratio's denominator, velocity units */
+    /* The loop's own artefacts apart from the input's drift; loop over input, 1 = as the input. */
+    double seam_excess;                   /* max_t step RMS over the input's largest step RMS */
+    double step_prominence;               /* p99 over moving voxels of largest / median step, over the input's */
+    double detail;                        /* energy about a 9-frame sliding temporal mean, over the input's */
+    double high_k;                        /* spatial energy at |k| > 0.25 cycles per voxel, over the input's */
+    double input_step_rms_max;            /* the seam excess's denominator, velocity units */
 } lf_metrics;
 
 /* Measures `loop` (its K frames, taken periodically when `periodic` != 0) against

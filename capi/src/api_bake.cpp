@@ -1,4 +1,7 @@
 // loopfield C ABI — bake, encode and measure.
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
 #include <string>
 
 #include "errors.hpp"
@@ -21,7 +24,7 @@ lf_sequence_t& deref(lf_sequence sequence, const char* what) {
 // Option errors are the caller's arguments; errors after this point are the input's.
 BakePlan make_plan(const lf_sequence_t& input, const lf_bake_options& options) {
     try {
-        return BakePlan(input.source->grid(), to_bake_options(options));
+        return BakePlan(input.source->grid(), to_bake_options(options), input.source->frame_count());
     } catch (const Failure&) {
         throw;
     } catch (const Error& e) {
@@ -61,7 +64,7 @@ LF_API lf_result LF_CALL lf_bake_plan(lf_sequence input, const lf_bake_options* 
     LF_ENTRY_BEGIN
     lf_sequence_t& in = deref(input, "input");
     require(out, "out");
-    const BakePlan plan = make_plan(in, read_struct(options, default_bake_options(), "lf_bake_options"));
+    const BakePlan plan = make_plan(in, read_bake_options(options));
     lf_bake_plan_info info{};
     info.loop = plan.loop();
     info.required_frames = plan.required_frames();
@@ -78,7 +81,7 @@ LF_API lf_result LF_CALL lf_bake(lf_sequence input, const lf_bake_options* optio
     require(out, "out");
     *out = nullptr;
     lf_sequence_t& in = deref(input, "input");
-    const lf_bake_options c = read_struct(options, default_bake_options(), "lf_bake_options");
+    const lf_bake_options c = read_bake_options(options);
     const BakePlan plan = make_plan(in, c);
     const EncodeOptions e = make_encode_options(encode);
     BakeProgress progress(c);
@@ -93,7 +96,7 @@ LF_API lf_result LF_CALL lf_bake_to_sequence(lf_sequence input, const lf_bake_op
     require(out, "out");
     *out = nullptr;
     lf_sequence_t& in = deref(input, "input");
-    const lf_bake_options c = read_struct(options, default_bake_options(), "lf_bake_options");
+    const lf_bake_options c = read_bake_options(options);
     const BakePlan plan = make_plan(in, c);
     BakeProgress progress(c);
     std::lock_guard<std::mutex> lock(in.mutex);
@@ -121,6 +124,12 @@ LF_API lf_result LF_CALL lf_measure_loop(lf_sequence loop, lf_sequence input, in
     lf_sequence_t& l = deref(loop, "loop");
     lf_sequence_t& in = deref(input, "input");
     require(out, "out");
+    // Two sizes have shipped: the whole struct, and the first one, which ends at input_step_rms_median.
+    constexpr std::uint32_t first_size = offsetof(lf_metrics, seam_excess);
+    if (out->size != sizeof(lf_metrics) && out->size != first_size)
+        throw Failure(LF_ERROR_STRUCT_SIZE, "out->size is " + std::to_string(out->size) + ", expected " +
+                                                std::to_string(sizeof(lf_metrics)) + " (or " +
+                                                std::to_string(first_size) + ", the struct as first shipped)");
     LoopMetrics m;
     if (&l == &in) {
         std::lock_guard<std::mutex> lock(l.mutex);
@@ -129,7 +138,9 @@ LF_API lf_result LF_CALL lf_measure_loop(lf_sequence loop, lf_sequence input, in
         std::scoped_lock lock(l.mutex, in.mutex);
         m = bridge::measure_sources(*l.source, *in.source, start, count, periodic != 0);
     }
-    write_struct(out, from_metrics(m), "out");
+    lf_metrics value = from_metrics(m);
+    value.size = out->size;
+    std::memcpy(out, &value, out->size);  // an older caller's struct gets its own fields only
     LF_ENTRY_END(LF_ERROR_INVALID_ARGUMENT)
 }
 

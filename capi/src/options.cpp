@@ -1,5 +1,7 @@
 #include "options.hpp"
 
+#include <cstddef>
+#include <cstring>
 #include <string>
 
 #include "errors.hpp"
@@ -51,7 +53,7 @@ lf_bake_options default_bake_options() {
     o.loop = d.schedule.loop;
     o.start = d.schedule.start;
     o.blend = d.schedule.blend;
-    o.step = d.schedule.step;
+    o.step = LF_STEP_FIT;
     o.flowline = nullptr;
     o.flowline_count = 0;
     o.blocks = d.blocks;
@@ -60,6 +62,10 @@ lf_bake_options default_bake_options() {
     o.threads = d.threads;
     o.progress = nullptr;
     o.user_data = nullptr;
+    o.overlap = std::int32_t(d.overlap);
+    o.seam_blend = d.schedule.seam_blend;
+    o.keep_variance = d.keep_variance ? 1 : 0;
+    o.project = d.project ? 1 : 0;
     return o;
 }
 
@@ -88,11 +94,28 @@ lf_field_options default_field_options() {
 // The enum values of the header and of the core are the same numbers; checked here once.
 static_assert(int(ScheduleKind::simple) == LF_SCHEDULE_SIMPLE && int(ScheduleKind::crossfade) == LF_SCHEDULE_CROSSFADE &&
               int(ScheduleKind::staggered) == LF_SCHEDULE_STAGGERED);
-static_assert(int(Fill::zero) == LF_FILL_ZERO && int(Fill::simple) == LF_FILL_SIMPLE && int(Fill::nearest) == LF_FILL_NEAREST);
+static_assert(int(Fill::zero) == LF_FILL_ZERO && int(Fill::simple) == LF_FILL_SIMPLE &&
+              int(Fill::nearest) == LF_FILL_NEAREST && int(Fill::blend) == LF_FILL_BLEND);
+static_assert(int(Overlap::average) == LF_OVERLAP_AVERAGE && int(Overlap::smooth) == LF_OVERLAP_SMOOTH);
+static_assert(ScheduleOptions::default_seam_blend == LF_SEAM_BLEND_DEFAULT);
 static_assert(int(Codec::raw) == LF_CODEC_RAW && int(Codec::half) == LF_CODEC_HALF && int(Codec::quant8) == LF_CODEC_QUANT8 &&
               int(Codec::quant16) == LF_CODEC_QUANT16 && int(Codec::zfp3d) == LF_CODEC_ZFP3D &&
               int(Codec::zfp4d) == LF_CODEC_ZFP4D && int(Codec::pred) == LF_CODEC_PRED);
 static_assert(int(Border::clamp) == LF_BORDER_CLAMP && int(Border::zero) == LF_BORDER_ZERO);
+
+lf_bake_options read_bake_options(const lf_bake_options* in) {
+    // The struct before overlap, seam_blend, keep_variance and project were added: its callers
+    // keep the paper's loop in those fields.
+    constexpr std::uint32_t first_size = offsetof(lf_bake_options, overlap);
+    if (!in || in->size != first_size) return read_struct(in, default_bake_options(), "lf_bake_options");
+    lf_bake_options out = default_bake_options();
+    std::memcpy(&out, in, first_size);
+    out.overlap = LF_OVERLAP_AVERAGE;
+    out.seam_blend = 0;
+    out.keep_variance = 0;
+    out.project = 0;
+    return out;
+}
 
 BakeOptions to_bake_options(const lf_bake_options& o) {
     BakeOptions b;
@@ -100,7 +123,11 @@ BakeOptions to_bake_options(const lf_bake_options& o) {
     b.schedule.loop = o.loop;
     b.schedule.start = o.start;
     b.schedule.blend = o.blend;
-    b.schedule.step = o.step;
+    b.schedule.step = o.step == LF_STEP_FIT ? ScheduleOptions::fit_step : o.step;
+    b.schedule.seam_blend = o.seam_blend;
+    b.overlap = checked_enum<Overlap>(o.overlap, LF_OVERLAP_SMOOTH, "lf_bake_options.overlap");
+    b.keep_variance = o.keep_variance != 0;
+    b.project = o.project != 0;
     if (o.flowline_count < 0)
         throw Failure(LF_ERROR_INVALID_ARGUMENT,
                       "lf_bake_options.flowline_count is " + std::to_string(o.flowline_count) + ", negative");
@@ -109,7 +136,7 @@ BakeOptions to_bake_options(const lf_bake_options& o) {
         b.flowline.points.emplace_back(o.flowline[3 * i], o.flowline[3 * i + 1], o.flowline[3 * i + 2]);
     b.blocks = o.blocks;
     b.block_size = o.block_size;
-    b.fill = checked_enum<Fill>(o.fill, LF_FILL_NEAREST, "lf_bake_options.fill");
+    b.fill = checked_enum<Fill>(o.fill, LF_FILL_BLEND, "lf_bake_options.fill");
     b.threads = o.threads;
     return b;
 }
@@ -150,6 +177,11 @@ lf_metrics from_metrics(const LoopMetrics& m) {
     o.fluctuation_retention_worst = m.fluctuation_retention_worst;
     o.divergence_ratio = m.divergence_ratio;
     o.input_step_rms_median = m.input_step_rms_median;
+    o.seam_excess = m.seam_excess;
+    o.step_prominence = m.step_prominence;
+    o.detail = m.detail;
+    o.high_k = m.high_k;
+    o.input_step_rms_max = m.input_step_rms_max;
     return o;
 }
 

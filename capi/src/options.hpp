@@ -17,6 +17,9 @@ lf_grid from_grid(const Grid& grid);
 
 lf_input_options default_input_options();
 lf_bake_options default_bake_options();
+/// The caller's bake options over the defaults (null: the defaults); takes this header's size
+/// and the first release's, whose callers get the paper's loop in the fields added since.
+lf_bake_options read_bake_options(const lf_bake_options* options);
 lf_encode_options default_encode_options();
 lf_field_options default_field_options();
 

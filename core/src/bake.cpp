@@ -49,7 +49,9 @@ BakeOptions BakeOptions::paper() {
     o.overlap = Overlap::average;
     o.fill = Fill::nearest;
     o.schedule.seam_blend = 0;
+    o.schedule.step = 1.0;
     o.keep_variance = false;
+    o.project = false;
     return o;
 }
 
@@ -106,13 +108,18 @@ private:
 
 BakeOptions fit_to_input(BakeOptions o, int input_frames) {
     ScheduleOptions& s = o.schedule;
-    if (o.schedule.kind != ScheduleKind::staggered || s.step != ScheduleOptions::fit_step) return o;
+    if (s.step != ScheduleOptions::fit_step) return o;
+    if (o.schedule.kind != ScheduleKind::staggered) {  // the step is the staircase's alone
+        s.step = 1.0;
+        return o;
+    }
     if (input_frames <= 0) throw Error("bake plan: the step that fits the input needs the input's frame count");
-    const int spare = input_frames - s.start - s.loop - s.seam_blend;
+    const int blend = s.seam_blend_frames();
+    const int spare = input_frames - s.start - s.loop - blend;
     if (spare < 0)
         throw Error("bake plan: the input has " + std::to_string(input_frames) + " frames; from start " +
                     std::to_string(s.start) + " a loop of K = " + std::to_string(s.loop) + " with a seam blend of " +
-                    std::to_string(s.seam_blend) + " needs at least " + std::to_string(s.start + s.loop + s.seam_blend));
+                    std::to_string(blend) + " needs at least " + std::to_string(s.start + s.loop + blend));
     s.step = o.blocks > 1 ? std::min(1.0, double(spare) / double(o.blocks - 1)) : 1.0;
     return o;
 }
@@ -333,8 +340,8 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
     const std::vector<std::uint32_t>& voxel_group = plan.voxel_groups();
     const std::vector<float>& voxel_phase = plan.voxel_phases();
     const std::uint32_t phase_group = plan.phase_group();
-    const std::vector<glm::vec3> mean =
-        plan.options().keep_variance ? temporal_mean(input, plan, control) : std::vector<glm::vec3>();
+    const bool keep_variance = plan.options().keep_variance && schedule.options().seam_blend > 0;
+    const std::vector<glm::vec3> mean = keep_variance ? temporal_mean(input, plan, control) : std::vector<glm::vec3>();
     const Blender blend{mean.empty() ? nullptr : mean.data()};
 
     // Per group, the recipe terms as (slot in `frames`, weight).
@@ -425,6 +432,11 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
                 for (std::size_t v = run.begin; v < run.end; ++v) out[v] = blend(ts.data(), int(ts.size()), v, slot_value);
             }
         });
+        if (plan.options().project) {
+            ProjectionOptions projection = plan.options().projection;
+            projection.threads = plan.options().threads;
+            project_divergence_free(plan.grid(), out, projection);
+        }
         sink(t, out);
         if (control.progress) control.progress(t + 1, K);
     }

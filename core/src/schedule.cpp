@@ -43,6 +43,7 @@ Schedule::Schedule(const ScheduleOptions& options, int block_count) : options_(o
             throw Error(s.str());
         }
         if (options_.step * double(block_count) > 1e8) throw Error("schedule: step x blocks is implausibly large");
+        options_.seam_blend = options_.seam_blend_frames();
         if (options_.seam_blend < 0 || options_.seam_blend > options_.loop)
             throw Error("schedule: seam blend is " + std::to_string(options_.seam_blend) + " frames, must be in [0, K = " +
                         std::to_string(options_.loop) + "]");

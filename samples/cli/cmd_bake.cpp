@@ -169,6 +169,9 @@ void add_bake_command(CLI::App& app) {
     args->block_size_option = cmd->add_option("--block-size", args->options.block_size,
                                               "Block side b in voxels (with --flowline auto: picked to cover the flow)")
                                   ->capture_default_str();
+    cmd->add_flag("--project,!--no-project", args->options.project,
+                  "Make each looped frame divergence-free (pressure projection, all faces open)")
+        ->capture_default_str();
     cmd->add_option("--fill", args->fill, "Voxels no block covers: zero | simple | nearest | blend")->capture_default_str();
     cmd->add_option("--flowline", args->flowline,
                     "Flow line, world coordinates: \"x,y,z x,y,z ...\", or auto: up the centre of the flow's kinetic "

@@ -1,4 +1,4 @@
-// `loopfield demo`: simulate a plume, loop it three ways, show which loop is seamless.
+// `loopfield demo`: simulate a plume, loop it four ways, show which loop is seamless.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -130,7 +130,11 @@ json metrics_json(const LoopMetrics& m) {
             {"energy_retention", m.energy_retention},
             {"fluctuation_retention", m.fluctuation_retention},
             {"fluctuation_retention_worst", m.fluctuation_retention_worst},
-            {"divergence_ratio", m.divergence_ratio}};
+            {"divergence_ratio", m.divergence_ratio},
+            {"seam_excess", m.seam_excess},
+            {"step_prominence", m.step_prominence},
+            {"detail", m.detail},
+            {"high_k", m.high_k}};
 }
 
 void run_demo(const DemoArgs& a) {
@@ -139,7 +143,11 @@ void run_demo(const DemoArgs& a) {
     const int K = a.loop, n = a.blocks;
     if (K < 2) throw Error("demo: --loop is " + std::to_string(K) + ", must be at least 2");
     if (n < 1) throw Error("demo: --blocks is " + std::to_string(n) + ", must be at least 1");
-    const int span = n + K - 1;  // the staggered loop's; simple and crossfade read fewer
+    // The paper's staircase of one frame per block; the default loop fits its staircase and seam blend
+    // into the same frames, simple and crossfade read fewer.
+    BakeOptions paper = BakeOptions::paper();
+    paper.schedule.loop = K;
+    const int span = Schedule(paper.schedule, n).span();
     const DemoInput input = simulate_or_reuse(a, span);
     const Grid& grid = input.frames.grid;
 
@@ -150,15 +158,21 @@ void run_demo(const DemoArgs& a) {
 
     struct Loop {
         const char* name;
-        ScheduleKind kind;
+        BakeOptions options;  // schedule kind and loop options; the rest is set below
         std::array<unsigned char, 3> rgb;
         Sequence looped;
         LoopMetrics metrics;
         std::string provenance;
     };
-    std::vector<Loop> loops = {{"simple", ScheduleKind::simple, {214, 39, 40}, {}, {}, {}},
-                               {"crossfade", ScheduleKind::crossfade, {255, 127, 14}, {}, {}, {}},
-                               {"staggered", ScheduleKind::staggered, {31, 119, 180}, {}, {}, {}}};
+    auto with_kind = [](BakeOptions o, ScheduleKind kind) {
+        o.schedule.kind = kind;
+        return o;
+    };
+    // The baselines, the paper's loop exactly, and the default bake.
+    std::vector<Loop> loops = {{"simple", with_kind({}, ScheduleKind::simple), {214, 39, 40}, {}, {}, {}},
+                               {"crossfade", with_kind({}, ScheduleKind::crossfade), {255, 127, 14}, {}, {}, {}},
+                               {"paper", BakeOptions::paper(), {148, 103, 189}, {}, {}, {}},
+                               {"staggered", BakeOptions{}, {31, 119, 180}, {}, {}, {}}};
     const std::vector<const Frame*> window = frame_pointers(input.frames);
     MetricsTable table;
     const LoopMetrics input_metrics = measure_loop(grid, window, window, false);
@@ -170,14 +184,13 @@ void run_demo(const DemoArgs& a) {
                    {"start", input.start},
                    {"flowline", flowline_text(auto_line.line)}};
     for (Loop& l : loops) {
-        BakeOptions o;
-        o.schedule.kind = l.kind;
+        BakeOptions o = l.options;
         o.schedule.loop = K;
         o.blocks = n;
         o.block_size = auto_line.block_size;
         o.flowline = auto_line.line;
         o.threads = a.threads;
-        const BakePlan plan(grid, o);
+        const BakePlan plan(grid, o, input.frames.frame_count());
         std::printf("bake      %s\n", plan.summary().c_str());
         Progress progress(l.name);
         l.looped = bake_sequence(source, plan, {[&](int done, int total) { progress.update(done, total); }, nullptr});
@@ -243,7 +256,7 @@ void run_demo(const DemoArgs& a) {
 
 void add_demo_command(CLI::App& app) {
     auto args = std::make_shared<DemoArgs>();
-    CLI::App* cmd = app.add_subcommand("demo", "Simulate a smoke plume, loop it three ways, compare the loops");
+    CLI::App* cmd = app.add_subcommand("demo", "Simulate a smoke plume, loop it four ways, compare the loops");
     cmd->add_option("--out", args->out, "Output directory")->capture_default_str();
     cmd->add_option("--size", args->size, "Plume grid nx,ny,nz")->delimiter(',')->expected(3)->capture_default_str();
     cmd->add_option("--frames", args->frames, "Frames to simulate")->capture_default_str();

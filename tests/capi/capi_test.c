@@ -4,6 +4,7 @@
 #include <pthread.h>
 #endif
 #include <math.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -72,9 +73,15 @@ static lf_grid test_grid(void) {
 
 static const double flowline[6] = {0.0, 0.0, 0.05, 0.0, 0.0, 1.55};
 
+/* The paper's staggered loop (the tests below check its exact frames). */
 static lf_bake_options staggered_options(void) {
     lf_bake_options o;
     lf_bake_options_default(&o);
+    o.overlap = LF_OVERLAP_AVERAGE;
+    o.fill = LF_FILL_NEAREST;
+    o.seam_blend = 0;
+    o.step = 1.0;
+    o.keep_variance = 0;
     o.loop = K;
     o.flowline = flowline;
     o.flowline_count = 2;
@@ -137,6 +144,22 @@ static void test_wrong_version_and_sizes(void) {
         CHECK(info.loop == K);
         CHECK(info.required_frames == 4 + K - 1);
         CHECK(info.block_count == 4);
+        /* A caller built against the first release's struct (ending at user_data) gets the paper's
+           loop in the fields added since, even where this header's defaults differ. */
+        lf_bake_options_default(&o);
+        o.loop = K;
+        o.flowline = flowline;
+        o.flowline_count = 2;
+        o.blocks = 4;
+        o.block_size = 6;
+        o.step = 1.0;
+        o.seam_blend = 3; /* past the old size: ignored */
+        o.size = (uint32_t)offsetof(lf_bake_options, overlap);
+        CHECK_OK(lf_bake_plan(s, &o, &info));
+        CHECK(info.required_frames == 4 + K - 1);
+        o.size = sizeof o;
+        CHECK_OK(lf_bake_plan(s, &o, &info));
+        CHECK(info.required_frames == 4 + K - 1 + 3);
     }
     CHECK_OK(lf_sequence_release(s));
 }
@@ -455,9 +478,39 @@ static void test_bake_sample_and_assets(const char* tmp) {
         CHECK_OK(lf_measure_loop(looped, s, 0, 4 + K - 1, 1, &dense));
         CHECK(m.seam_ratio > 0 && m.seam_ratio == dense.seam_ratio); /* raw codec: the same frames */
         CHECK(m.energy_retention > 0.5 && m.energy_retention < 1.5);
+        CHECK(m.seam_excess > 0 && m.step_prominence > 0 && m.detail > 0 && m.high_k > 0);
+        CHECK(m.input_step_rms_max >= m.input_step_rms_median && m.seam_excess == dense.seam_excess);
         CHECK_RESULT(lf_measure_loop(decoded, s, 0, 99, 1, &m), LF_ERROR_INVALID_ARGUMENT);
         m.size = 1;
         CHECK_RESULT(lf_measure_loop(decoded, s, 0, 0, 1, &m), LF_ERROR_STRUCT_SIZE);
+        m.size = (uint32_t)offsetof(lf_metrics, seam_excess) + 8;
+        CHECK_RESULT(lf_measure_loop(decoded, s, 0, 0, 1, &m), LF_ERROR_STRUCT_SIZE);
+    }
+    /* A caller built against the struct as first shipped: its fields are filled, nothing past them. */
+    {
+        struct {
+            struct {
+                uint32_t size;
+                double seam_ratio;
+                int32_t worst_step;
+                double voxel_peak_ratio, energy_retention, fluctuation_retention, fluctuation_retention_worst,
+                    divergence_ratio, input_step_rms_median;
+            } m;
+            unsigned char guard[64];
+        } old;
+        lf_metrics now;
+        size_t i;
+        int guard_intact = 1;
+        CHECK(sizeof old.m == offsetof(lf_metrics, seam_excess));
+        memset(&old, 0xab, sizeof old);
+        old.m.size = (uint32_t)sizeof old.m;
+        now.size = sizeof now;
+        CHECK_OK(lf_measure_loop(decoded, s, 0, 4 + K - 1, 1, (lf_metrics*)(void*)&old));
+        CHECK_OK(lf_measure_loop(decoded, s, 0, 4 + K - 1, 1, &now));
+        CHECK(old.m.size == sizeof old.m && old.m.seam_ratio == now.seam_ratio && old.m.worst_step == now.worst_step);
+        CHECK(old.m.divergence_ratio == now.divergence_ratio && old.m.input_step_rms_median == now.input_step_rms_median);
+        for (i = 0; i < sizeof old.guard; ++i) guard_intact &= old.guard[i] == 0xab;
+        CHECK(guard_intact);
     }
 
     /* Frames from a callback: the same bake; a failing callback is reported as such. */

@@ -28,7 +28,7 @@ TEST(CliBake, StaggeredBakeMatchesHandComputedFrames) {
     // A line up the middle from z = 0.5 to 3.5 (world): 4 blocks at z = 0.5, 1.5, 2.5, 3.5, i.e. u_z = 0.5, 2.5, 4.5, 6.5.
     std::string log;
     ASSERT_EQ(0, run_cli("bake " + input + " --voxel-size 0.5 --out " + test_tmp("cli_out.npy") +
-                             " --loop 3 --blocks 4 --block-size 2 --fill zero"
+                             " --loop 3 --blocks 4 --block-size 2 --fill zero --overlap average --seam-blend 0"
                              " --flowline \"0.5,0.5,0.5 0.5,0.5,3.5\"",
                          &log))
         << log;

@@ -28,8 +28,9 @@ Sequence tagged_sequence(glm::ivec3 dims, int frames) {
     return s;
 }
 
+// The paper's loop; tests of the other options set them on top.
 BakeOptions staggered_options(int K, int blocks, int block_size, FlowLine line) {
-    BakeOptions o;
+    BakeOptions o = BakeOptions::paper();
     o.schedule.kind = ScheduleKind::staggered;
     o.schedule.loop = K;
     o.blocks = blocks;
@@ -328,10 +329,11 @@ TEST(Bake, KeepVarianceRestoresTheEnergyOfBlendedNoise) {
         for (glm::vec3& v : frame) v = glm::vec3(noise(rng), noise(rng), noise(rng));
         in.frames.push_back(frame);
     }
-    BakeOptions o;
-    o.schedule.kind = ScheduleKind::crossfade;  // seam blend with one phase everywhere
-    o.schedule.loop = 12;
-    o.schedule.blend = 12;
+    // One block: every voxel has phase 0 and blends frames t and t + K over the whole loop.
+    BakeOptions o = staggered_options(12, 1, 16, FlowLine{{{8, 8, 0}, {8, 8, 16}}});
+    o.overlap = Overlap::smooth;
+    o.fill = Fill::blend;
+    o.schedule.seam_blend = 12;
     auto energy_at = [&](bool keep, int t) {
         o.keep_variance = keep;
         const Sequence out = bake_sequence(in, o);
@@ -341,4 +343,21 @@ TEST(Bake, KeepVarianceRestoresTheEnergyOfBlendedNoise) {
     };
     EXPECT_NEAR(energy_at(false, 6), 1.5, 0.1);  // 3 components x (0.5^2 + 0.5^2)
     EXPECT_NEAR(energy_at(true, 6), 3.0, 0.2);
+}
+
+TEST(Bake, FitStepSpreadsTheStaircaseOverTheFramesTheInputHas) {
+    BakeOptions o = staggered_options(60, 50, 16, FlowLine{{{0, 0, 0}, {0, 0, 1}}});
+    o.schedule.step = ScheduleOptions::fit_step;
+    o.schedule.seam_blend = ScheduleOptions::default_seam_blend;  // 40 for K = 60
+    EXPECT_DOUBLE_EQ(fit_to_input(o, 109).schedule.step, 9.0 / 49.0);   // 109 - 60 - 40 spare frames
+    EXPECT_DOUBLE_EQ(fit_to_input(o, 500).schedule.step, 1.0);          // never more than a frame per block
+    EXPECT_ERROR_WITH(fit_to_input(o, 99), "the input has 99 frames; from start 0 a loop of K = 60 with a seam "
+                                           "blend of 40 needs at least 100");
+    o.schedule.seam_blend = 0;
+    EXPECT_DOUBLE_EQ(fit_to_input(o, 109).schedule.step, 1.0);  // the paper's staircase exactly
+    EXPECT_ERROR_WITH(fit_to_input(o, 0), "needs the input's frame count");
+    Grid g;
+    g.dims = {4, 4, 40};
+    o.flowline = FlowLine{{{2, 2, 0}, {2, 2, 40}}};
+    EXPECT_EQ(BakePlan(g, o, 80).required_frames(), 80);  // the fitted plan uses every frame
 }

@@ -4,8 +4,10 @@
 using namespace loopfield;
 
 namespace {
+// The paper's staircase: no seam blend.
 ScheduleOptions staggered(int K, int start = 0, double step = 1.0) {
     ScheduleOptions o;
+    o.seam_blend = 0;
     o.kind = ScheduleKind::staggered;
     o.loop = K;
     o.start = start;
@@ -129,10 +131,7 @@ TEST(Schedule, RefusesBadOptions) {
 }
 
 TEST(Schedule, PhaseRecipeOfABlockPhaseIsItsFrame) {
-    ScheduleOptions o;
-    o.loop = 7;
-    o.start = 3;
-    o.step = 1.0;
+    ScheduleOptions o = staggered(7, 3);
     const Schedule s(o, 5);
     for (int b = 0; b < 5; ++b)
         for (long long t = -9; t < 20; ++t) {
@@ -144,9 +143,7 @@ TEST(Schedule, PhaseRecipeOfABlockPhaseIsItsFrame) {
 }
 
 TEST(Schedule, SeamBlendPassesFromFrameFToFMinusKOverBFrames) {
-    ScheduleOptions o;
-    o.loop = 10;
-    o.start = 2;
+    ScheduleOptions o = staggered(10, 2);
     o.seam_blend = 4;
     const Schedule s(o, 3);
     EXPECT_EQ(s.span(), 2 + 10 + 4);  // max phase 2 + K + B
@@ -181,10 +178,13 @@ TEST(Schedule, SeamBlendPassesFromFrameFToFMinusKOverBFrames) {
 }
 
 TEST(Schedule, RefusesASeamBlendLongerThanTheLoop) {
-    ScheduleOptions o;
-    o.loop = 10;
+    ScheduleOptions o = staggered(10);
     o.seam_blend = 11;
     EXPECT_ERROR_WITH(Schedule(o, 3), "seam blend is 11 frames, must be in [0, K = 10]");
-    o.seam_blend = -1;
-    EXPECT_ERROR_WITH(Schedule(o, 3), "seam blend is -1");
+    o.seam_blend = -2;
+    EXPECT_ERROR_WITH(Schedule(o, 3), "seam blend is -2");
+    o.seam_blend = ScheduleOptions::default_seam_blend;
+    EXPECT_EQ(Schedule(o, 3).options().seam_blend, 7);  // 2K/3, rounded
+    o.step = ScheduleOptions::fit_step;
+    EXPECT_ERROR_WITH(Schedule(o, 3), "needs the input's frame count");
 }

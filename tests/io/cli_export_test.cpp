@@ -35,7 +35,7 @@ BakedLoop make_loop(const std::string& dir) {
     EncodeOptions enc;
     enc.codec = Codec::raw;
     // The provenance exactly as a staggered bake writes it (4 blocks of 4 voxels along the line).
-    BakeOptions bake;
+    BakeOptions bake = BakeOptions::paper();
     bake.schedule.loop = 6;
     bake.flowline = b.line;
     bake.blocks = 4;

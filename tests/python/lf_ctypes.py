@@ -19,7 +19,9 @@ globals().update({name: value for value, name in enumerate(RESULTS)})
 
 LF_BUFFER_COPY, LF_BUFFER_BORROW = 0, 1
 LF_SCHEDULE_SIMPLE, LF_SCHEDULE_CROSSFADE, LF_SCHEDULE_STAGGERED = 0, 1, 2
-LF_FILL_ZERO, LF_FILL_SIMPLE, LF_FILL_NEAREST = 0, 1, 2
+LF_FILL_ZERO, LF_FILL_SIMPLE, LF_FILL_NEAREST, LF_FILL_BLEND = 0, 1, 2, 3
+LF_OVERLAP_AVERAGE, LF_OVERLAP_SMOOTH = 0, 1
+LF_STEP_FIT, LF_SEAM_BLEND_DEFAULT = -1.0, -1
 CODECS = ["raw", "half", "quant8", "quant16", "zfp3d", "zfp4d", "pred"]
 LF_BORDER_CLAMP, LF_BORDER_ZERO = 0, 1
 
@@ -45,7 +47,8 @@ class BakeOptions(ctypes.Structure):
     _fields_ = [("size", c_uint32), ("schedule", c_int32), ("loop", c_int32), ("start", c_int32),
                 ("blend", c_int32), ("step", c_double), ("flowline", P(c_double)), ("flowline_count", c_int32),
                 ("blocks", c_int32), ("block_size", c_int32), ("fill", c_int32), ("threads", c_int32),
-                ("progress", PROGRESS_FN), ("user_data", c_void_p)]
+                ("progress", PROGRESS_FN), ("user_data", c_void_p), ("overlap", c_int32), ("seam_blend", c_int32),
+                ("keep_variance", c_int32), ("project", c_int32)]
 
 
 class EncodeOptions(ctypes.Structure):
@@ -62,7 +65,9 @@ class Metrics(ctypes.Structure):
     _fields_ = [("size", c_uint32), ("seam_ratio", c_double), ("worst_step", c_int32),
                 ("voxel_peak_ratio", c_double), ("energy_retention", c_double),
                 ("fluctuation_retention", c_double), ("fluctuation_retention_worst", c_double),
-                ("divergence_ratio", c_double), ("input_step_rms_median", c_double)]
+                ("divergence_ratio", c_double), ("input_step_rms_median", c_double),
+                ("seam_excess", c_double), ("step_prominence", c_double), ("detail", c_double),
+                ("high_k", c_double), ("input_step_rms_max", c_double)]
 
 
 class FieldOptions(ctypes.Structure):

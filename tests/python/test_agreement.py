@@ -22,7 +22,9 @@ def test_bake_and_sampling_agree_to_the_bit(lib, hv, frames, codec, schedule):
         s = sequence(lib, hv, handles, frames)
         kind = ["simple", "crossfade", "staggered"].index(schedule)
         f = handles.field()
-        o = bake_options(lib, schedule=kind, threads=2)
+        # Both with their defaults (bake_options starts from the paper's loop).
+        o = bake_options(lib, schedule=kind, threads=2, overlap=lf.LF_OVERLAP_SMOOTH, fill=lf.LF_FILL_BLEND,
+                         seam_blend=lf.LF_SEAM_BLEND_DEFAULT, step=lf.LF_STEP_FIT, keep_variance=1)
         e = encode_options(lib, codec, tolerance=0.004)
         check(lib, lib.lf_bake(s, ct.byref(o), ct.byref(e), ct.byref(f)))
         py = loopfield.bake(frames, schedule=schedule, flowline=FLOWLINE, **BAKE, origin=GRID["origin"],
@@ -40,11 +42,13 @@ def test_bake_and_sampling_agree_to_the_bit(lib, hv, frames, codec, schedule):
         check(lib, lib.lf_sequence_from_field(f, ct.byref(decoded)))
         m = lf.Metrics()
         m.size = ct.sizeof(m)
-        used = 11 if schedule == "staggered" else (12 if schedule == "crossfade" else 8)
+        used = 14 if schedule == "staggered" else (12 if schedule == "crossfade" else 8)
         check(lib, lib.lf_measure_loop(decoded, s, 0, used, 1, ct.byref(m)))
         pm = loopfield.metrics(py, frames, count=used)
         assert (pm.seam_ratio, pm.worst_step, pm.energy_retention, pm.divergence_ratio) == (
             m.seam_ratio, m.worst_step, m.energy_retention, m.divergence_ratio)
+        assert (pm.seam_excess, pm.step_prominence, pm.detail, pm.high_k, pm.input_step_rms_max) == (
+            m.seam_excess, m.step_prominence, m.detail, m.high_k, m.input_step_rms_max)
     finally:
         handles.close()
 

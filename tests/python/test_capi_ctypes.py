@@ -63,8 +63,10 @@ def sequence(lib, hv, handles, frames, mode=lf.LF_BUFFER_COPY, fps=24.0):
 
 
 def bake_options(lib, flowline=FLOWLINE, **changes):
+    """The paper's staggered loop (the tests check its frames), with `changes` on top."""
     o = lf.BakeOptions()
     check(lib, lib.lf_bake_options_default(ct.byref(o)))
+    o.overlap, o.fill, o.seam_blend, o.step, o.keep_variance = lf.LF_OVERLAP_AVERAGE, lf.LF_FILL_NEAREST, 0, 1.0, 0
     line = np.ascontiguousarray(flowline, dtype=np.float64)
     o.flowline = line.ctypes.data_as(ct.POINTER(ct.c_double))
     o.flowline_count = len(line)
@@ -258,8 +260,10 @@ def test_struct_sizes_are_checked(lib, hv, handles, frames):
 def test_defaults(lib):
     o = lf.BakeOptions()
     check(lib, lib.lf_bake_options_default(ct.byref(o)))
-    assert (o.size, o.schedule, o.loop, o.start, o.blend, o.step) == (ct.sizeof(o), lf.LF_SCHEDULE_STAGGERED, 60, 0, 0, 1.0)
-    assert (o.blocks, o.block_size, o.fill, o.threads, o.flowline_count) == (50, 16, lf.LF_FILL_NEAREST, 0, 0)
+    assert (o.size, o.schedule, o.loop, o.start, o.blend, o.step) == (ct.sizeof(o), lf.LF_SCHEDULE_STAGGERED, 60, 0, 0,
+                                                                      lf.LF_STEP_FIT)
+    assert (o.blocks, o.block_size, o.fill, o.threads, o.flowline_count) == (50, 16, lf.LF_FILL_BLEND, 0, 0)
+    assert (o.overlap, o.seam_blend, o.keep_variance, o.project) == (lf.LF_OVERLAP_SMOOTH, lf.LF_SEAM_BLEND_DEFAULT, 1, 0)
     e = lf.EncodeOptions()
     check(lib, lib.lf_encode_options_default(ct.byref(e)))
     assert (e.size, lf.CODECS[e.codec], e.tolerance, e.brick, e.frames_per_group) == (ct.sizeof(e), "pred", 0.005, 16, 8)
@@ -396,7 +400,7 @@ def test_bake_plan(lib, hv, handles, frames):
     (dict(loop=1), "loop"),
     (dict(blocks=0), "blocks"),
     (dict(block_size=0), "block"),
-    (dict(step=-1.0), "step"),
+    (dict(step=-2.0), "step"),  # -1 is LF_STEP_FIT
     (dict(threads=-2), "thread"),
     (dict(flowline_count=-1), "flowline_count"),
     (dict(flowline_count=1), "flow"),
@@ -698,9 +702,13 @@ def test_metrics(lib, hv, handles, frames):
     check(lib, lib.lf_measure_loop(looped, s, 0, 11, 1, ct.byref(d)))
     assert bytes(m) == bytes(d)  # raw codec: the same frames, the same figures
     assert m.seam_ratio > 0 and 0 <= m.worst_step < 8 and 0.5 < m.energy_retention < 1.5
+    assert m.seam_excess > 0 and m.step_prominence > 0 and m.detail > 0 and m.high_k > 0
+    assert m.input_step_rms_max >= m.input_step_rms_median > 0
     # The input against itself, not periodic: its own row (seam ratio 1 by definition of the ratio's median).
     check(lib, lib.lf_measure_loop(s, s, 0, 0, 0, ct.byref(d)))
     assert d.energy_retention == pytest.approx(1.0) and d.divergence_ratio == pytest.approx(1.0)
+    # The second list measures the input exactly as the loop: every ratio is 1.
+    assert (d.seam_excess, d.step_prominence, d.detail, d.high_k) == (1.0, 1.0, 1.0, 1.0)
     # A simple loop jumps more at its seam than the staggered loop.
     simple = handles.seq()
     check(lib, lib.lf_bake_to_sequence(s, ct.byref(bake_options(lib, schedule=lf.LF_SCHEDULE_SIMPLE)),
@@ -709,6 +717,19 @@ def test_metrics(lib, hv, handles, frames):
     sm.size = ct.sizeof(sm)
     check(lib, lib.lf_measure_loop(simple, s, 0, 8, 1, ct.byref(sm)))
     assert sm.seam_ratio > m.seam_ratio
+    # A caller of the struct as first shipped (up to input_step_rms_median) gets those fields, nothing past them.
+    first = lf.Metrics._fields_[:lf.Metrics._fields_.index(("seam_excess", ct.c_double))]
+    Old = type("OldMetrics", (ct.Structure,), {"_fields_": first})
+    assert ct.sizeof(Old) == lf.Metrics.seam_excess.offset
+    buffer = (ct.c_ubyte * ct.sizeof(lf.Metrics))(*([0xAB] * ct.sizeof(lf.Metrics)))
+    old = Old.from_buffer(buffer)
+    old.size = ct.sizeof(Old)
+    check(lib, lib.lf_measure_loop(decoded, s, 0, 11, 1, ct.cast(buffer, ct.POINTER(lf.Metrics))))
+    assert [getattr(old, f[0]) for f in first[1:]] == [getattr(m, f[0]) for f in first[1:]]
+    assert bytes(buffer[ct.sizeof(Old):]) == b"\xab" * (ct.sizeof(lf.Metrics) - ct.sizeof(Old))
+    old.size += 8
+    check(lib, lib.lf_measure_loop(decoded, s, 0, 11, 1, ct.cast(buffer, ct.POINTER(lf.Metrics))),
+          lf.LF_ERROR_STRUCT_SIZE)
     check(lib, lib.lf_measure_loop(decoded, s, 0, 15, 1, ct.byref(m)), lf.LF_ERROR_INVALID_ARGUMENT)
     check(lib, lib.lf_measure_loop(decoded, s, -1, 3, 1, ct.byref(m)), lf.LF_ERROR_INVALID_ARGUMENT)
     other = sequence(lib, hv, handles, make_frames(count=14, dims=(6, 5, 8)))

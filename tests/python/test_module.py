@@ -124,8 +124,11 @@ def test_bake_converts_dtypes(frames):
 
 
 def test_bake_refusals(frames):
-    with pytest.raises(loopfield.Error, match="needs 11 input frames"):
+    with pytest.raises(loopfield.Error, match="the input has 9 frames; from start 0 a loop of K = 8 with a seam "
+                                              "blend of 5 needs at least 13"):
         bake(frames[:9])
+    with pytest.raises(loopfield.Error, match="needs 11 input frames"):  # the paper's loop: n + K - 1
+        bake(frames[:9], overlap="average", fill="nearest", seam_blend=0, step=1.0)
     with pytest.raises(ValueError, match="schedule"):
         bake(frames, schedule="spiral")
     with pytest.raises(ValueError, match="fill"):
@@ -206,9 +209,15 @@ def test_metrics(field, frames):
     assert a.as_dict() == b.as_dict()
     simple = loopfield.bake_frames(frames, schedule="simple", loop=8, **PLACE)
     s = loopfield.metrics(simple, frames, count=8, **PLACE)
-    assert s.seam_ratio > a.seam_ratio
+    assert s.seam_ratio > a.seam_ratio and s.seam_excess > a.seam_excess
+    assert a.seam_excess > 0 and a.step_prominence > 0 and a.detail > 0 and a.high_k > 0
+    assert a.input_step_rms_max >= a.input_step_rms_median > 0
+    assert {"seam_excess", "step_prominence", "detail", "high_k", "input_step_rms_max"} <= a.as_dict().keys()
+    assert " seam_excess=" in repr(a) and " high_k=" in repr(a)
     own = loopfield.metrics(frames, frames, periodic=False, **PLACE)
     assert own.energy_retention == pytest.approx(1.0)
+    # The input against itself as a plain sequence: the second list's ratios are exactly 1.
+    assert (own.seam_excess, own.step_prominence, own.detail, own.high_k, own.divergence_ratio) == (1, 1, 1, 1, 1)
     with pytest.raises(ValueError, match="input: expected shape"):
         loopfield.metrics(field, frames[0])
     with pytest.raises(ValueError, match="grid"):

@@ -10,6 +10,7 @@
 #include "loopfield/error.hpp"
 #include "loopfield/flowline.hpp"
 #include "loopfield/grid.hpp"
+#include "loopfield/projection.hpp"
 #include "loopfield/schedule.hpp"
 
 namespace loopfield {
@@ -39,16 +40,21 @@ struct BakeOptions {
     FlowLine flowline;      // staggered only
     int blocks = 50;        // n, points along the flow line (staggered only)
     int block_size = 16;    // b, block side in voxels (staggered only)
-    Overlap overlap = Overlap::average;
-    Fill fill = Fill::nearest;
-    /// Where output voxels blend input frames (overlaps, seam blends), keep the fluctuation's
-    /// energy: about the voxel's temporal mean over the frames read, the blend of fluctuations
-    /// is divided by sqrt(sum of squared weights), which restores the variance of a blend of
-    /// uncorrelated frames (and over-amplifies correlated ones by as much).
-    bool keep_variance = false;
+    Overlap overlap = Overlap::smooth;
+    Fill fill = Fill::blend;
+    /// Seam blends (staggered, seam_blend > 0) keep the fluctuation's energy: about the voxel's
+    /// temporal mean over the frames read, the blend of fluctuations is divided by sqrt(sum of
+    /// squared weights), which restores the variance of a blend of uncorrelated frames (and
+    /// over-amplifies correlated ones by as much). Without a seam blend it changes nothing.
+    bool keep_variance = true;
+    /// Makes each output frame divergence-free (the MAC face divergence, see projection.hpp):
+    /// blends whose weights vary in space add divergence the input never had. Linear and per
+    /// frame, so the loop stays periodic.
+    bool project = false;
+    ProjectionOptions projection;  // its threads follow `threads`
     int threads = 0;        // 0: all hardware threads; results are bit-identical for any count
 
-    /// The paper's loop exactly: plain overlap average, nearest fill, no seam blend.
+    /// The paper's loop exactly: plain overlap average, nearest fill, no seam blend, no projection.
     static BakeOptions paper();
 };
 

@@ -22,12 +22,16 @@ struct ScheduleOptions {
     int loop = 60;      // K, output frames per period, >= 2
     int start = 0;      // first input frame used
     int blend = 0;      // crossfade length B in [1, K]; 0 picks K / 2
-    double step = 1.0;  // staggered phase step: phase_i = round(i * step), >= 0, or fit_step
-    /// The largest step <= 1 whose staircase and seam blend fit the input's frames; a BakePlan
-    /// given the input's frame count resolves it.
+    /// The largest step <= 1 whose staircase and seam blend fit the input's frames (the
+    /// default); a BakePlan given the input's frame count resolves it.
     static constexpr double fit_step = -std::numeric_limits<double>::infinity();
-    int seam_blend = 0; // staggered: each voxel passes from frame f to f - K over this many frames
-                        // around its own loop instant instead of in one step; 0 is the paper's jump
+    double step = fit_step;  // staggered phase step: phase_i = round(i * step), >= 0, or fit_step
+    /// Staggered: each voxel passes from frame f to f - K over this many frames after its own loop
+    /// instant instead of in one step; 0 is the paper's jump, default_seam_blend is 2K/3.
+    int seam_blend = default_seam_blend;
+    static constexpr int default_seam_blend = -1;
+    /// seam_blend with default_seam_blend resolved.
+    int seam_blend_frames() const { return seam_blend == default_seam_blend ? int((2 * loop + 1) / 3) : seam_blend; }
 };
 
 /// One term of an output voxel: weight * input frame.

@@ -26,7 +26,8 @@ namespace Loopfield
     }
 
     public enum LfSchedule : int { Simple = 0, Crossfade = 1, Staggered = 2 }
-    public enum LfFill : int { Zero = 0, Simple = 1, Nearest = 2 }
+    public enum LfFill : int { Zero = 0, Simple = 1, Nearest = 2, Blend = 3 }
+    public enum LfOverlap : int { Average = 0, Smooth = 1 }
     public enum LfCodec : int { Raw = 0, Half = 1, Quant8 = 2, Quant16 = 3, Zfp3d = 4, Zfp4d = 5, Pred = 6 }
     public enum LfBorder : int { Clamp = 0, Zero = 1 }
     public enum LfBufferMode : int { Copy = 0, Borrow = 1 }
@@ -74,6 +75,10 @@ namespace Loopfield
         public int Threads;
         public IntPtr Progress;     // Marshal.GetFunctionPointerForDelegate(LfProgressFn), or zero
         public IntPtr UserData;
+        public int Overlap;         // LfOverlap
+        public int SeamBlend;       // frames, or -1 (LF_SEAM_BLEND_DEFAULT: 2K/3)
+        public int KeepVariance;    // nonzero: seam blends keep the fluctuation's energy
+        public int Project;         // nonzero: each looped frame made divergence-free
     }
 
     [StructLayout(LayoutKind.Sequential)]
@@ -111,6 +116,12 @@ namespace Loopfield
         public double FluctuationRetentionWorst;
         public double DivergenceRatio;
         public double InputStepRmsMedian;
+        // The loop's own artefacts apart from the input's drift; loop over input, 1 = as the input.
+        public double SeamExcess;
+        public double StepProminence;
+        public double Detail;
+        public double HighK;
+        public double InputStepRmsMax;
     }
 
     [StructLayout(LayoutKind.Sequential)]
