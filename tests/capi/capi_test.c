@@ -146,13 +146,10 @@ static void test_wrong_version_and_sizes(void) {
         CHECK(info.block_count == 4);
         /* A caller built against the first release's struct (ending at user_data) gets the paper's
            loop in the fields added since, even where this header's defaults differ. */
-        lf_bake_options_default(&o);
-        o.loop = K;
-        o.flowline = flowline;
-        o.flowline_count = 2;
-        o.blocks = 4;
-        o.block_size = 6;
-        o.step = 1.0;
+        o = staggered_options();
+        o.overlap = LF_OVERLAP_SMOOTH;
+        o.fill = LF_FILL_BLEND;
+        o.keep_variance = 1;
         o.seam_blend = 3; /* past the old size: ignored */
         o.size = (uint32_t)offsetof(lf_bake_options, overlap);
         CHECK_OK(lf_bake_plan(s, &o, &info));
