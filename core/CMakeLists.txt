@@ -1,6 +1,7 @@
 loopfield_add_library(core SOURCES
   src/atomic_file.cpp
   src/bake.cpp
+  src/choose.cpp
   src/flowline.cpp
   src/grid.cpp
   src/metrics.cpp

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "loopfield/bake.hpp"
+#include "loopfield/choose.hpp"
 #include "loopfield/error.hpp"
 #include "loopfield/field.hpp"
 #include "loopfield/metrics.hpp"
@@ -89,15 +90,32 @@ struct LoopOptions {
     std::string overlap, fill;
     int seam_blend;
     bool keep_variance, project;
+    std::string phase, placement;
 };
 
-BakeOptions bake_options(int loop, const std::string& schedule, const py::object& flowline, int blocks,
-                         int block_size, const LoopOptions& l, int start, int blend, const py::object& step,
+// loop: K, or (MIN, MAX) to search K in that range; start: a frame, or "auto" to search it.
+BakeOptions bake_options(const py::object& loop, const std::string& schedule, const py::object& flowline, int blocks,
+                         int block_size, const LoopOptions& l, const py::object& start, int blend, const py::object& step,
                          int threads) {
     BakeOptions o;
     o.schedule.kind = parse_schedule_kind(schedule);
-    o.schedule.loop = loop;
-    o.schedule.start = start;
+    if (py::isinstance<py::tuple>(loop) || py::isinstance<py::list>(loop)) {
+        const auto range = loop.cast<std::vector<int>>();
+        if (range.size() != 2) throw Error("loop: a search range is (MIN, MAX), got " + std::to_string(range.size()) + " values");
+        o.search.loop_min = range[0];
+        o.search.loop_max = range[1];
+        o.schedule.loop = range[0];
+    } else {
+        o.schedule.loop = loop.cast<int>();
+    }
+    if (py::isinstance<py::str>(start)) {
+        if (start.cast<std::string>() != "auto") throw Error("start: '" + start.cast<std::string>() + "' is not a frame or 'auto'");
+        o.search.start = true;
+    } else {
+        o.schedule.start = start.cast<int>();
+    }
+    o.phase = parse_phase(l.phase);
+    o.placement = parse_placement(l.placement);
     o.schedule.blend = blend;
     o.schedule.step = step.is_none() ? ScheduleOptions::fit_step : step.cast<double>();
     o.schedule.seam_blend = l.seam_blend;
@@ -303,6 +321,7 @@ PYBIND11_MODULE(_loopfield, m) {
     const Sequence qd;
     const SamplerOptions samd;
     const std::string overlap_default = to_string(bd.overlap);
+    const std::string phase_default = to_string(bd.phase), placement_default = to_string(bd.placement);
     const std::string schedule_default = to_string(sd.kind), fill_default = to_string(bd.fill),
                       codec_default = codec_name(ed.codec), border_default = border_name(samd.border);
     const std::vector<double> origin_default{gd.origin.x, gd.origin.y, gd.origin.z};
@@ -393,18 +412,19 @@ PYBIND11_MODULE(_loopfield, m) {
 
     m.def(
         "bake",
-        [](const py::handle& frames, int loop, const std::string& schedule, const py::object& flowline, int blocks,
-           int block_size, const std::string& overlap, const std::string& fill, int seam_blend, bool keep_variance,
-           bool project, int start, int blend, const py::object& step, int threads,
+        [](const py::handle& frames, const py::object& loop, const std::string& schedule, const py::object& flowline,
+           int blocks, int block_size, const std::string& overlap, const std::string& fill, int seam_blend,
+           bool keep_variance, bool project, const std::string& phase, const std::string& placement,
+           const py::object& start, int blend, const py::object& step, int threads,
            const std::vector<double>& origin, double voxel_size, double fps, const std::string& codec,
            double tolerance, int brick, int frames_per_group, int zstd_level, const py::object& progress,
            const std::string& border) {
             const FrameArray f = frame_array(frames, "frames", origin, voxel_size);
             bridge::BorrowedSource source = borrowed_source(f, fps);
-            const BakePlan plan(f.grid,
-                                bake_options(loop, schedule, flowline, blocks, block_size,
-                                             {overlap, fill, seam_blend, keep_variance, project}, start, blend, step, threads),
-                                int(f.array.shape(0)));
+            const BakePlan plan = plan_bake(
+                source, bake_options(loop, schedule, flowline, blocks, block_size,
+                                     {overlap, fill, seam_blend, keep_variance, project, phase, placement}, start, blend,
+                                     step, threads));
             const EncodeOptions e = encode_options(codec, tolerance, brick, frames_per_group, threads, zstd_level);
             const Border b = parse_border(border);
             PyProgress p(progress);
@@ -422,7 +442,8 @@ PYBIND11_MODULE(_loopfield, m) {
         py::arg("frames"), py::kw_only(), py::arg("loop") = sd.loop, py::arg("schedule") = schedule_default,
         py::arg("flowline") = py::none(), py::arg("blocks") = bd.blocks, py::arg("block_size") = bd.block_size,
         py::arg("overlap") = overlap_default, py::arg("fill") = fill_default, py::arg("seam_blend") = sd.seam_blend,
-        py::arg("keep_variance") = bd.keep_variance, py::arg("project") = bd.project, py::arg("start") = sd.start,
+        py::arg("keep_variance") = bd.keep_variance, py::arg("project") = bd.project,
+        py::arg("phase") = phase_default, py::arg("placement") = placement_default, py::arg("start") = sd.start,
         py::arg("blend") = sd.blend, py::arg("step") = py::none(),
         py::arg("threads") = bd.threads, py::arg("origin") = origin_default, py::arg("voxel_size") = gd.voxel_size,
         py::arg("fps") = qd.fps, py::arg("codec") = codec_default, py::arg("tolerance") = ed.tolerance, py::arg("brick") = ed.brick,
@@ -432,16 +453,17 @@ PYBIND11_MODULE(_loopfield, m) {
 
     m.def(
         "bake_frames",
-        [](const py::handle& frames, int loop, const std::string& schedule, const py::object& flowline, int blocks,
-           int block_size, const std::string& overlap, const std::string& fill, int seam_blend, bool keep_variance,
-           bool project, int start, int blend, const py::object& step, int threads,
+        [](const py::handle& frames, const py::object& loop, const std::string& schedule, const py::object& flowline,
+           int blocks, int block_size, const std::string& overlap, const std::string& fill, int seam_blend,
+           bool keep_variance, bool project, const std::string& phase, const std::string& placement,
+           const py::object& start, int blend, const py::object& step, int threads,
            const std::vector<double>& origin, double voxel_size, double fps, const py::object& progress) {
             const FrameArray f = frame_array(frames, "frames", origin, voxel_size);
             bridge::BorrowedSource source = borrowed_source(f, fps);
-            const BakePlan plan(f.grid,
-                                bake_options(loop, schedule, flowline, blocks, block_size,
-                                             {overlap, fill, seam_blend, keep_variance, project}, start, blend, step, threads),
-                                int(f.array.shape(0)));
+            const BakePlan plan = plan_bake(
+                source, bake_options(loop, schedule, flowline, blocks, block_size,
+                                     {overlap, fill, seam_blend, keep_variance, project, phase, placement}, start, blend,
+                                     step, threads));
             const std::size_t floats = 3 * f.grid.voxel_count();
             py::array_t<float> out(std::vector<py::ssize_t>{plan.loop(), f.array.shape(1), f.array.shape(2),
                                                             f.array.shape(3), 3});
@@ -464,7 +486,8 @@ PYBIND11_MODULE(_loopfield, m) {
         py::arg("frames"), py::kw_only(), py::arg("loop") = sd.loop, py::arg("schedule") = schedule_default,
         py::arg("flowline") = py::none(), py::arg("blocks") = bd.blocks, py::arg("block_size") = bd.block_size,
         py::arg("overlap") = overlap_default, py::arg("fill") = fill_default, py::arg("seam_blend") = sd.seam_blend,
-        py::arg("keep_variance") = bd.keep_variance, py::arg("project") = bd.project, py::arg("start") = sd.start,
+        py::arg("keep_variance") = bd.keep_variance, py::arg("project") = bd.project,
+        py::arg("phase") = phase_default, py::arg("placement") = placement_default, py::arg("start") = sd.start,
         py::arg("blend") = sd.blend, py::arg("step") = py::none(),
         py::arg("threads") = bd.threads, py::arg("origin") = origin_default, py::arg("voxel_size") = gd.voxel_size,
         py::arg("fps") = qd.fps, py::arg("progress") = py::none(),

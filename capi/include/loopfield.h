@@ -192,6 +192,16 @@ typedef enum lf_overlap {
     LF_OVERLAP_SMOOTH = 1   /* each voxel loops at a smooth blend of the nearby blocks' phases (the default) */
 } lf_overlap;
 
+typedef enum lf_phase {
+    LF_PHASE_LINEAR = 0, /* block i's loop instant is i steps (the paper; the default) */
+    LF_PHASE_FLOW = 1    /* the flow's travel time to the block along the line, from the input */
+} lf_phase;
+
+typedef enum lf_placement {
+    LF_PLACEMENT_UNIFORM = 0, /* blocks at equal arc length (the paper; the default) */
+    LF_PLACEMENT_ADAPTIVE = 1 /* denser where the input's frames differ most across the loop */
+} lf_placement;
+
 /* lf_bake_options.step: the largest step <= 1 whose staircase and seam blend the input has (the default). */
 #define LF_STEP_FIT (-1.0)
 /* lf_bake_options.seam_blend: 2K/3 frames (the default). */
@@ -223,6 +233,14 @@ typedef struct lf_bake_options {
                                   loop instant, in [0, K], or LF_SEAM_BLEND_DEFAULT (2K/3) */
     int32_t keep_variance;     /* nonzero: seam blends keep the fluctuation's energy; default 1 */
     int32_t project;           /* nonzero: each looped frame made divergence-free; default 0 */
+    /* Added in the second release; a caller with the earlier sizes gets the defaults. The
+       choices below read the input's frames once before the bake (lf_bake_plan too). */
+    int32_t phase;             /* lf_phase; default LF_PHASE_LINEAR */
+    int32_t placement;         /* lf_placement; default LF_PLACEMENT_UNIFORM */
+    int32_t search_start;      /* nonzero: the start is searched, the one whose blocks' frames match
+                                  best across the loop; default 0 */
+    int32_t loop_min;          /* both nonzero: K is searched in [loop_min, loop_max]; default 0, 0 */
+    int32_t loop_max;
 } lf_bake_options;
 
 /* Fills defaults and sets size. Thread-safe. */
@@ -259,10 +277,14 @@ typedef struct lf_bake_plan_info {
     int32_t block_count;        /* blocks placed (0 for simple and crossfade) */
     uint64_t uncovered_voxels;  /* voxels no block covers */
     uint64_t cover_groups;      /* voxel groups covered by the same set of blocks */
+    /* Added in the second release (the earlier size is accepted): what the plan chose. */
+    int32_t start;              /* first input frame read */
+    double step;                /* staggered: the phase step, fitted or given */
 } lf_bake_plan_info;
 
 /* Validates the options against the input's grid and reports the plan (checking that
- * the input has enough frames is left to the bake). `options` may be NULL. Thread-safe. */
+ * the input has enough frames is left to the bake); makes the choices that read the
+ * input's frames. `options` may be NULL. Thread-safe. */
 LF_API lf_result LF_CALL lf_bake_plan(lf_sequence input, const lf_bake_options* options, lf_bake_plan_info* out);
 
 /* Bakes the loop and encodes it, streaming one output frame at a time, into a new

@@ -6,6 +6,7 @@
 
 #include "errors.hpp"
 #include "handles.hpp"
+#include "loopfield/choose.hpp"
 #include "loopfield/error.hpp"
 #include "loopfield/pipeline.hpp"
 #include "options.hpp"
@@ -21,10 +22,11 @@ lf_sequence_t& deref(lf_sequence sequence, const char* what) {
     return *sequence;
 }
 
-// Option errors are the caller's arguments; errors after this point are the input's.
-BakePlan make_plan(const lf_sequence_t& input, const lf_bake_options& options) {
+// Option errors are the caller's arguments; errors after this point are the input's. The choices
+// made from the input's frames read them: the caller holds the input's lock.
+BakePlan make_plan(lf_sequence_t& input, const lf_bake_options& options) {
     try {
-        return BakePlan(input.source->grid(), to_bake_options(options), input.source->frame_count());
+        return plan_bake(*input.source, to_bake_options(options));
     } catch (const Failure&) {
         throw;
     } catch (const Error& e) {
@@ -64,14 +66,26 @@ LF_API lf_result LF_CALL lf_bake_plan(lf_sequence input, const lf_bake_options* 
     LF_ENTRY_BEGIN
     lf_sequence_t& in = deref(input, "input");
     require(out, "out");
-    const BakePlan plan = make_plan(in, read_bake_options(options));
+    // Two sizes have shipped: the whole struct, and the first one, which ends at cover_groups.
+    constexpr std::uint32_t first_size = offsetof(lf_bake_plan_info, start);
+    if (out->size != sizeof(lf_bake_plan_info) && out->size != first_size)
+        throw Failure(LF_ERROR_STRUCT_SIZE, "out->size is " + std::to_string(out->size) + ", expected " +
+                                                std::to_string(sizeof(lf_bake_plan_info)) + " (or " +
+                                                std::to_string(first_size) + ", the struct as first shipped)");
+    const lf_bake_options c = read_bake_options(options);
+    std::unique_lock<std::mutex> lock(in.mutex);
+    const BakePlan plan = make_plan(in, c);
+    lock.unlock();
     lf_bake_plan_info info{};
+    info.size = out->size;
     info.loop = plan.loop();
     info.required_frames = plan.required_frames();
     info.block_count = std::int32_t(plan.blocks().size());
     info.uncovered_voxels = plan.uncovered_voxels();
     info.cover_groups = plan.group_count();
-    write_struct(out, info, "out");
+    info.start = plan.schedule().options().start;
+    info.step = plan.schedule().options().step;
+    std::memcpy(out, &info, out->size);
     LF_ENTRY_END(LF_ERROR_INVALID_ARGUMENT)
 }
 
@@ -82,10 +96,10 @@ LF_API lf_result LF_CALL lf_bake(lf_sequence input, const lf_bake_options* optio
     *out = nullptr;
     lf_sequence_t& in = deref(input, "input");
     const lf_bake_options c = read_bake_options(options);
-    const BakePlan plan = make_plan(in, c);
     const EncodeOptions e = make_encode_options(encode);
     BakeProgress progress(c);
     std::lock_guard<std::mutex> lock(in.mutex);
+    const BakePlan plan = make_plan(in, c);
     std::shared_ptr<const Field> field = bake_field(*in.source, plan, e, progress.control(), in.name);
     *out = new_field_handle(std::move(field), to_sampler_options(default_field_options()));
     LF_ENTRY_END(LF_ERROR_INVALID_INPUT)
@@ -97,9 +111,9 @@ LF_API lf_result LF_CALL lf_bake_to_sequence(lf_sequence input, const lf_bake_op
     *out = nullptr;
     lf_sequence_t& in = deref(input, "input");
     const lf_bake_options c = read_bake_options(options);
-    const BakePlan plan = make_plan(in, c);
     BakeProgress progress(c);
     std::lock_guard<std::mutex> lock(in.mutex);
+    const BakePlan plan = make_plan(in, c);
     Sequence looped = bake_sequence(*in.source, plan, progress.control());
     auto handle = std::make_unique<lf_sequence_t>();
     handle->source = std::make_unique<SequenceSource>(std::move(looped));

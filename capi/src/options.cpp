@@ -66,6 +66,11 @@ lf_bake_options default_bake_options() {
     o.seam_blend = d.schedule.seam_blend;
     o.keep_variance = d.keep_variance ? 1 : 0;
     o.project = d.project ? 1 : 0;
+    o.phase = std::int32_t(d.phase);
+    o.placement = std::int32_t(d.placement);
+    o.search_start = d.search.start ? 1 : 0;
+    o.loop_min = d.search.loop_min;
+    o.loop_max = d.search.loop_max;
     return o;
 }
 
@@ -104,16 +109,21 @@ static_assert(int(Codec::raw) == LF_CODEC_RAW && int(Codec::half) == LF_CODEC_HA
 static_assert(int(Border::clamp) == LF_BORDER_CLAMP && int(Border::zero) == LF_BORDER_ZERO);
 
 lf_bake_options read_bake_options(const lf_bake_options* in) {
-    // The struct before overlap, seam_blend, keep_variance and project were added: its callers
-    // keep the paper's loop in those fields.
+    // Three sizes have shipped. The first ends before overlap: its callers keep the paper's loop
+    // in the fields added since. The second ends before phase: the defaults follow.
     constexpr std::uint32_t first_size = offsetof(lf_bake_options, overlap);
-    if (!in || in->size != first_size) return read_struct(in, default_bake_options(), "lf_bake_options");
+    constexpr std::uint32_t second_size = offsetof(lf_bake_options, phase);
+    if (!in || (in->size != first_size && in->size != second_size))
+        return read_struct(in, default_bake_options(), "lf_bake_options");
     lf_bake_options out = default_bake_options();
-    std::memcpy(&out, in, first_size);
-    out.overlap = LF_OVERLAP_AVERAGE;
-    out.seam_blend = 0;
-    out.keep_variance = 0;
-    out.project = 0;
+    std::memcpy(&out, in, in->size);
+    out.size = sizeof(out);
+    if (in->size == first_size) {
+        out.overlap = LF_OVERLAP_AVERAGE;
+        out.seam_blend = 0;
+        out.keep_variance = 0;
+        out.project = 0;
+    }
     return out;
 }
 
@@ -128,6 +138,11 @@ BakeOptions to_bake_options(const lf_bake_options& o) {
     b.overlap = checked_enum<Overlap>(o.overlap, LF_OVERLAP_SMOOTH, "lf_bake_options.overlap");
     b.keep_variance = o.keep_variance != 0;
     b.project = o.project != 0;
+    b.phase = checked_enum<Phase>(o.phase, LF_PHASE_FLOW, "lf_bake_options.phase");
+    b.placement = checked_enum<Placement>(o.placement, LF_PLACEMENT_ADAPTIVE, "lf_bake_options.placement");
+    b.search.start = o.search_start != 0;
+    b.search.loop_min = o.loop_min;
+    b.search.loop_max = o.loop_max;
     if (o.flowline_count < 0)
         throw Failure(LF_ERROR_INVALID_ARGUMENT,
                       "lf_bake_options.flowline_count is " + std::to_string(o.flowline_count) + ", negative");

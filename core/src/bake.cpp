@@ -9,6 +9,7 @@
 
 #include <glm/geometric.hpp>
 
+#include "loopfield/choose.hpp"
 #include "loopfield/error.hpp"
 #include "parallel.hpp"
 
@@ -44,6 +45,34 @@ Fill parse_fill(const std::string& name) {
     throw Error("fill: '" + name + "' is not one of zero, simple, nearest, blend");
 }
 
+const char* to_string(Phase phase) {
+    switch (phase) {
+        case Phase::linear: return "linear";
+        case Phase::flow: return "flow";
+    }
+    return "?";
+}
+
+Phase parse_phase(const std::string& name) {
+    for (Phase p : {Phase::linear, Phase::flow})
+        if (name == to_string(p)) return p;
+    throw Error("phase: '" + name + "' is not one of linear, flow");
+}
+
+const char* to_string(Placement placement) {
+    switch (placement) {
+        case Placement::uniform: return "uniform";
+        case Placement::adaptive: return "adaptive";
+    }
+    return "?";
+}
+
+Placement parse_placement(const std::string& name) {
+    for (Placement p : {Placement::uniform, Placement::adaptive})
+        if (name == to_string(p)) return p;
+    throw Error("placement: '" + name + "' is not one of uniform, adaptive");
+}
+
 BakeOptions BakeOptions::paper() {
     BakeOptions o;
     o.overlap = Overlap::average;
@@ -60,7 +89,20 @@ namespace {
 bool is_staggered(const BakeOptions& o) { return o.schedule.kind == ScheduleKind::staggered; }
 
 int validated_block_count(const BakeOptions& o) {
-    if (!is_staggered(o)) return 0;
+    // The choices made from the input's frames must be made before planning.
+    const char* needs_input = "; it is made from the input's frames (plan the bake with plan_bake())";
+    if (o.search.active()) throw Error(std::string("bake plan: the loop search is not done") + needs_input);
+    if (!is_staggered(o)) {
+        if (o.phase != Phase::linear || o.placement != Placement::uniform || !o.block_positions.empty() ||
+            !o.schedule.block_times.empty())
+            throw Error(std::string("bake plan: phase, placement and block positions apply to the staggered schedule, not ") +
+                        to_string(o.schedule.kind));
+        return 0;
+    }
+    if (o.phase == Phase::flow && o.schedule.block_times.empty())
+        throw Error(std::string("bake plan: the flow phase's block times are not chosen") + needs_input);
+    if (o.placement == Placement::adaptive && o.block_positions.empty())
+        throw Error(std::string("bake plan: the adaptive block positions are not chosen") + needs_input);
     if (o.blocks < 1) throw Error("blocks: count is " + std::to_string(o.blocks) + ", must be at least 1");
     return o.blocks;
 }
@@ -120,7 +162,8 @@ BakeOptions fit_to_input(BakeOptions o, int input_frames) {
         throw Error("bake plan: the input has " + std::to_string(input_frames) + " frames; from start " +
                     std::to_string(s.start) + " a loop of K = " + std::to_string(s.loop) + " with a seam blend of " +
                     std::to_string(blend) + " needs at least " + std::to_string(s.start + s.loop + blend));
-    s.step = o.blocks > 1 ? std::min(1.0, double(spare) / double(o.blocks - 1)) : 1.0;
+    const double last_time = s.block_times.empty() ? double(o.blocks - 1) : s.block_times.back();
+    s.step = last_time > 0.0 ? std::min(1.0, double(spare) / last_time) : 1.0;
     return o;
 }
 
@@ -141,7 +184,7 @@ BakePlan::BakePlan(const Grid& grid, const BakeOptions& options, int input_frame
         return;
     }
 
-    blocks_ = place_blocks(grid_, options_.flowline, options_.blocks, options_.block_size);
+    blocks_ = place_blocks(grid_, options_.flowline, options_.blocks, options_.block_size, options_.block_positions);
 
     // Cover groups as a trie over block indices: group 0 is the empty set, and adding block i
     // to a voxel of group g moves it to child(g, i). Blocks are added in index order, so each
@@ -269,7 +312,9 @@ std::string BakePlan::summary() const {
     s << to_string(so.kind) << ", K = " << so.loop << ", start " << so.start;
     if (so.kind == ScheduleKind::crossfade) s << ", blend " << so.blend;
     if (so.kind == ScheduleKind::staggered) {
-        s << ", step " << so.step << ", " << blocks_.size() << " blocks of " << options_.block_size << " voxels, overlap "
+        s << ", step " << so.step << ", phase " << to_string(options_.phase) << " (last block at "
+          << schedule_.phase(schedule_.block_count() - 1) << " frames), " << blocks_.size() << " blocks of "
+          << options_.block_size << " voxels placed " << to_string(options_.placement) << ", overlap "
           << to_string(options_.overlap) << ", fill " << to_string(options_.fill) << ", seam blend " << so.seam_blend;
         if (options_.keep_variance) s << " keeping variance";
         s << "; " << uncovered_ << " of " << grid_.voxel_count() << " voxels covered by no block";
@@ -456,7 +501,7 @@ Sequence bake_sequence(FrameSource& input, const BakePlan& plan, const BakeContr
 Sequence bake_sequence(const Sequence& input, const BakeOptions& options, const BakeControl& control) {
     input.grid.validate();
     SequenceSource source(input);
-    return bake_sequence(source, BakePlan(input.grid, options, input.frame_count()), control);
+    return bake_sequence(source, plan_bake(source, options, BakeControl{nullptr, control.cancel}), control);
 }
 
 }  // namespace loopfield

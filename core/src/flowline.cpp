@@ -26,17 +26,18 @@ double FlowLine::length() const {
     return total;
 }
 
-std::vector<glm::dvec3> points_along(const FlowLine& line, int n) {
-    line.validate();
-    if (n < 1) throw Error("blocks: count is " + std::to_string(n) + ", must be at least 1");
-    const double total = line.length();
+namespace {
+
+// The points at arc lengths `arcs` (ascending) along the line; with `exact_end`, the last one is
+// the line's last point exactly, free of rounding.
+std::vector<glm::dvec3> points_at_arcs(const FlowLine& line, const std::vector<double>& arcs, bool exact_end) {
     std::vector<glm::dvec3> out;
-    out.reserve(std::size_t(n));
+    out.reserve(arcs.size());
     std::size_t segment = 0;
     double segment_start = 0.0;  // arc length at points[segment]
-    for (int k = 0; k < n; ++k) {
-        const double s = n == 1 ? 0.5 * total : total * double(k) / double(n - 1);
-        if (k == n - 1 && n > 1) {  // the far end exactly, free of rounding
+    for (std::size_t k = 0; k < arcs.size(); ++k) {
+        const double s = arcs[k];
+        if (exact_end && k + 1 == arcs.size()) {
             out.push_back(line.points.back());
             break;
         }
@@ -55,10 +56,36 @@ std::vector<glm::dvec3> points_along(const FlowLine& line, int n) {
     return out;
 }
 
-std::vector<Block> place_blocks(const Grid& grid, const FlowLine& line, int count, int block_size) {
+}  // namespace
+
+std::vector<glm::dvec3> points_along(const FlowLine& line, int n) {
+    line.validate();
+    if (n < 1) throw Error("blocks: count is " + std::to_string(n) + ", must be at least 1");
+    const double total = line.length();
+    std::vector<double> arcs(static_cast<std::size_t>(n));
+    for (int k = 0; k < n; ++k) arcs[std::size_t(k)] = n == 1 ? 0.5 * total : total * double(k) / double(n - 1);
+    return points_at_arcs(line, arcs, n > 1);
+}
+
+std::vector<glm::dvec3> points_at(const FlowLine& line, const std::vector<double>& fractions) {
+    line.validate();
+    for (std::size_t k = 0; k < fractions.size(); ++k)
+        if (!(fractions[k] >= (k ? fractions[k - 1] : 0.0) && fractions[k] <= 1.0))
+            throw Error("blocks: position " + std::to_string(k) + " is " + std::to_string(fractions[k]) +
+                        ", positions must be ascending fractions of the line's length in [0, 1]");
+    const double total = line.length();
+    std::vector<double> arcs(fractions.size());
+    for (std::size_t k = 0; k < fractions.size(); ++k) arcs[k] = total * fractions[k];
+    return points_at_arcs(line, arcs, false);
+}
+
+std::vector<Block> place_blocks(const Grid& grid, const FlowLine& line, int count, int block_size,
+                                const std::vector<double>& positions) {
     grid.validate();
     if (block_size < 1) throw Error("blocks: size is " + std::to_string(block_size) + " voxels, must be at least 1");
-    const std::vector<glm::dvec3> centers = points_along(line, count);
+    if (!positions.empty() && positions.size() != std::size_t(count))
+        throw Error("blocks: " + std::to_string(positions.size()) + " positions for " + std::to_string(count) + " blocks");
+    const std::vector<glm::dvec3> centers = positions.empty() ? points_along(line, count) : points_at(line, positions);
     std::vector<Block> blocks;
     blocks.reserve(centers.size());
     bool any_inside = false;

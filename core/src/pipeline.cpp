@@ -30,12 +30,17 @@ std::string bake_provenance_json(const BakePlan& plan, const FrameSource& input,
     if (s.kind == ScheduleKind::staggered) {
         nlohmann::json line = nlohmann::json::array(), blocks = nlohmann::json::array();
         for (const glm::dvec3& p : o.flowline.points) line.push_back(point(p));
-        for (const Block& b : plan.blocks())
-            blocks.push_back({{"center", point(b.center)}, {"begin", point(b.begin)}, {"end", point(b.end)}});
+        for (std::size_t i = 0; i < plan.blocks().size(); ++i) {
+            const Block& b = plan.blocks()[i];
+            blocks.push_back({{"center", point(b.center)}, {"begin", point(b.begin)}, {"end", point(b.end)},
+                              {"phase", plan.schedule().phase(int(i))}});
+        }
         j["flowline"] = line;
         j["block_count"] = o.blocks;
         j["block_size"] = o.block_size;
         j["blocks"] = blocks;
+        j["phase"] = to_string(o.phase);
+        j["placement"] = to_string(o.placement);
         j["overlap"] = to_string(o.overlap);
         j["fill"] = to_string(o.fill);
         j["seam_blend"] = s.seam_blend;

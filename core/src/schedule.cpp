@@ -42,13 +42,30 @@ Schedule::Schedule(const ScheduleOptions& options, int block_count) : options_(o
             s << "schedule: step is " << options_.step << ", must be finite and >= 0";
             throw Error(s.str());
         }
-        if (options_.step * double(block_count) > 1e8) throw Error("schedule: step x blocks is implausibly large");
         options_.seam_blend = options_.seam_blend_frames();
         if (options_.seam_blend < 0 || options_.seam_blend > options_.loop)
             throw Error("schedule: seam blend is " + std::to_string(options_.seam_blend) + " frames, must be in [0, K = " +
                         std::to_string(options_.loop) + "]");
+        const std::vector<double>& times = options_.block_times;
+        if (!times.empty()) {
+            if (times.size() != std::size_t(block_count))
+                throw Error("schedule: " + std::to_string(times.size()) + " block times for " +
+                            std::to_string(block_count) + " blocks");
+            for (std::size_t i = 0; i < times.size(); ++i)
+                if (!(std::isfinite(times[i]) && times[i] >= (i ? times[i - 1] : 0.0) && times[i] <= 1e8)) {
+                    std::ostringstream s;
+                    s << "schedule: block time " << i << " is " << times[i]
+                      << ", block times must be finite, >= 0 and non-decreasing";
+                    throw Error(s.str());
+                }
+        }
+        const double last_time = times.empty() ? double(block_count - 1) : times.back();
+        if (options_.step * last_time > 1e8) throw Error("schedule: step x block time is implausibly large");
         phases_.resize(std::size_t(block_count));
-        for (int i = 0; i < block_count; ++i) phases_[std::size_t(i)] = int(std::lround(double(i) * options_.step));
+        for (int i = 0; i < block_count; ++i) {
+            const double time = times.empty() ? double(i) : times[std::size_t(i)];
+            phases_[std::size_t(i)] = int(std::lround(time * options_.step));
+        }
     } else {
         phases_.assign(std::size_t(block_count), 0);
     }

@@ -8,6 +8,7 @@
 #include "commands.hpp"
 #include "input.hpp"
 #include "loopfield/bake.hpp"
+#include "loopfield/choose.hpp"
 #include "loopfield/error.hpp"
 #include "loopfield/io/frame_files.hpp"
 #include "loopfield/io/gltf.hpp"
@@ -49,6 +50,39 @@ double parse_step(const std::string& text) {
     return step;
 }
 
+// A whole number >= `least`, for `option`.
+int parse_count(const std::string& option, const std::string& text, int least) {
+    std::size_t used = 0;
+    long value = -1;
+    try {
+        value = std::stol(text, &used);
+    } catch (const std::exception&) {
+        used = 0;
+    }
+    if (used != text.size() || value < least || value > 1000000)
+        throw Error(option + ": '" + text + "' is not a whole number >= " + std::to_string(least));
+    return int(value);
+}
+
+// --start: a frame, or auto (searched).
+void parse_start(const std::string& text, BakeOptions& o) {
+    if (text == "auto") o.search.start = true;
+    else o.schedule.start = parse_count("--start", text, 0);
+}
+
+// --loop: K, or auto:MIN:MAX (K searched in that range).
+void parse_loop(const std::string& text, BakeOptions& o) {
+    if (text.rfind("auto:", 0) != 0) {
+        o.schedule.loop = parse_count("--loop", text, 2);
+        return;
+    }
+    const std::size_t colon = text.find(':', 5);
+    if (colon == std::string::npos) throw Error("--loop: '" + text + "' is not K or auto:MIN:MAX");
+    o.search.loop_min = parse_count("--loop", text.substr(5, colon - 5), 2);
+    o.search.loop_max = parse_count("--loop", text.substr(colon + 1), o.search.loop_min);
+    o.schedule.loop = o.search.loop_min;
+}
+
 struct BakeArgs {
     InputOptions input;
     std::string out;
@@ -56,6 +90,10 @@ struct BakeArgs {
     std::string overlap = to_string(BakeOptions{}.overlap);
     std::string fill = to_string(BakeOptions{}.fill);
     std::string step = "fit";
+    std::string start = "0";
+    std::string loop = std::to_string(ScheduleOptions{}.loop);
+    std::string phase = to_string(BakeOptions{}.phase);
+    std::string placement = to_string(BakeOptions{}.placement);
     std::string flowline;
     std::string flowline_file;
     std::string flowline_node;
@@ -86,6 +124,10 @@ void run_bake(const BakeArgs& a) {
     options.overlap = parse_overlap(a.overlap);
     options.fill = parse_fill(a.fill);
     options.schedule.step = parse_step(a.step);
+    options.phase = parse_phase(a.phase);
+    options.placement = parse_placement(a.placement);
+    parse_start(a.start, options);
+    parse_loop(a.loop, options);
     if (options.schedule.kind == ScheduleKind::staggered) {
         if (!a.flowline.empty() && !a.flowline_file.empty())
             throw Error("bake: give --flowline or --flowline-file, not both");
@@ -118,9 +160,15 @@ void run_bake(const BakeArgs& a) {
                     picked.line.points.front().z, picked.line.points.back().x, picked.line.points.back().y,
                     picked.line.points.back().z, options.block_size, 100.0 * picked.energy_covered);
     }
-    const BakePlan plan(source->grid(), options, source->frame_count());
     std::printf("input   %s: %d frames, %s\n", a.input.path.c_str(), source->frame_count(),
                 describe(source->grid()).c_str());
+    Choice chosen;
+    auto analysis = std::make_unique<Progress>("analyse");
+    const BakeControl analyse{[&](int done, int total) { analysis->update(done, total); }, nullptr};
+    const BakePlan plan = plan_bake(*source, options, analyse, &chosen);
+    analysis.reset();
+    std::istringstream choices(chosen.summary());
+    for (std::string line; std::getline(choices, line);) std::printf("chose   %s\n", line.c_str());
     std::printf("plan    %s\n", plan.summary().c_str());
 
     auto progress = std::make_unique<Progress>("bake");
@@ -149,8 +197,19 @@ void add_bake_command(CLI::App& app) {
     args->tolerance_option = cmd->add_option("--tolerance", args->tolerance,
                     "Largest error, relative to the top speed, of a lossy codec (default 0.005)");
     ScheduleOptions& s = args->options.schedule;
-    cmd->add_option("--loop", s.loop, "Loop length K in frames")->capture_default_str();
-    cmd->add_option("--start", s.start, "First input frame used")->capture_default_str();
+    cmd->add_option("--loop", args->loop,
+                    "Loop length K in frames, or auto:MIN:MAX: the K in that range whose blocks' frames match "
+                    "best across the loop")
+        ->capture_default_str();
+    cmd->add_option("--start", args->start,
+                    "First input frame used, or auto: the start whose blocks' frames match best across the loop")
+        ->capture_default_str();
+    cmd->add_option("--phase", args->phase,
+                    "Blocks' loop instants: linear (one step per block) | flow (the flow's travel time along the line)")
+        ->capture_default_str();
+    cmd->add_option("--placement", args->placement,
+                    "Blocks along the line: uniform | adaptive (denser where the loop's frames differ most)")
+        ->capture_default_str();
     cmd->add_option("--schedule", args->schedule, "simple | crossfade | staggered")->capture_default_str();
     cmd->add_option("--blend", s.blend, "Crossfade length B in frames (default K/2)");
     cmd->add_option("--step", args->step,

@@ -157,6 +157,27 @@ static void test_wrong_version_and_sizes(void) {
         o.size = sizeof o;
         CHECK_OK(lf_bake_plan(s, &o, &info));
         CHECK(info.required_frames == 4 + K - 1 + 3);
+        /* The second release's struct (ending at project) gets this header's defaults after it. */
+        o.phase = LF_PHASE_FLOW; /* past the old size: ignored */
+        o.size = (uint32_t)offsetof(lf_bake_options, phase);
+        CHECK_OK(lf_bake_plan(s, &o, &info));
+        CHECK(info.start == 0 && info.step == 1.0);
+        /* The start searched in the input: the plan says which; a first-release info struct
+           (ending at cover_groups) is filled that far. */
+        o = staggered_options();
+        o.search_start = 1;
+        CHECK_OK(lf_bake_plan(s, &o, &info));
+        /* Without a seam blend the mismatch compares each block's frame with the one K later, one
+           frame past what the plan reads. */
+        CHECK(info.start >= 0 && info.required_frames <= FRAMES - 1);
+        info.size = (uint32_t)offsetof(lf_bake_plan_info, start);
+        info.start = -7;
+        CHECK_OK(lf_bake_plan(s, &o, &info));
+        CHECK(info.start == -7 && info.loop == K);
+        info.size = sizeof info;
+        o.placement = 2;
+        CHECK_RESULT(lf_bake_plan(s, &o, &info), LF_ERROR_INVALID_ARGUMENT);
+        CHECK(strstr(lf_last_error(), "lf_bake_options.placement is 2") != NULL);
     }
     CHECK_OK(lf_sequence_release(s));
 }

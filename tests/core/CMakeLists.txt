@@ -1,4 +1,4 @@
 loopfield_add_gtest(loopfield_core_tests
-  SOURCES grid_test.cpp flowline_test.cpp schedule_test.cpp bake_test.cpp metrics_test.cpp projection_test.cpp
+  SOURCES grid_test.cpp flowline_test.cpp schedule_test.cpp bake_test.cpp choose_test.cpp metrics_test.cpp projection_test.cpp
   LIBS loopfield::core)
 loopfield_add_gtest(loopfield_npy_tests SOURCES npy_test.cpp LIBS loopfield::io)

@@ -21,6 +21,8 @@ LF_BUFFER_COPY, LF_BUFFER_BORROW = 0, 1
 LF_SCHEDULE_SIMPLE, LF_SCHEDULE_CROSSFADE, LF_SCHEDULE_STAGGERED = 0, 1, 2
 LF_FILL_ZERO, LF_FILL_SIMPLE, LF_FILL_NEAREST, LF_FILL_BLEND = 0, 1, 2, 3
 LF_OVERLAP_AVERAGE, LF_OVERLAP_SMOOTH = 0, 1
+LF_PHASE_LINEAR, LF_PHASE_FLOW = 0, 1
+LF_PLACEMENT_UNIFORM, LF_PLACEMENT_ADAPTIVE = 0, 1
 LF_STEP_FIT, LF_SEAM_BLEND_DEFAULT = -1.0, -1
 CODECS = ["raw", "half", "quant8", "quant16", "zfp3d", "zfp4d", "pred"]
 LF_BORDER_CLAMP, LF_BORDER_ZERO = 0, 1
@@ -48,7 +50,8 @@ class BakeOptions(ctypes.Structure):
                 ("blend", c_int32), ("step", c_double), ("flowline", P(c_double)), ("flowline_count", c_int32),
                 ("blocks", c_int32), ("block_size", c_int32), ("fill", c_int32), ("threads", c_int32),
                 ("progress", PROGRESS_FN), ("user_data", c_void_p), ("overlap", c_int32), ("seam_blend", c_int32),
-                ("keep_variance", c_int32), ("project", c_int32)]
+                ("keep_variance", c_int32), ("project", c_int32), ("phase", c_int32), ("placement", c_int32),
+                ("search_start", c_int32), ("loop_min", c_int32), ("loop_max", c_int32)]
 
 
 class EncodeOptions(ctypes.Structure):
@@ -58,7 +61,7 @@ class EncodeOptions(ctypes.Structure):
 
 class BakePlanInfo(ctypes.Structure):
     _fields_ = [("size", c_uint32), ("loop", c_int32), ("required_frames", c_int32), ("block_count", c_int32),
-                ("uncovered_voxels", c_uint64), ("cover_groups", c_uint64)]
+                ("uncovered_voxels", c_uint64), ("cover_groups", c_uint64), ("start", c_int32), ("step", c_double)]
 
 
 class Metrics(ctypes.Structure):

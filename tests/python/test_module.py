@@ -149,6 +149,26 @@ def test_bake_refusals(frames):
         bake(nan)
 
 
+def test_bake_chooses_from_the_frames(frames):
+    rng = np.random.default_rng(3)
+    noise = rng.uniform(-1, 1, (30,) + frames.shape[1:]).astype(np.float32)
+    planted = noise.copy()
+    planted[7 + 8] = planted[7]  # start 7, K = 8: the simple loop closes exactly there
+    out = loopfield.bake_frames(planted, schedule="simple", loop=8, start="auto", **PLACE)
+    np.testing.assert_array_equal(out, planted[7:15])
+    periodic = np.concatenate([noise[:9]] * 3)  # K = 9 closes every loop; the earliest start wins
+    out = loopfield.bake_frames(periodic, schedule="simple", loop=(6, 12), start="auto", **PLACE)
+    np.testing.assert_array_equal(out, periodic[:9])
+    out = loopfield.bake_frames(frames, **BAKE, flowline=FLOWLINE, phase="flow", placement="adaptive", **PLACE)
+    assert out.shape == (8,) + frames.shape[1:] and np.isfinite(out).all()
+    with pytest.raises(ValueError, match="start: 'later' is not a frame or 'auto'"):
+        loopfield.bake_frames(frames, start="later", **PLACE)
+    with pytest.raises(ValueError, match="a search range is \\(MIN, MAX\\), got 3 values"):
+        loopfield.bake_frames(frames, loop=(4, 5, 6), **PLACE)
+    with pytest.raises(ValueError, match="phase: 'spiral'"):
+        loopfield.bake_frames(frames, phase="spiral", **PLACE)
+
+
 def test_progress_and_cancel(frames):
     seen = []
     bake(frames, progress=lambda done, total: seen.append((done, total)))

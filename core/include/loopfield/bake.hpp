@@ -35,11 +35,44 @@ enum class Fill {
 const char* to_string(Fill fill);
 Fill parse_fill(const std::string& name);
 
+/// Where each block's loop instant comes from (staggered only).
+enum class Phase {
+    linear,  // the paper's staircase: block i at i frames, times the step
+    flow,    // the time the flow takes to reach the block along the line at its time-averaged speed (Bhat
+             // et al.), so the seam travels with the fluid; needs the input (choose.hpp)
+};
+const char* to_string(Phase phase);
+Phase parse_phase(const std::string& name);
+
+/// Where the n blocks sit along the flow line (staggered only).
+enum class Placement {
+    uniform,   // equal arc length, the paper
+    adaptive,  // denser where the input's frames differ most across the loop (the paper's future
+               // work); needs the input (choose.hpp)
+};
+const char* to_string(Placement placement);
+Placement parse_placement(const std::string& name);
+
+/// Loop placement searched in the input (choose.hpp): the start, and K within [loop_min, loop_max],
+/// that minimise the frame mismatch each block sees at its own loop instant.
+struct LoopSearch {
+    bool start = false;  // search the start frame
+    int loop_min = 0;    // search K in [loop_min, loop_max]; both 0: keep ScheduleOptions::loop
+    int loop_max = 0;
+    bool active() const { return start || loop_min != 0 || loop_max != 0; }
+};
+
 struct BakeOptions {
     ScheduleOptions schedule;
     FlowLine flowline;      // staggered only
     int blocks = 50;        // n, points along the flow line (staggered only)
     int block_size = 16;    // b, block side in voxels (staggered only)
+    Phase phase = Phase::linear;
+    Placement placement = Placement::uniform;
+    /// Block centres as ascending fractions of the flow line's arc length (what adaptive placement
+    /// chose); empty: equal arc length.
+    std::vector<double> block_positions;
+    LoopSearch search;
     Overlap overlap = Overlap::smooth;
     Fill fill = Fill::blend;
     /// Seam blends (staggered, seam_blend > 0) keep the fluctuation's energy: about the voxel's
@@ -59,8 +92,9 @@ struct BakeOptions {
 };
 
 /// The options with ScheduleOptions::fit_step resolved for an input of `input_frames` frames:
-/// the staircase of n blocks spreads over the frames beyond start + K + seam blend, one frame
-/// per block at most. Throws Error naming the numbers when even K + seam blend do not fit.
+/// the blocks' phases spread over the frames beyond start + K + seam blend, at most one frame of
+/// phase per frame of block time. Throws Error naming the numbers when even K + seam blend do
+/// not fit.
 BakeOptions fit_to_input(BakeOptions options, int input_frames);
 
 /// Everything the bake decides before reading a frame. Blocks overlap, so each voxel
@@ -70,6 +104,8 @@ class BakePlan {
 public:
     /// Validates the grid and options; throws Error naming the bad value. `input_frames`, the
     /// input's frame count, resolves ScheduleOptions::fit_step (and is needed only for it).
+    /// Choices that need the input's frames (flow phase, adaptive placement, loop search) must
+    /// have been made already: plan_bake() in choose.hpp makes them.
     BakePlan(const Grid& grid, const BakeOptions& options, int input_frames = 0);
 
     const Grid& grid() const { return grid_; }
@@ -138,7 +174,8 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
 
 /// Bakes into K dense frames in memory (the input's grid and fps).
 Sequence bake_sequence(FrameSource& input, const BakePlan& plan, const BakeControl& control = {});
-/// The same for a sequence in memory, planning with `options`.
+/// The same for a sequence in memory, planning with `options` (choices from its frames included,
+/// see plan_bake() in choose.hpp).
 Sequence bake_sequence(const Sequence& input, const BakeOptions& options, const BakeControl& control = {});
 
 }  // namespace loopfield

@@ -22,6 +22,9 @@ struct FlowLine {
 /// n points at equal arc length along the line, both ends included; n = 1 gives
 /// the point halfway along. Throws Error for n < 1 or an invalid line.
 std::vector<glm::dvec3> points_along(const FlowLine& line, int n);
+/// The points at `fractions` of the line's arc length (ascending, in [0, 1]); throws Error
+/// naming the first that is not.
+std::vector<glm::dvec3> points_at(const FlowLine& line, const std::vector<double>& fractions);
 
 /// A cube block of side b voxels around a point of the flow line, clipped to the
 /// grid. Voxels [begin, end) on each axis; a block wholly outside the grid is empty
@@ -40,11 +43,13 @@ struct Block {
     }
 };
 
-/// Places `count` blocks of side `block_size` voxels at the points_along() the line.
+/// Places `count` blocks of side `block_size` voxels at the points_along() the line, or at
+/// `positions` (fractions of its arc length, see points_at()) when given.
 /// On each axis the first voxel is floor(u(c) - (b - 1)/2 + 1/2), u the continuous
 /// index of the centre c, and the block is b voxels long before clipping.
 /// Throws Error for count < 1, block_size < 1, an invalid line, or when every
 /// block falls outside the grid.
-std::vector<Block> place_blocks(const Grid& grid, const FlowLine& line, int count, int block_size);
+std::vector<Block> place_blocks(const Grid& grid, const FlowLine& line, int count, int block_size,
+                                const std::vector<double>& positions = {});
 
 }  // namespace loopfield

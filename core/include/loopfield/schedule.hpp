@@ -25,7 +25,10 @@ struct ScheduleOptions {
     /// The largest step <= 1 whose staircase and seam blend fit the input's frames (the
     /// default); a BakePlan given the input's frame count resolves it.
     static constexpr double fit_step = -std::numeric_limits<double>::infinity();
-    double step = fit_step;  // staggered phase step: phase_i = round(i * step), >= 0, or fit_step
+    double step = fit_step;  // staggered phase step: phase_i = round(step * time_i), >= 0, or fit_step
+    /// Staggered: each block's time along the flow in frames, non-decreasing from 0 (the flow's
+    /// travel time, see choose.hpp); empty means block i at time i, the paper's staircase.
+    std::vector<double> block_times;
     /// Staggered: each voxel passes from frame f to f - K over this many frames after its own loop
     /// instant instead of in one step; 0 is the paper's jump, default_seam_blend is 2K/3.
     int seam_blend = default_seam_blend;
@@ -52,7 +55,8 @@ public:
     int loop() const { return options_.loop; }
     int block_count() const { return int(phases_.size()); }
 
-    /// phase_i = round(i * step), rounding halves away from zero.
+    /// phase_i = round(step * time_i) (time_i = i unless block_times are given), rounding
+    /// halves away from zero.
     int phase(int block) const;
     /// Input frame block `block` reads at output frame t (any integer; periodic in K):
     /// start + phase_i + ((t - phase_i) mod K), the mod taken non-negative.

@@ -28,6 +28,8 @@ namespace Loopfield
     public enum LfSchedule : int { Simple = 0, Crossfade = 1, Staggered = 2 }
     public enum LfFill : int { Zero = 0, Simple = 1, Nearest = 2, Blend = 3 }
     public enum LfOverlap : int { Average = 0, Smooth = 1 }
+    public enum LfPhase : int { Linear = 0, Flow = 1 }
+    public enum LfPlacement : int { Uniform = 0, Adaptive = 1 }
     public enum LfCodec : int { Raw = 0, Half = 1, Quant8 = 2, Quant16 = 3, Zfp3d = 4, Zfp4d = 5, Pred = 6 }
     public enum LfBorder : int { Clamp = 0, Zero = 1 }
     public enum LfBufferMode : int { Copy = 0, Borrow = 1 }
@@ -79,6 +81,11 @@ namespace Loopfield
         public int SeamBlend;       // frames, or -1 (LF_SEAM_BLEND_DEFAULT: 2K/3)
         public int KeepVariance;    // nonzero: seam blends keep the fluctuation's energy
         public int Project;         // nonzero: each looped frame made divergence-free
+        public int Phase;           // LfPhase
+        public int Placement;       // LfPlacement
+        public int SearchStart;     // nonzero: the start whose blocks' frames match best across the loop
+        public int LoopMin;         // both nonzero: K searched in [LoopMin, LoopMax]
+        public int LoopMax;
     }
 
     [StructLayout(LayoutKind.Sequential)]
@@ -102,6 +109,8 @@ namespace Loopfield
         public int BlockCount;
         public ulong UncoveredVoxels;
         public ulong CoverGroups;
+        public int Start;           // the first input frame read (searched or given)
+        public double Step;         // staggered: the phase step, fitted or given
     }
 
     [StructLayout(LayoutKind.Sequential)]
