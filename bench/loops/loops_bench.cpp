@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "loopfield/bake.hpp"
+#include "loopfield/choose.hpp"
 #include "loopfield/error.hpp"
 #include "loopfield/io/npy.hpp"
 #include "loopfield/metrics.hpp"
@@ -134,6 +135,15 @@ int main(int argc, char** argv) try {
         {"project", [](BakeOptions& o) { o.project = true; }},
         {"default", [](BakeOptions& o) { o = with_loop(BakeOptions{}, o); }},
         {"default + project", [](BakeOptions& o) { o = with_loop(BakeOptions{}, o); o.project = true; }},
+        {"default + phase flow", [](BakeOptions& o) { o = with_loop(BakeOptions{}, o); o.phase = Phase::flow; }},
+        {"default + start auto", [](BakeOptions& o) { o = with_loop(BakeOptions{}, o); o.search.start = true; }},
+        {"default + K auto in [K-10, K]", [](BakeOptions& o) {
+             o = with_loop(BakeOptions{}, o); o.search = {true, o.schedule.loop - 10, o.schedule.loop}; }},
+        {"default + placement adaptive", [](BakeOptions& o) {
+             o = with_loop(BakeOptions{}, o); o.placement = Placement::adaptive; }},
+        {"paper + phase flow, step fit", [](BakeOptions& o) { o.phase = Phase::flow; o.schedule.step = ScheduleOptions::fit_step; }},
+        {"paper + placement adaptive", [](BakeOptions& o) { o.placement = Placement::adaptive; }},
+        {"paper + start auto", [](BakeOptions& o) { o.search.start = true; }},
     };
 
     struct Row {
@@ -154,16 +164,21 @@ int main(int argc, char** argv) try {
             continue;
         BakeOptions o = base;
         v.apply(o);
-        const BakePlan plan(g, o, available);
+        const auto t0 = std::chrono::steady_clock::now();  // the choices made from the input count as bake time
+        Choice chosen;
+        const BakePlan plan = plan_bake(source, o, {}, &chosen);
+        std::istringstream choices(chosen.summary());
+        for (std::string line; std::getline(choices, line);) std::printf("%-30s chose %s\n", v.name, line.c_str());
         if (plan.required_frames() > available) {
             std::printf("%-30s needs %d frames, the input has %d: skipped\n", v.name, plan.required_frames(), available);
             continue;
         }
-        const auto t0 = std::chrono::steady_clock::now();
         const Sequence looped = bake_sequence(source, plan);
         const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         if (std::string(v.name).rfind("paper", 0) == 0) paper_seconds = seconds;
-        rows.push_back({v.name, measure_loop(g, frame_pointers(looped), frame_pointers(input, 0, plan.required_frames())),
+        const int start = plan.schedule().options().start;  // measured against the frames the bake read
+        rows.push_back({v.name,
+                        measure_loop(g, frame_pointers(looped), frame_pointers(input, start, plan.required_frames() - start)),
                         seconds});
     }
     std::printf("\n%-30s %7s %7s %7s %7s %7s | %7s %7s %7s %7s\n", "loop", "seam", "step", "detail", "high-k", "diverg",

@@ -95,13 +95,14 @@ struct LoopOptions {
 
 // loop: K, or (MIN, MAX) to search K in that range; start: a frame, or "auto" to search it.
 BakeOptions bake_options(const py::object& loop, const std::string& schedule, const py::object& flowline, int blocks,
-                         int block_size, const LoopOptions& l, const py::object& start, int blend, const py::object& step,
-                         int threads) {
+                         int block_size, const LoopOptions& l, const py::object& start, int blend,
+                         const py::object& step, int threads) {
     BakeOptions o;
     o.schedule.kind = parse_schedule_kind(schedule);
     if (py::isinstance<py::tuple>(loop) || py::isinstance<py::list>(loop)) {
         const auto range = loop.cast<std::vector<int>>();
-        if (range.size() != 2) throw Error("loop: a search range is (MIN, MAX), got " + std::to_string(range.size()) + " values");
+        if (range.size() != 2)
+            throw Error("loop: a search range is (MIN, MAX), got " + std::to_string(range.size()) + " values");
         o.search.loop_min = range[0];
         o.search.loop_max = range[1];
         o.schedule.loop = range[0];
@@ -109,7 +110,8 @@ BakeOptions bake_options(const py::object& loop, const std::string& schedule, co
         o.schedule.loop = loop.cast<int>();
     }
     if (py::isinstance<py::str>(start)) {
-        if (start.cast<std::string>() != "auto") throw Error("start: '" + start.cast<std::string>() + "' is not a frame or 'auto'");
+        const std::string text = start.cast<std::string>();
+        if (text != "auto") throw Error("start: '" + text + "' is not a frame or 'auto'");
         o.search.start = true;
     } else {
         o.schedule.start = start.cast<int>();

@@ -95,8 +95,8 @@ int validated_block_count(const BakeOptions& o) {
     if (!is_staggered(o)) {
         if (o.phase != Phase::linear || o.placement != Placement::uniform || !o.block_positions.empty() ||
             !o.schedule.block_times.empty())
-            throw Error(std::string("bake plan: phase, placement and block positions apply to the staggered schedule, not ") +
-                        to_string(o.schedule.kind));
+            throw Error(std::string("bake plan: phase, placement and block positions apply to the staggered ") +
+                        "schedule, not " + to_string(o.schedule.kind));
         return 0;
     }
     if (o.phase == Phase::flow && o.schedule.block_times.empty())

@@ -119,8 +119,9 @@ std::vector<double> travel_times(const Analysis& a, double line_length, int fram
     const double ds = line_length / double(speed.size() - 1);
     std::vector<double> times(speed.size(), 0.0);
     for (std::size_t p = 1; p < speed.size(); ++p) {
-        const double slowness = 0.5 * (1.0 / std::max(speed[p - 1], floor_speed) + 1.0 / std::max(speed[p], floor_speed));
-        times[p] = times[p - 1] + ds * slowness * fps;
+        const double slowness_before = 1.0 / std::max(speed[p - 1], floor_speed);
+        const double slowness_after = 1.0 / std::max(speed[p], floor_speed);
+        times[p] = times[p - 1] + ds * 0.5 * (slowness_before + slowness_after) * fps;
     }
     return times;
 }
@@ -162,7 +163,7 @@ int seam_frames(const ScheduleOptions& s, int loop) {
     return 1;
 }
 
-// The blocks' phases at (start, K), or empty when the plan or its mismatch would need more frames than there are.
+// The blocks' phases at (start, K), or empty when the plan would need more frames than there are.
 std::vector<int> phases_if_fit(const BakeOptions& o, int start, int loop, int frames) {
     BakeOptions at = o;
     at.schedule.start = start;
@@ -176,10 +177,6 @@ std::vector<int> phases_if_fit(const BakeOptions& o, int start, int loop, int fr
         std::vector<int> phases(std::size_t(blocks), 0);
         if (is_staggered(o))
             for (int i = 0; i < blocks; ++i) phases[std::size_t(i)] = schedule.phase(i);
-        // The mismatch compares the last frame of the seam with the one K later, which a loop
-        // without a blend does not read itself.
-        const int last_compared = start + *std::max_element(phases.begin(), phases.end()) + seam_frames(o.schedule, loop) - 1 + loop;
-        if (last_compared >= frames) return {};
         return phases;
     } catch (const Error&) {
         return {};  // does not fit, or K out of range for the options: not a candidate
@@ -190,11 +187,17 @@ std::vector<int> phases_if_fit(const BakeOptions& o, int start, int loop, int fr
 std::vector<double> block_mismatch(const Analysis& an, const BakeOptions& o, int start, int loop,
                                    const std::vector<int>& phases) {
     const int window = seam_frames(o.schedule, loop);
+    const int last = int(an.samples.size()) - 1;
     std::vector<double> m(an.blocks.size(), 0.0);
     for (std::size_t i = 0; i < an.blocks.size(); ++i) {
         if (an.blocks[i].voxels.empty()) continue;
         const int first = start + phases[i];
-        for (int l = 0; l < window; ++l) m[i] += block_distance(an, i, first + l, first + l + loop);
+        // Without a seam blend the frame K after the instant is one past what the plan reads; at
+        // the input's end the pair one frame earlier stands for it.
+        for (int l = 0; l < window; ++l) {
+            const int a = std::max(0, std::min(first + l, last - loop));
+            m[i] += block_distance(an, i, a, a + loop);
+        }
         m[i] /= double(window);
     }
     return m;
@@ -274,7 +277,8 @@ Choice choose(FrameSource& input, const BakeOptions& requested, const BakeContro
     }
 
     if (search.active()) {
-        const int start_min = search.start ? 0 : o.schedule.start, start_max = search.start ? frames - 1 : o.schedule.start;
+        const int start_min = search.start ? 0 : o.schedule.start;
+        const int start_max = search.start ? frames - 1 : o.schedule.start;
         double best = std::numeric_limits<double>::infinity();
         int best_start = -1, best_loop = -1;
         std::vector<double> costs;
@@ -311,7 +315,8 @@ Choice choose(FrameSource& input, const BakeOptions& requested, const BakeContro
             throw Error("placement adaptive: start " + std::to_string(o.schedule.start) + " and K = " +
                         std::to_string(o.schedule.loop) + " do not fit the input's " + std::to_string(frames) + " frames");
         std::vector<double> m = block_mismatch(an, o, o.schedule.start, o.schedule.loop, phases);
-        for (std::size_t i = 0; i < m.size(); ++i) m[i] = blocks[i].empty() ? 0.0 : m[i] / double(blocks[i].voxel_count());
+        for (std::size_t i = 0; i < m.size(); ++i)
+            m[i] = blocks[i].empty() ? 0.0 : m[i] / double(blocks[i].voxel_count());  // per voxel
         o.block_positions = adaptive_positions(m);
         if (flow) o.schedule.block_times = block_times_at(line_times, o.blocks, o.block_positions);
     }

@@ -84,7 +84,8 @@ std::vector<Block> place_blocks(const Grid& grid, const FlowLine& line, int coun
     grid.validate();
     if (block_size < 1) throw Error("blocks: size is " + std::to_string(block_size) + " voxels, must be at least 1");
     if (!positions.empty() && positions.size() != std::size_t(count))
-        throw Error("blocks: " + std::to_string(positions.size()) + " positions for " + std::to_string(count) + " blocks");
+        throw Error("blocks: " + std::to_string(positions.size()) + " positions for " + std::to_string(count) +
+                    " blocks");
     const std::vector<glm::dvec3> centers = positions.empty() ? points_along(line, count) : points_at(line, positions);
     std::vector<Block> blocks;
     blocks.reserve(centers.size());

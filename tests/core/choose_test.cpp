@@ -205,7 +205,10 @@ TEST(Choose, AdaptivePlacementIsDenserWhereTheLoopMismatches) {
     for (int f = 10; f < 40; ++f)
         for (int z = 0; z < 20; ++z)
             for (int y = 0; y < 4; ++y)
-                for (int x = 0; x < 4; ++x) in.frames[std::size_t(f)][in.grid.index(x, y, z)] = in.frames[std::size_t(f % 10)][in.grid.index(x, y, z)];
+                for (int x = 0; x < 4; ++x) {
+                    const std::size_t v = in.grid.index(x, y, z);
+                    in.frames[std::size_t(f)][v] = in.frames[std::size_t(f % 10)][v];
+                }
     BakeOptions o = staggered(10, 21, 3, column(dims));
     o.placement = Placement::adaptive;
     SequenceSource source(in);

@@ -30,8 +30,9 @@ struct Choice {
 
 /// The mismatch block i sees at its loop instant, the frame-distance idea of Schödl et al.'s
 /// video textures: sum over the block's voxels of |v(start + phase_i + l) - v(start + phase_i + l + K)|^2,
-/// averaged over the frames l of its seam blend (l = 0 alone without one). Estimated on at most
-/// 512 voxels per block, a regular lattice inside it.
+/// averaged over the frames l of its seam blend (l = 0 alone without one; a pair past the input's
+/// last frame is taken one frame earlier). Estimated on at most 512 voxels per block, a regular
+/// lattice inside it.
 ///
 /// choose() reads every input frame once when a choice needs them (memory: those samples for
 /// every frame, 6 KiB per block per frame), and returns the options unchanged otherwise:
