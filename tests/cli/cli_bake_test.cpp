@@ -60,6 +60,37 @@ TEST(CliBake, ErrorsNameTheProblem) {
     EXPECT_NE(log.find("bounce"), std::string::npos) << log;
 }
 
+TEST(CliBake, PrintsWhatItChoseFromTheInput) {
+    const std::string input = write_tagged_input("cli_choose_in.npy");
+    // Frame f holds (f, z, 0): frames K apart differ by K everywhere, so the shortest K wins and
+    // every start ties (the earliest wins).
+    std::string log;
+    ASSERT_EQ(0, run_cli("bake " + input + " --out " + test_tmp("cli_choose_out.npy") +
+                             " --schedule simple --start auto --loop auto:3:5",
+                         &log))
+        << log;
+    EXPECT_NE(log.find("chose   loop search: start 0, K = 3, the best of 27 (start, K) that fit"), std::string::npos)
+        << log;
+    EXPECT_NE(log.find("plan    simple, K = 3, start 0"), std::string::npos) << log;
+    EXPECT_EQ(io::read_npy(test_tmp("cli_choose_out.npy")).frame_count(), 3);
+    ASSERT_EQ(0, run_cli("bake " + input + " --voxel-size 0.5 --out " + test_tmp("cli_choose_out.npy") +
+                             " --loop 3 --blocks 4 --block-size 2 --phase flow --placement adaptive"
+                             " --flowline \"0.5,0.5,0.5 0.5,0.5,3.5\"",
+                         &log))
+        << log;
+    EXPECT_NE(log.find("chose   phase flow: the flow takes"), std::string::npos) << log;
+    EXPECT_NE(log.find("chose   placement adaptive"), std::string::npos) << log;
+    EXPECT_NE(log.find("phase flow (last block at"), std::string::npos) << log;
+    EXPECT_EQ(1, run_cli("bake " + input + " --out " + test_tmp("x.npy") + " --schedule simple --loop auto:5", &log));
+    EXPECT_NE(log.find("--loop: 'auto:5' is not K or auto:MIN:MAX"), std::string::npos) << log;
+    EXPECT_EQ(1, run_cli("bake " + input + " --out " + test_tmp("x.npy") + " --schedule simple --loop auto:5:4", &log));
+    EXPECT_NE(log.find("--loop: '4' is not a whole number >= 5"), std::string::npos) << log;
+    EXPECT_EQ(1, run_cli("bake " + input + " --out " + test_tmp("x.npy") + " --schedule simple --start soon", &log));
+    EXPECT_NE(log.find("--start: 'soon' is not a whole number >= 0"), std::string::npos) << log;
+    EXPECT_EQ(1, run_cli("bake " + input + " --out " + test_tmp("x.npy") + " --schedule simple --phase spiral", &log));
+    EXPECT_NE(log.find("phase: 'spiral' is not one of linear, flow"), std::string::npos) << log;
+}
+
 TEST(CliBake, MetricsRanksTheSimpleLoopWorst) {
     const std::string input = write_tagged_input("cli_metrics_in.npy");
     ASSERT_EQ(0, run_cli("bake " + input + " --out " + test_tmp("cli_simple.npy") + " --loop 4 --schedule simple"));
