@@ -1,5 +1,6 @@
 loopfield_add_library(core SOURCES
   src/atomic_file.cpp
+  src/auto_flowline.cpp
   src/bake.cpp
   src/choose.cpp
   src/flowline.cpp

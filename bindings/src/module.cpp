@@ -125,7 +125,12 @@ BakeOptions bake_options(const py::object& loop, const std::string& schedule, co
     o.keep_variance = l.keep_variance;
     o.project = l.project;
     const std::string& fill = l.fill;
-    o.flowline = flow_line_double(flowline);
+    if (py::isinstance<py::str>(flowline)) {
+        if (flowline.cast<std::string>() != "auto") throw Error("flowline: a string must be 'auto'");
+        o.auto_flowline = true;
+    } else {
+        o.flowline = flow_line_double(flowline);
+    }
     o.blocks = blocks;
     o.block_size = block_size;
     o.fill = parse_fill(fill);

@@ -241,6 +241,9 @@ typedef struct lf_bake_options {
                                   best across the loop; default 0 */
     int32_t loop_min;          /* both nonzero: K is searched in [loop_min, loop_max]; default 0, 0 */
     int32_t loop_max;
+    int32_t flowline_auto;     /* staggered, nonzero: the flow line picked up the centre of the flow's
+                                  kinetic energy (flowline ignored), and the block size too if
+                                  block_size is 0; default 0 */
 } lf_bake_options;
 
 /* Fills defaults and sets size. Thread-safe. */

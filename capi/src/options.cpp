@@ -71,6 +71,7 @@ lf_bake_options default_bake_options() {
     o.search_start = d.search.start ? 1 : 0;
     o.loop_min = d.search.loop_min;
     o.loop_max = d.search.loop_max;
+    o.flowline_auto = d.auto_flowline ? 1 : 0;
     return o;
 }
 
@@ -143,6 +144,7 @@ BakeOptions to_bake_options(const lf_bake_options& o) {
     b.search.start = o.search_start != 0;
     b.search.loop_min = o.loop_min;
     b.search.loop_max = o.loop_max;
+    b.auto_flowline = o.flowline_auto != 0;
     if (o.flowline_count < 0)
         throw Failure(LF_ERROR_INVALID_ARGUMENT,
                       "lf_bake_options.flowline_count is " + std::to_string(o.flowline_count) + ", negative");

@@ -94,11 +94,12 @@ int validated_block_count(const BakeOptions& o) {
     if (o.search.active()) throw Error(std::string("bake plan: the loop search is not done") + needs_input);
     if (!is_staggered(o)) {
         if (o.phase != Phase::linear || o.placement != Placement::uniform || !o.block_positions.empty() ||
-            !o.schedule.block_times.empty())
-            throw Error(std::string("bake plan: phase, placement and block positions apply to the staggered ") +
-                        "schedule, not " + to_string(o.schedule.kind));
+            !o.schedule.block_times.empty() || o.auto_flowline)
+            throw Error(std::string("bake plan: phase, placement, block positions and the automatic flow line apply ") +
+                        "to the staggered schedule, not " + to_string(o.schedule.kind));
         return 0;
     }
+    if (o.auto_flowline) throw Error(std::string("bake plan: the automatic flow line is not picked") + needs_input);
     if (o.phase == Phase::flow && o.schedule.block_times.empty())
         throw Error(std::string("bake plan: the flow phase's block times are not chosen") + needs_input);
     if (o.placement == Placement::adaptive && o.block_positions.empty())

@@ -238,12 +238,26 @@ Choice choose(FrameSource& input, const BakeOptions& requested, const BakeContro
     const bool staggered = is_staggered(o);
     const bool flow = staggered && o.phase == Phase::flow;
     const bool adaptive = staggered && o.placement == Placement::adaptive;
-    if (!(o.search.active() || flow || adaptive)) return c;
+    const bool auto_line = staggered && o.auto_flowline;
+    if (!(o.search.active() || flow || adaptive || auto_line)) return c;
 
     const Grid& grid = input.grid();
     grid.validate();
     const int frames = input.frame_count();
     if (frames < 2) throw Error("choose: the input has " + std::to_string(frames) + " frames, needs at least 2");
+    if (auto_line) {
+        // From the frames the plan will read (as many as the input has, if it is short: the plan says so).
+        if (o.blocks < 1) throw Error("blocks: count is " + std::to_string(o.blocks) + ", must be at least 1");
+        const int span = Schedule(fit_to_input(o, frames).schedule, o.blocks).span();
+        const int first = std::clamp(o.schedule.start, 0, frames - 1);
+        const AutoFlowLine picked = pick_flowline(input, first, std::min(span, frames - first), o.blocks);
+        o.flowline = picked.line;
+        o.auto_flowline = false;
+        if (o.block_size == 0) o.block_size = picked.block_size;
+        c.energy_covered = picked.energy_covered;
+        c.frames_read = std::min(span, frames - first);
+        if (!(o.search.active() || flow || adaptive)) return c;
+    }
     const LoopSearch search = o.search;
     int loop_min = o.schedule.loop, loop_max = o.schedule.loop;
     if (search.loop_min != 0 || search.loop_max != 0) {
@@ -268,7 +282,7 @@ Choice choose(FrameSource& input, const BakeOptions& requested, const BakeContro
         blocks.push_back(whole);
     }
     const Analysis an = analyse(input, blocks, flow ? &o.flowline : nullptr, o.blocks, control, o.threads);
-    c.frames_read = frames;
+    c.frames_read = frames;  // every frame, those of the automatic line again among them
 
     std::vector<double> line_times;
     if (flow) {
@@ -327,6 +341,13 @@ Choice choose(FrameSource& input, const BakeOptions& requested, const BakeContro
 std::string Choice::summary() const {
     std::ostringstream s;
     const ScheduleOptions& so = options.schedule;
+    if (energy_covered > 0.0) {
+        const FlowLine& l = options.flowline;
+        s << "flowline auto: " << l.points.size() << " points from (" << l.points.front().x << ", " << l.points.front().y
+          << ", " << l.points.front().z << ") to (" << l.points.back().x << ", " << l.points.back().y << ", "
+          << l.points.back().z << "), blocks of " << options.block_size << " voxels cover "
+          << std::lround(100.0 * energy_covered) << "% of the kinetic energy\n";
+    }
     if (options.phase == Phase::flow)
         s << "phase flow: the flow takes " << travel_frames << " frames from the first block to the last\n";
     if (options.placement == Placement::adaptive) {

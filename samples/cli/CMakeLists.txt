@@ -8,7 +8,6 @@ add_executable(loopfield_cli
   main.cpp
   cmd_asset.cpp
   cmd_bake.cpp
-  auto_flowline.cpp
   cmd_demo.cpp
   cmd_export.cpp
   input.cpp

@@ -4,7 +4,6 @@
 #include <memory>
 #include <sstream>
 
-#include "auto_flowline.hpp"
 #include "commands.hpp"
 #include "input.hpp"
 #include "loopfield/bake.hpp"
@@ -147,18 +146,8 @@ void run_bake(const BakeArgs& a) {
     // Read on demand: the bake holds only the input frames the current output frame reads.
     const std::unique_ptr<FrameSource> source = open_input(a.input);
     if (options.schedule.kind == ScheduleKind::staggered && a.flowline == "auto") {
-        // From the frames the plan will read (as many as the input has, if it is short: the plan says so).
-        const int span = Schedule(fit_to_input(options, source->frame_count()).schedule, options.blocks).span();
-        const int first = std::min(options.schedule.start, source->frame_count() - 1);
-        const AutoFlowLine picked =
-            pick_flowline(*source, first, std::min(span, source->frame_count() - first), options.blocks);
-        options.flowline = picked.line;
-        if (a.block_size_option->count() == 0) options.block_size = picked.block_size;
-        std::printf("flowline auto: %zu points from (%g, %g, %g) to (%g, %g, %g), blocks of %d voxels cover %.0f%% of "
-                    "the kinetic energy\n",
-                    picked.line.points.size(), picked.line.points.front().x, picked.line.points.front().y,
-                    picked.line.points.front().z, picked.line.points.back().x, picked.line.points.back().y,
-                    picked.line.points.back().z, options.block_size, 100.0 * picked.energy_covered);
+        options.auto_flowline = true;
+        if (a.block_size_option->count() == 0) options.block_size = 0;  // picked to cover the flow
     }
     std::printf("input   %s: %d frames, %s\n", a.input.path.c_str(), source->frame_count(),
                 describe(source->grid()).c_str());

@@ -11,9 +11,9 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "auto_flowline.hpp"
 #include "loopfield/atomic_file.hpp"
 #include "loopfield/bake.hpp"
+#include "loopfield/choose.hpp"
 #include "loopfield/error.hpp"
 #include "loopfield/io/npy.hpp"
 #include "loopfield/field.hpp"

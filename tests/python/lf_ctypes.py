@@ -51,7 +51,7 @@ class BakeOptions(ctypes.Structure):
                 ("blocks", c_int32), ("block_size", c_int32), ("fill", c_int32), ("threads", c_int32),
                 ("progress", PROGRESS_FN), ("user_data", c_void_p), ("overlap", c_int32), ("seam_blend", c_int32),
                 ("keep_variance", c_int32), ("project", c_int32), ("phase", c_int32), ("placement", c_int32),
-                ("search_start", c_int32), ("loop_min", c_int32), ("loop_max", c_int32)]
+                ("search_start", c_int32), ("loop_min", c_int32), ("loop_max", c_int32), ("flowline_auto", c_int32)]
 
 
 class EncodeOptions(ctypes.Structure):

@@ -392,6 +392,13 @@ def test_bake_plan(lib, hv, handles, frames):
     assert p.cover_groups >= 4
     check(lib, lib.lf_bake_plan(s, ct.byref(bake_options(lib, schedule=lf.LF_SCHEDULE_SIMPLE)), ct.byref(p)))
     assert (p.required_frames, p.block_count, p.uncovered_voxels, p.cover_groups) == (8, 0, 0, 1)
+    # The flow line and block size picked from the frames: as the CLI's --flowline auto picks them.
+    check(lib, lib.lf_bake_plan(s, ct.byref(bake_options(lib, flowline_count=0, flowline_auto=1, block_size=0)),
+                                ct.byref(p)))
+    assert (p.loop, p.block_count, p.start, p.step) == (8, 4, 0, 1.0)
+    check(lib, lib.lf_bake_plan(s, ct.byref(bake_options(lib, flowline_auto=1, schedule=lf.LF_SCHEDULE_SIMPLE)),
+                                ct.byref(p)), lf.LF_ERROR_INVALID_ARGUMENT)
+    assert "apply to the staggered schedule, not simple" in last_error(lib)
 
 
 @pytest.mark.parametrize("change, message", [

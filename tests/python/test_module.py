@@ -161,12 +161,16 @@ def test_bake_chooses_from_the_frames(frames):
     np.testing.assert_array_equal(out, periodic[:9])
     out = loopfield.bake_frames(frames, **BAKE, flowline=FLOWLINE, phase="flow", placement="adaptive", **PLACE)
     assert out.shape == (8,) + frames.shape[1:] and np.isfinite(out).all()
+    auto = loopfield.bake_frames(frames, loop=8, blocks=4, block_size=0, flowline="auto", **PLACE)
+    assert auto.shape == (8,) + frames.shape[1:] and np.isfinite(auto).all()
     with pytest.raises(ValueError, match="start: 'later' is not a frame or 'auto'"):
         loopfield.bake_frames(frames, start="later", **PLACE)
     with pytest.raises(ValueError, match="a search range is \\(MIN, MAX\\), got 3 values"):
         loopfield.bake_frames(frames, loop=(4, 5, 6), **PLACE)
     with pytest.raises(ValueError, match="phase: 'spiral'"):
         loopfield.bake_frames(frames, phase="spiral", **PLACE)
+    with pytest.raises(ValueError, match="flowline: a string must be 'auto'"):
+        loopfield.bake_frames(frames, flowline="up", **PLACE)
 
 
 def test_progress_and_cancel(frames):

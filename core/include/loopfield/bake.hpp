@@ -65,8 +65,10 @@ struct LoopSearch {
 struct BakeOptions {
     ScheduleOptions schedule;
     FlowLine flowline;      // staggered only
+    /// The flow line picked from the input, up the centre of its kinetic energy (choose.hpp).
+    bool auto_flowline = false;
     int blocks = 50;        // n, points along the flow line (staggered only)
-    int block_size = 16;    // b, block side in voxels (staggered only)
+    int block_size = 16;    // b, block side in voxels (staggered only); 0 with auto_flowline: picked too
     Phase phase = Phase::linear;
     Placement placement = Placement::uniform;
     /// Block centres as ascending fractions of the flow line's arc length (what adaptive placement

@@ -9,12 +9,30 @@
 
 namespace loopfield {
 
+/// A flow line up the centre of the flow and a block size that covers it.
+struct AutoFlowLine {
+    FlowLine line;
+    int block_size = 0;
+    double energy_covered = 0;  // share of the kinetic energy inside the union of the blocks
+};
+
+/// The flow's axis, assumed to rise along z (as plumes and fire do): in each z layer, the centroid
+/// of the kinetic energy |v|^2 summed over the frames, over the layers holding at least 5 % of the
+/// busiest layer's energy, smoothed over 9 layers and kept at 9 points. Block size: the square
+/// (Chebyshev) radius r that holds 90 % of a layer's energy around its centroid, 75th percentile
+/// over layers, b = ceil(2 r) + 1, clamped to [4, min(nx, ny)]. Reads frames [first, first + count)
+/// one at a time. `blocks` is n, used to report the energy the blocks cover. Throws Error if the
+/// frames hold no motion.
+AutoFlowLine pick_flowline(FrameSource& frames, int first, int count, int blocks);
+
 /// What choose() decided and why, for the tool to print and for tests.
 struct Choice {
     /// The options with every choice made: block times (flow phase), block positions (adaptive
     /// placement), start and K (loop search, then switched off). Ready for BakePlan.
     BakeOptions options;
     int frames_read = 0;            // input frames analysed; 0 when no choice needed them
+    /// Automatic flow line: the share of the kinetic energy its blocks cover.
+    double energy_covered = 0.0;
     /// Flow phase: the flow's travel time, in frames, from the first block to the last at the
     /// time-averaged speed along the line.
     double travel_frames = 0.0;
@@ -36,6 +54,8 @@ struct Choice {
 ///
 /// choose() reads every input frame once when a choice needs them (memory: those samples for
 /// every frame, 6 KiB per block per frame), and returns the options unchanged otherwise:
+/// - BakeOptions::auto_flowline: pick_flowline() over the frames the plan would read from the
+///   requested start; the block size too when it is 0. Made first: the choices below use its blocks.
 /// - Phase::flow: block times T_i, the travel time from block 0 along the line, in frames, at the
 ///   magnitude of the time-averaged velocity (over all frames, 3 x 3 x 3 voxels around each of
 ///   8 points per block interval), floored at a tenth of its median along the line so a stall

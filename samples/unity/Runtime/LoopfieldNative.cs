@@ -86,6 +86,7 @@ namespace Loopfield
         public int SearchStart;     // nonzero: the start whose blocks' frames match best across the loop
         public int LoopMin;         // both nonzero: K searched in [LoopMin, LoopMax]
         public int LoopMax;
+        public int FlowlineAuto;    // nonzero: the flow line (and with BlockSize 0 the block size) picked from the input
     }
 
     [StructLayout(LayoutKind.Sequential)]

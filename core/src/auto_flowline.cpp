@@ -1,4 +1,4 @@
-#include "auto_flowline.hpp"
+#include "loopfield/choose.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 
 #include "loopfield/error.hpp"
 
-namespace loopfield::cli {
+namespace loopfield {
 
 AutoFlowLine pick_flowline(FrameSource& frames, int first, int count, int blocks) {
     const Grid& g = frames.grid();
@@ -96,4 +96,4 @@ AutoFlowLine pick_flowline(FrameSource& frames, int first, int count, int blocks
     return out;
 }
 
-}  // namespace loopfield::cli
+}  // namespace loopfield
