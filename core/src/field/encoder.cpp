@@ -5,7 +5,7 @@
 
 #include "field_impl.hpp"
 #include "loopfield/error.hpp"
-#include "parallel.hpp"
+#include "../parallel.hpp"
 
 namespace loopfield {
 
@@ -105,7 +105,7 @@ void FieldEncoder::Impl::encode_group() {
     const double reference = known_max_speed >= 0.0 ? known_max_speed : running_max_speed;
     const double vector_bound = codec_is_lossy(options.codec) ? options.tolerance * reference : 0.0;
     std::vector<EncodedUnit> encoded(layout.brick_count());
-    detail::parallel_for(encoded.size(), detail::resolve_threads(options.threads), [&](std::size_t b) {
+    detail::parallel_for_each(encoded.size(), detail::resolve_threads(options.threads), [&](std::size_t b) {
         encoded[b] = encode_unit(b, group_index, vector_bound);
     });
     for (const EncodedUnit& e : encoded) {

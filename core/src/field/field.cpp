@@ -13,7 +13,7 @@
 #include "loopfield/asset.hpp"
 #include "loopfield/atomic_file.hpp"
 #include "loopfield/error.hpp"
-#include "parallel.hpp"
+#include "../parallel.hpp"
 
 namespace loopfield {
 
@@ -151,7 +151,7 @@ void Field::decode_frame(int k, float* out, int threads) const {
     const detail::OutLayout frame_layout{3 * std::size_t(dims.x), 3 * std::size_t(dims.x) * std::size_t(dims.y), 0};
     const detail::OutLayout unit_layout{3 * std::size_t(b), 3 * std::size_t(b) * b, 3 * std::size_t(b) * b * b};
     const std::size_t bricks = m.layout.brick_count();
-    detail::parallel_for(bricks, threads == 0 ? detail::resolve_threads(0) : threads, [&](std::size_t brick) {
+    detail::parallel_for_each(bricks, threads == 0 ? detail::resolve_threads(0) : threads, [&](std::size_t brick) {
         const std::size_t u = std::size_t(group) * bricks + brick;
         const glm::ivec3 origin = m.layout.brick_coords(brick) * b;
         float* base = out + 3 * grid().index(origin.x, origin.y, origin.z);
