@@ -330,14 +330,15 @@ namespace {
 
 // Per voxel, the mean over the input frames the plan reads: the centre about which
 // keep_variance scales blended fluctuations.
-std::vector<glm::vec3> temporal_mean(FrameSource& input, const BakePlan& plan, const BakeControl& control) {
+std::vector<glm::vec3> temporal_mean(FrameSource& input, const BakePlan& plan, const BakeControl& control,
+                                     const std::function<void(int, const Frame&)>& validate) {
     const std::size_t voxels = plan.grid().voxel_count();
     const int first = plan.schedule().options().start, count = plan.schedule().span();
     std::vector<glm::dvec3> sum(voxels, glm::dvec3(0.0));
     for (int f = first; f < first + count; ++f) {
         if (control.cancel && control.cancel->load()) throw Cancelled();
         const std::shared_ptr<const Frame> frame = input.load(f);
-        validate_frame(plan.grid(), *frame, "input frame " + std::to_string(f));
+        validate(f, *frame);
         detail::parallel_for(voxels, plan.options().threads, [&](std::size_t v0, std::size_t v1) {
             for (std::size_t v = v0; v < v1; ++v) sum[v] += glm::dvec3((*frame)[v]);
         });
@@ -386,8 +387,17 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
     const std::vector<std::uint32_t>& voxel_group = plan.voxel_groups();
     const std::vector<float>& voxel_phase = plan.voxel_phases();
     const std::uint32_t phase_group = plan.phase_group();
+    // Each input frame is validated the first time it is read (a frame is read again when an output
+    // frame needs it after others did not).
+    std::vector<bool> validated(std::size_t(plan.required_frames()), false);
+    const auto validate = [&](int index, const Frame& frame) {
+        if (validated[std::size_t(index)]) return;
+        validate_frame(plan.grid(), frame, "input frame " + std::to_string(index));
+        validated[std::size_t(index)] = true;
+    };
     const bool keep_variance = plan.options().keep_variance && schedule.options().seam_blend > 0;
-    const std::vector<glm::vec3> mean = keep_variance ? temporal_mean(input, plan, control) : std::vector<glm::vec3>();
+    const std::vector<glm::vec3> mean =
+        keep_variance ? temporal_mean(input, plan, control, validate) : std::vector<glm::vec3>();
     const Blender blend{mean.empty() ? nullptr : mean.data()};
 
     // Per group, the recipe terms as (slot in `frames`, weight).
@@ -409,6 +419,13 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
         if (runs.empty() || runs.back().group != voxel_group[v]) runs.push_back({v, v, voxel_group[v]});
         runs.back().end = v + 1;
     }
+    std::pair<float, float> phase_range{0.0f, 0.0f};  // the phase voxels' lowest and highest phase
+    if (phase_group < plan.group_count() && plan.group_size(phase_group) > 0) {
+        phase_range = {std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity()};
+        for (std::size_t v = 0; v < voxels; ++v)
+            if (voxel_group[v] == phase_group)
+                phase_range = {std::min(phase_range.first, voxel_phase[v]), std::max(phase_range.second, voxel_phase[v])};
+    }
     auto phase_recipe = [&](std::size_t v, int t, FrameWeight parts[2]) {
         return schedule.phase_recipe(double(voxel_phase[v]), t, parts);
     };
@@ -422,13 +439,17 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
             recipes[g] = plan.recipe(g, t);
             for (const FrameWeight& fw : recipes[g]) slot_of_frame.emplace(fw.frame, 0);
         }
-        if (phase_group < plan.group_count() && plan.group_size(phase_group) > 0)
-            for (std::size_t v = 0; v < voxels; ++v) {
-                if (voxel_group[v] != phase_group) continue;
-                FrameWeight parts[2];
-                const int count = phase_recipe(v, t, parts);
-                for (int p = 0; p < count; ++p) slot_of_frame.emplace(parts[p].frame, 0);
-            }
+        // A phase voxel reads start + t + jK, j in {0, 1, 2}: j = 0 if its phase is at most t, else
+        // 1, and j + 1 too within its seam blend. The phases' range says which j any voxel needs
+        // (a frame more than needed is harmless; the margin of one frame covers rounding).
+        const int first_frame = schedule.options().start + t;
+        if (phase_group < plan.group_count() && plan.group_size(phase_group) > 0) {
+            const int B = schedule.options().seam_blend;
+            const bool wrap[3] = {phase_range.first <= float(t), phase_range.second > float(t - B - 1),
+                                  B > 0 && phase_range.second > float(t + K - B - 1)};
+            for (int j = 0; j < 3; ++j)
+                if (wrap[j] && first_frame + j * K < plan.required_frames()) slot_of_frame.emplace(first_frame + j * K, 0);
+        }
         // Keep the frames still needed, drop the others, load the new ones.
         for (auto it = loaded.begin(); it != loaded.end();)
             it = slot_of_frame.count(it->first) ? std::next(it) : loaded.erase(it);
@@ -437,7 +458,7 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
             auto it = loaded.find(frame);
             if (it == loaded.end()) {
                 std::shared_ptr<const Frame> f = input.load(frame);
-                validate_frame(plan.grid(), *f, "input frame " + std::to_string(frame));
+                validate(frame, *f);
                 it = loaded.emplace(frame, std::move(f)).first;
             }
             slot = std::uint32_t(frames.size());
@@ -448,8 +469,6 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
             for (const FrameWeight& fw : recipes[g]) terms[g].push_back({slot_of_frame[fw.frame], fw.weight});
         }
         const auto slot_value = [&](const Term& term, std::size_t v) { return frames[term.slot][v]; };
-        // A phase voxel reads start + t + jK, j in {0, 1, 2}.
-        const int first_frame = schedule.options().start + t;
         const glm::vec3* by_wrap[3] = {nullptr, nullptr, nullptr};
         for (int j = 0; j < 3; ++j) {
             const auto it = slot_of_frame.find(first_frame + j * K);
