@@ -10,7 +10,7 @@
 #include "loopfield/io/file_source.hpp"
 #include "loopfield/io/frame_files.hpp"
 #include "loopfield/io/npy.hpp"
-#ifdef LOOPFIELD_HAVE_OPENVDB  // [vdb] OpenVDB caches (io/vdb, issue 7)
+#ifdef LOOPFIELD_HAVE_OPENVDB  // OpenVDB caches (io/vdb)
 #include <iostream>
 
 #include "loopfield/io/vdb.hpp"
@@ -68,7 +68,7 @@ void add_input_options(CLI::App& cmd, InputOptions& o) {
     cmd.add_option("--tiles-x", o.tiles_x, "Plain EXR atlas (no loopfield attributes): tiles per atlas row")
         ->check(CLI::PositiveNumber);
     cmd.add_option("--slices", o.slices, "Plain EXR atlas: number of slices (nz)")->check(CLI::PositiveNumber);
-#ifdef LOOPFIELD_HAVE_OPENVDB  // [vdb] OpenVDB caches (io/vdb, issue 7)
+#ifdef LOOPFIELD_HAVE_OPENVDB  // OpenVDB caches (io/vdb)
     cmd.add_option("--grid", o.vdb_grid, "VDB: velocity grid name (default: the first of vel, velocity, v)");
     cmd.add_flag("--fill-gaps", o.vdb_fill_gaps, "VDB: fill missing frame numbers by linear interpolation");
     cmd.add_option("--domain", o.vdb_domain,

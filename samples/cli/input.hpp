@@ -17,7 +17,7 @@ struct InputOptions {
     double fps = 24.0;
     int tiles_x = 0;     // plain EXR atlas: tiles per row
     int slices = 0;      // plain EXR atlas: slice count (nz)
-#ifdef LOOPFIELD_HAVE_OPENVDB  // [vdb] OpenVDB caches (io/vdb, issue 7)
+#ifdef LOOPFIELD_HAVE_OPENVDB  // OpenVDB caches (io/vdb)
     std::string vdb_grid;             // --grid: velocity grid (default: first of vel, velocity, v)
     bool vdb_fill_gaps = false;       // --fill-gaps: interpolate missing frame numbers
     std::string vdb_domain = "auto";  // --domain: auto, active, resolution or i0,j0,k0,i1,j1,k1
