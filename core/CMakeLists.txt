@@ -7,6 +7,7 @@ loopfield_add_library(core SOURCES
   src/grid.cpp
   src/metrics.cpp
   src/pipeline.cpp
+  src/provenance.cpp
   src/projection/multigrid.cpp
   src/projection/pressure.cpp
   src/projection/projection.cpp

@@ -194,7 +194,7 @@ void run_demo(const DemoArgs& a) {
         std::printf("bake      %s\n", plan.summary().c_str());
         Progress progress(l.name);
         l.looped = bake_sequence(source, plan, {[&](int done, int total) { progress.update(done, total); }, nullptr});
-        l.provenance = bake_provenance_json(plan, source, "loopfield demo plume, seed " + std::to_string(a.seed));
+        l.provenance = to_json(provenance_of(plan, source, "loopfield demo plume, seed " + std::to_string(a.seed)));
         // Each loop against the input frames its own bake read.
         l.metrics = measure_loop(grid, frame_pointers(l.looped), frame_pointers(input.frames, 0, plan.required_frames()));
         table.add(l.name, l.metrics);

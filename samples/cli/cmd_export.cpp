@@ -7,13 +7,13 @@
 #include <memory>
 
 #include <glm/geometric.hpp>
-#include <nlohmann/json.hpp>
 
 #include "commands.hpp"
 #include "input.hpp"
 #include "loopfield/error.hpp"
 #include "loopfield/field.hpp"
 #include "loopfield/flowline.hpp"
+#include "loopfield/provenance.hpp"
 #include "loopfield/io/box_frame.hpp"
 #include "loopfield/io/engine_formats.hpp"
 #include "loopfield/io/exr.hpp"
@@ -99,50 +99,15 @@ ExportSource open_source(const ExportArgs& a) {
 
 // --- glTF debug scene ---------------------------------------------------------------------------
 
-glm::dvec3 json_point(const nlohmann::json& j, const std::string& path, const std::string& what) {
-    if (!j.is_array() || j.size() != 3 || !j[0].is_number() || !j[1].is_number() || !j[2].is_number())
-        throw Error(path + ": provenance " + what + " is not [x, y, z]: " + j.dump());
-    return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
-}
-
-glm::ivec3 json_voxel(const nlohmann::json& j, const std::string& path, const std::string& what) {
-    if (!j.is_array() || j.size() != 3 || !j[0].is_number_integer() || !j[1].is_number_integer() ||
-        !j[2].is_number_integer())
-        throw Error(path + ": provenance " + what + " is not [i, j, k]: " + j.dump());
-    return {j[0].get<int>(), j[1].get<int>(), j[2].get<int>()};
-}
-
-int json_count(const nlohmann::json& p, const char* key, const std::string& path) {
-    if (!p.contains(key) || !p[key].is_number_integer() || p[key].get<long long>() < 1)
-        throw Error(path + ": provenance " + key + " is missing or not a positive integer");
-    return p[key].get<int>();
-}
-
-// The bake's flow line and blocks, as bake_provenance_json (core/pipeline.hpp) records a staggered bake:
-// "flowline": [[x, y, z], ...], "blocks": [{"center": [x, y, z], "begin": [i, j, k], "end": [i, j, k]}, ...],
-// "block_count" (the number of blocks) and "block_size" (their side in voxels, returned).
+// The bake's flow line and blocks as the asset's provenance records them; returns the block size.
 int scene_from_provenance(const ExportSource& s, const std::string& path, io::DebugScene& scene) {
-    const nlohmann::json p = nlohmann::json::parse(s.provenance_json, nullptr, false);
-    if (!p.is_object()) throw Error(path + ": provenance is not a JSON object");
-    if (!p.contains("flowline"))
+    const Provenance p = parse_provenance(s.provenance_json, path);
+    if (!p.staggered())
         throw Error(path + ": the asset's provenance holds no flow line (a simple or crossfade bake?); give "
                            "--flowline-file to draw one");
-    if (!p["flowline"].is_array()) throw Error(path + ": provenance flowline is not a list of [x, y, z] points");
-    for (const auto& q : p["flowline"]) scene.flowline.points.push_back(json_point(q, path, "flowline point"));
-    const int count = json_count(p, "block_count", path), size = json_count(p, "block_size", path);
-    if (!p.contains("blocks") || !p["blocks"].is_array() || p["blocks"].size() != std::size_t(count))
-        throw Error(path + ": provenance blocks is not a list of the " + std::to_string(count) +
-                    " blocks block_count gives");
-    for (const auto& block : p["blocks"]) {
-        if (!block.is_object() || !block.contains("center") || !block.contains("begin") || !block.contains("end"))
-            throw Error(path + ": provenance block " + block.dump() + " lacks center, begin or end");
-        Block b;
-        b.center = json_point(block["center"], path, "block center");
-        b.begin = json_voxel(block["begin"], path, "block begin");
-        b.end = json_voxel(block["end"], path, "block end");
-        scene.blocks.push_back(b);
-    }
-    return size;
+    scene.flowline = p.flowline;
+    scene.blocks = p.blocks;
+    return p.block_size;
 }
 
 // Seeds spread around the flow line: n points along it, each pushed off the line by `radius`

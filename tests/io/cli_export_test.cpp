@@ -45,7 +45,7 @@ BakedLoop make_loop(const std::string& dir) {
     input.fps = 30.0;
     input.frames = b.frames;
     const SequenceSource source(input);
-    const std::string provenance = bake_provenance_json(BakePlan(b.grid, bake), source, "fire.npy");
+    const std::string provenance = to_json(provenance_of(BakePlan(b.grid, bake), source, "fire.npy"));
     b.path = dir + "/fire.lfld";
     encode_field(b.grid, 30.0, b.frames, enc, provenance)->save(b.path);
     return b;
