@@ -12,6 +12,7 @@ loopfield_add_library(io SOURCES
   src/file_source.cpp
   src/gltf_flowline.cpp
   src/gltf_scene.cpp
+  src/input.cpp
   src/streamline.cpp
 )
 target_link_libraries(loopfield_io PUBLIC loopfield::core

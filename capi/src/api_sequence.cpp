@@ -5,9 +5,8 @@
 #include "errors.hpp"
 #include "handles.hpp"
 #include "loopfield/error.hpp"
-#include "loopfield/io/exr.hpp"
-#include "loopfield/io/file_source.hpp"
 #include "loopfield/io/frame_files.hpp"
+#include "loopfield/io/input.hpp"
 #include "loopfield/io/npy.hpp"
 #include "options.hpp"
 #include "sources.hpp"
@@ -29,16 +28,6 @@ lf_sequence_t& deref(lf_sequence sequence) {
     return *sequence;
 }
 
-std::string lower(std::string text) {
-    for (char& c : text) c = char(std::tolower(static_cast<unsigned char>(c)));
-    return text;
-}
-
-// The format named by the options, else the path's extension (of a pattern too: f.%04d.exr).
-std::string input_format(const std::string& path, const lf_input_options& o) {
-    return o.format && *o.format ? lower(o.format) : io::lower_extension(path);
-}
-
 // A path that should exist (not a pattern) but does not is an I/O failure, not bad input.
 void require_exists(const std::string& path) {
     std::error_code ec;
@@ -46,26 +35,17 @@ void require_exists(const std::string& path) {
         throw Failure(LF_ERROR_IO, path + ": no such file or directory");
 }
 
-// .npy is read whole; the one-file-per-frame formats are read frame by frame, when asked.
+// Through the one input layer; .npy is read whole, the other formats frame by frame, when asked.
 std::unique_ptr<FrameSource> open_input(const std::string& path, const lf_input_options& o) {
     require_exists(path);
-    Grid placement;
-    placement.origin = {o.origin[0], o.origin[1], o.origin[2]};
-    placement.voxel_size = o.voxel_size;
-    const std::string format = input_format(path, o);
-    if (format == "npy") return std::make_unique<SequenceSource>(io::read_npy(path, placement, o.fps));
-    if (format == "exr") {
-        io::ExrReadOptions exr;
-        exr.tiles_x = o.exr_tiles_x;
-        exr.slices = o.exr_slices;
-        exr.placement = placement;
-        exr.fps = o.fps;
-        return io::open_exr_sequence(path, exr);
-    }
-    if (format == "vf") return io::open_vf_sequence(path, placement, o.fps);
-    if (format == "fga") return io::open_fga_sequence(path, o.fps);
-    throw Failure(LF_ERROR_INVALID_INPUT,
-                  path + ": unknown input format '" + format + "' (supported: npy, exr, vf, fga)");
+    io::InputOptions read;
+    read.format = o.format ? o.format : "";
+    read.placement.origin = {o.origin[0], o.origin[1], o.origin[2]};
+    read.placement.voxel_size = o.voxel_size;
+    read.fps = o.fps;
+    read.exr_tiles_x = o.exr_tiles_x;
+    read.exr_slices = o.exr_slices;
+    return io::open_input(path, read).source;
 }
 
 }  // namespace

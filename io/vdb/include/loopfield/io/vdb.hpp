@@ -127,6 +127,11 @@ private:
     friend VdbSequence read_vdb_sequence(const std::string&, const VdbReadOptions&);  // reads files in parallel
 };
 
+/// Makes io::open_input() (loopfield/io/input.hpp) read .vdb caches, format "vdb", frame by frame
+/// through a VdbFrameSource with the VDB fields of io::InputOptions; its report is the reader's
+/// describe(). Calling it again changes nothing.
+void add_vdb_input();
+
 struct VdbGridInfo {
     std::string name;
     std::string value_type;  ///< "vec3s", "float", ...

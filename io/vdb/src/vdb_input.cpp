@@ -1,0 +1,19 @@
+#include "loopfield/io/input.hpp"
+#include "loopfield/io/vdb.hpp"
+
+namespace loopfield::io {
+
+void add_vdb_input() {
+    add_input_format("vdb", [](const std::string& path, const InputOptions& o) {
+        VdbReadOptions vdb;
+        vdb.grid = o.vdb_grid;
+        vdb.fill_gaps = o.vdb_fill_gaps;
+        parse_vdb_domain(o.vdb_domain, vdb);
+        if (o.fps_given) vdb.fps = o.fps;
+        auto source = std::make_unique<VdbFrameSource>(path, vdb);
+        std::string report = source->report().describe() + "\nvdb: " + describe(source->grid());
+        return OpenedInput{std::move(source), std::move(report)};
+    });
+}
+
+}  // namespace loopfield::io
