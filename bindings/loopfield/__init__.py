@@ -22,12 +22,13 @@ from ._loopfield import (  # noqa: F401
     bake,
     bake_frames,
     encode,
+    load_frames,
     metrics,
     open,
 )
 
-__all__ = ["Cancelled", "Error", "Field", "Metrics", "__version__", "bake", "bake_frames", "encode", "metrics",
-           "open", "capi_library_path"]
+__all__ = ["Cancelled", "Error", "Field", "Metrics", "__version__", "bake", "bake_frames", "encode", "load_frames",
+           "metrics", "open", "capi_library_path"]
 
 
 def capi_library_path():

@@ -1,6 +1,6 @@
 """Type stubs of loopfield's extension module (bindings/src/module.cpp)."""
 import os
-from typing import Callable, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -137,6 +137,19 @@ def encode(
     zstd_level: int = ...,
     border: str = ...,
 ) -> Field: ...
+def load_frames(
+    path: Union[str, os.PathLike],
+    *,
+    format: Optional[str] = None,
+    origin: Sequence[float] = ...,
+    voxel_size: float = ...,
+    fps: Optional[float] = None,
+    tiles_x: int = 0,
+    slices: int = 0,
+    grid: str = "",
+    fill_gaps: bool = False,
+    domain: str = "auto",
+) -> Tuple[npt.NDArray[np.float32], Dict[str, Any]]: ...
 def open(source: Union[str, os.PathLike, bytes, bytearray, memoryview], *, border: str = ...) -> Field: ...
 def metrics(
     loop: Union[Field, ArrayLike],

@@ -15,9 +15,13 @@
 #include "loopfield/choose.hpp"
 #include "loopfield/error.hpp"
 #include "loopfield/field.hpp"
+#include "loopfield/io/input.hpp"
 #include "loopfield/metrics.hpp"
 #include "loopfield/pipeline.hpp"
 #include "loopfield/version.hpp"
+#ifdef LOOPFIELD_HAVE_OPENVDB
+#include "loopfield/io/vdb.hpp"
+#endif
 #include "field_file.hpp"
 #include "source_pipeline.hpp"
 #include "sampler_pool.hpp"
@@ -520,6 +524,54 @@ PYBIND11_MODULE(_loopfield, m) {
         py::arg("fps") = qd.fps, py::arg("codec") = codec_default, py::arg("tolerance") = ed.tolerance,
         py::arg("brick") = ed.brick, py::arg("frames_per_group") = ed.frames_per_group, py::arg("threads") = ed.threads,
         py::arg("zstd_level") = ed.zstd_level, py::arg("border") = border_default, "Compresses frames (K, nz, ny, nx, 3) that already loop into a Field.");
+
+#ifdef LOOPFIELD_HAVE_OPENVDB
+    io::add_vdb_input();
+#endif
+    m.def(
+        "load_frames",
+        [](const py::object& path, const std::optional<std::string>& format, const std::vector<double>& origin,
+           double voxel_size, const std::optional<double>& fps, int tiles_x, int slices, const std::string& grid,
+           bool fill_gaps, const std::string& domain) {
+            io::InputOptions o;
+            if (format) o.format = *format;
+            if (origin.size() != 3) throw Error("origin: expected 3 values (x, y, z), got " + std::to_string(origin.size()));
+            o.placement.origin = {origin[0], origin[1], origin[2]};
+            o.placement.voxel_size = voxel_size;
+            o.fps_given = fps.has_value();
+            if (fps) o.fps = *fps;
+            o.exr_tiles_x = tiles_x;
+            o.exr_slices = slices;
+            o.vdb_grid = grid;
+            o.vdb_fill_gaps = fill_gaps;
+            o.vdb_domain = domain;
+            const std::string file = py::str(py::module_::import("os").attr("fspath")(path));
+            Sequence s;
+            std::string report;
+            {
+                py::gil_scoped_release nogil;
+                s = io::load_input(file, o, &report);
+            }
+            if (!report.empty()) py::module_::import("logging").attr("getLogger")("loopfield").attr("info")(report);
+            const glm::ivec3 d = s.grid.dims;
+            py::array_t<float> frames(std::vector<py::ssize_t>{s.frame_count(), d.z, d.y, d.x, 3});
+            const std::size_t floats = 3 * s.grid.voxel_count();
+            for (int f = 0; f < s.frame_count(); ++f)
+                std::memcpy(frames.mutable_data() + std::size_t(f) * floats, s.frames[std::size_t(f)].data(),
+                            floats * sizeof(float));
+            py::dict placement;
+            placement["origin"] = py::make_tuple(s.grid.origin.x, s.grid.origin.y, s.grid.origin.z);
+            placement["voxel_size"] = s.grid.voxel_size;
+            placement["fps"] = s.fps;
+            return py::make_tuple(frames, placement);
+        },
+        py::arg("path"), py::kw_only(), py::arg("format") = py::none(), py::arg("origin") = origin_default,
+        py::arg("voxel_size") = gd.voxel_size, py::arg("fps") = py::none(), py::arg("tiles_x") = 0,
+        py::arg("slices") = 0, py::arg("grid") = "", py::arg("fill_gaps") = false, py::arg("domain") = "auto",
+        "Reads input frames from any supported file: .npy, EXR atlases, .vf, .fga (one file, a pattern or a "
+        "directory) and VDB caches when built. Returns (frames (F, nz, ny, nx, 3) float32, placement), placement "
+        "a dict of origin, voxel_size and fps that bake(frames, **placement) takes. What a VDB reader chose is "
+        "logged to the 'loopfield' logger.");
 
     m.def(
         "open",

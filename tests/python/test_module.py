@@ -173,6 +173,20 @@ def test_bake_chooses_from_the_frames(frames):
         loopfield.bake_frames(frames, flowline="up", **PLACE)
 
 
+def test_load_frames_reads_any_input(frames, tmp_path):
+    path = tmp_path / "in.npy"
+    np.save(path, frames)
+    loaded, placement = loopfield.load_frames(path, voxel_size=0.1, origin=(1, 2, 3), fps=30)
+    np.testing.assert_array_equal(loaded, frames)
+    assert placement == dict(origin=(1.0, 2.0, 3.0), voxel_size=0.1, fps=30.0)
+    field = loopfield.bake(loaded, **placement, **BAKE, flowline=FLOWLINE + np.array([1, 2, 3]), codec="raw")
+    assert field.fps == 30.0
+    with pytest.raises(ValueError, match="unknown input format 'txt'"):
+        loopfield.load_frames(tmp_path / "notes.txt")
+    with pytest.raises(ValueError, match="cannot open"):
+        loopfield.load_frames(tmp_path / "missing.npy")
+
+
 def test_progress_and_cancel(frames):
     seen = []
     bake(frames, progress=lambda done, total: seen.append((done, total)))
