@@ -569,8 +569,8 @@ PYBIND11_MODULE(_loopfield, m) {
         py::arg("voxel_size") = gd.voxel_size, py::arg("fps") = py::none(), py::arg("tiles_x") = 0,
         py::arg("slices") = 0, py::arg("grid") = "", py::arg("fill_gaps") = false, py::arg("domain") = "auto",
         "Reads input frames from any supported file: .npy, EXR atlases, .vf, .fga (one file, a pattern or a "
-        "directory) and VDB caches when built. Returns (frames (F, nz, ny, nx, 3) float32, placement), placement "
-        "a dict of origin, voxel_size and fps that bake(frames, **placement) takes. What a VDB reader chose is "
+        "directory) and VDB caches when built. Returns (frames (F, nz, ny, nx, 3) float32, grid), grid "
+        "a dict of origin, voxel_size and fps that bake(frames, **grid) takes. What a VDB reader chose is "
         "logged to the 'loopfield' logger.");
 
     m.def(
