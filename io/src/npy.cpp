@@ -1,10 +1,12 @@
 #include "loopfield/io/npy.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <regex>
 #include <sstream>
 #include <vector>
@@ -46,12 +48,34 @@ std::vector<std::int64_t> parse_header(const std::string& path, const std::strin
     return shape;
 }
 
-}  // namespace
+/// "(a, b, c)", for messages about the array's shape.
+std::string shape_text(const std::vector<std::int64_t>& shape) {
+    std::string s = "(";
+    for (std::size_t i = 0; i < shape.size(); ++i) s += (i ? ", " : "") + std::to_string(shape[i]);
+    return s + ")";
+}
 
-Sequence read_npy(const std::string& path, const Grid& placement, double fps) {
-    if (!(std::isfinite(fps) && fps > 0.0)) fail(path, "frame rate " + std::to_string(fps) + " must be finite and > 0");
-    std::ifstream in(path, std::ios::binary);
-    if (!in) fail(path, "cannot open for reading");
+/// a * b, or false when it would exceed `limit` (a, b, limit >= 0; no overflow on the way).
+bool multiply_within(std::uint64_t a, std::uint64_t b, std::uint64_t limit, std::uint64_t& product) {
+    if (a != 0 && b > limit / a) return false;
+    product = a * b;
+    return true;
+}
+
+// An open .npy of frames: its grid (the placement's origin and voxel size, the file's dims), frame
+// count, and where its data starts. Every size the header claims is checked against the file's
+// length, in overflow-checked arithmetic, before anything is allocated from it.
+struct NpyLayout {
+    Grid grid;
+    int frames = 0;
+    std::streamoff data_begin = 0;
+};
+
+NpyLayout read_layout(std::istream& in, const std::string& path, const Grid& placement) {
+    in.seekg(0, std::ios::end);
+    const std::streamoff file_size = in.tellg();
+    in.seekg(0, std::ios::beg);
+    if (!in || file_size < 0) fail(path, "cannot read (no file length)");
     char magic[6] = {};
     unsigned char version[2] = {};
     in.read(magic, 6);
@@ -71,59 +95,110 @@ Sequence read_npy(const std::string& path, const Grid& placement, double fps) {
                        " is not supported (1.0 to 3.0 are)");
     }
     if (!in || header_len > (1u << 20)) fail(path, "npy header is truncated or implausibly long");
+    const std::streamoff prefix_end = in.tellg();
+    if (prefix_end < 0 || std::streamoff(header_len) > file_size - prefix_end)
+        fail(path, "npy header is truncated: " + std::to_string(header_len) + " bytes claimed, the file has " +
+                       std::to_string(file_size - std::max<std::streamoff>(prefix_end, 0)) + " after its prefix");
     std::string header(header_len, '\0');
     in.read(header.data(), header_len);
     if (!in) fail(path, "npy header is truncated");
 
     const std::vector<std::int64_t> shape = parse_header(path, header);
-    if (shape.size() != 5 || shape[4] != 3) {
-        std::string s = "(";
-        for (std::size_t i = 0; i < shape.size(); ++i) s += (i ? ", " : "") + std::to_string(shape[i]);
-        fail(path, "array shape " + s + ") is not (frames, nz, ny, nx, 3)");
-    }
+    if (shape.size() != 5 || shape[4] != 3) fail(path, "array shape " + shape_text(shape) + " is not (frames, nz, ny, nx, 3)");
     for (int a = 0; a < 4; ++a)
         if (shape[a] < 1 || shape[a] > (1 << 24)) fail(path, "array shape has an axis of " + std::to_string(shape[a]));
+    // The payload's size, in checked arithmetic: a product that would not fit a file offset is
+    // refused here, before anything (the grid's voxel count too) is computed from it.
+    constexpr std::uint64_t max_bytes = std::min<std::uint64_t>(std::uint64_t(std::numeric_limits<std::streamoff>::max()),
+                                                                std::numeric_limits<std::size_t>::max());
+    std::uint64_t data_bytes = sizeof(float);
+    for (int a = 4; a >= 0; --a)
+        if (!multiply_within(data_bytes, std::uint64_t(shape[std::size_t(a)]), max_bytes, data_bytes))
+            fail(path, "array shape " + shape_text(shape) + " is too large: its data would exceed " +
+                           std::to_string(max_bytes) + " bytes");
 
-    Sequence seq;
-    seq.grid = placement;
-    seq.grid.dims = {int(shape[3]), int(shape[2]), int(shape[1])};
-    seq.fps = fps;
+    NpyLayout layout;
+    layout.grid = placement;
+    layout.grid.dims = {int(shape[3]), int(shape[2]), int(shape[1])};
+    layout.frames = int(shape[0]);
     try {  // the placement's origin and voxel size, with the array's dims
-        seq.grid.validate();
+        layout.grid.validate();
     } catch (const Error& e) {
         fail(path, e.what());
     }
-    const std::size_t voxels = seq.grid.voxel_count();
+    layout.data_begin = in.tellg();
+    if (layout.data_begin < 0) fail(path, "npy header is truncated");
+    if (std::uint64_t(file_size - layout.data_begin) != data_bytes)
+        fail(path, "holds " + std::to_string(file_size - layout.data_begin) + " data bytes, shape needs " +
+                       std::to_string(data_bytes));
+    return layout;
+}
 
-    // Check the payload's size against the file before allocating for it.
-    const std::streamoff data_begin = in.tellg();
-    in.seekg(0, std::ios::end);
-    const std::streamoff file_size = in.tellg();
-    const double expected = double(shape[0]) * double(voxels) * 12.0;
-    if (double(file_size - data_begin) != expected)
-        fail(path, "holds " + std::to_string(file_size - data_begin) + " data bytes, shape needs " +
-                       std::to_string(std::int64_t(expected)));
-    in.seekg(data_begin);
+void check_fps(const std::string& path, double fps) {
+    if (!(std::isfinite(fps) && fps > 0.0)) fail(path, "frame rate " + std::to_string(fps) + " must be finite and > 0");
+}
 
-    seq.frames.resize(std::size_t(shape[0]));
-    for (std::size_t f = 0; f < seq.frames.size(); ++f) {
-        Frame& frame = seq.frames[f];
-        frame.resize(voxels);
-        in.read(reinterpret_cast<char*>(frame.data()), std::streamsize(voxels * sizeof(glm::vec3)));
-        if (!in) fail(path, "truncated in frame " + std::to_string(f));
-        validate_frame(seq.grid, frame, path + ": frame " + std::to_string(f));
-    }
+// Reads frame `index` (the stream positioned anywhere) and validates it.
+void read_frame(std::istream& in, const std::string& path, const NpyLayout& layout, int index, Frame& frame) {
+    const std::size_t voxels = layout.grid.voxel_count();
+    frame.resize(voxels);
+    in.seekg(layout.data_begin + std::streamoff(index) * std::streamoff(voxels * sizeof(glm::vec3)));
+    in.read(reinterpret_cast<char*>(frame.data()), std::streamsize(voxels * sizeof(glm::vec3)));
+    if (!in) fail(path, "truncated in frame " + std::to_string(index));
+    validate_frame(layout.grid, frame, path + ": frame " + std::to_string(index));
+}
+
+}  // namespace
+
+Sequence read_npy(const std::string& path, const Grid& placement, double fps) {
+    check_fps(path, fps);
+    std::ifstream in(path, std::ios::binary);
+    if (!in) fail(path, "cannot open for reading");
+    const NpyLayout layout = read_layout(in, path, placement);
+    Sequence seq;
+    seq.grid = layout.grid;
+    seq.fps = fps;
+    seq.frames.resize(std::size_t(layout.frames));
+    for (int f = 0; f < layout.frames; ++f) read_frame(in, path, layout, f, seq.frames[std::size_t(f)]);
     return seq;
 }
 
-void write_npy(const std::string& path, const Sequence& seq) {
-    seq.grid.validate();
-    for (std::size_t f = 0; f < seq.frames.size(); ++f)
-        if (seq.frames[f].size() != seq.grid.voxel_count())
-            throw Error(path + ": frame " + std::to_string(f) + " does not match the grid");
+struct NpyFrameSource::Impl {
+    std::string path;
+    std::ifstream in;
+    NpyLayout layout;
+    double fps = 24.0;
+};
+
+NpyFrameSource::NpyFrameSource(const std::string& path, const Grid& placement, double fps) : impl_(new Impl) {
+    check_fps(path, fps);
+    impl_->path = path;
+    impl_->fps = fps;
+    impl_->in.open(path, std::ios::binary);
+    if (!impl_->in) fail(path, "cannot open for reading");
+    impl_->layout = read_layout(impl_->in, path, placement);
+}
+
+NpyFrameSource::~NpyFrameSource() = default;
+const Grid& NpyFrameSource::grid() const { return impl_->layout.grid; }
+double NpyFrameSource::fps() const { return impl_->fps; }
+int NpyFrameSource::frame_count() const { return impl_->layout.frames; }
+
+std::shared_ptr<const Frame> NpyFrameSource::load(int index) {
+    if (index < 0 || index >= impl_->layout.frames)
+        fail(impl_->path, "frame " + std::to_string(index) + " asked for, the file has " +
+                              std::to_string(impl_->layout.frames));
+    auto frame = std::make_shared<Frame>();
+    read_frame(impl_->in, impl_->path, impl_->layout, index, *frame);
+    return frame;
+}
+
+void write_npy_frames(const std::string& path, const Grid& grid, int frame_count, const FrameProducer& produce) {
+    grid.validate();
+    if (frame_count < 0) throw Error(path + ": frame count is negative");
     std::ostringstream dict;
-    dict << "{'descr': '<f4', 'fortran_order': False, 'shape': (" << seq.frames.size() << ", " << seq.grid.dims.z
-         << ", " << seq.grid.dims.y << ", " << seq.grid.dims.x << ", 3), }";
+    dict << "{'descr': '<f4', 'fortran_order': False, 'shape': (" << frame_count << ", " << grid.dims.z << ", "
+         << grid.dims.y << ", " << grid.dims.x << ", 3), }";
     std::string header = dict.str();
     // Pad with spaces so that the data starts on a 64-byte boundary, newline-terminated (NPY 1.0).
     const std::size_t unpadded = 6 + 2 + 2 + header.size() + 1;
@@ -137,8 +212,24 @@ void write_npy(const std::string& path, const Sequence& seq) {
                                       static_cast<unsigned char>(header.size() >> 8)};
         out.write(reinterpret_cast<const char*>(ver), 4);
         out.write(header.data(), std::streamsize(header.size()));
-        for (const Frame& frame : seq.frames)
+        int written = 0;
+        produce([&](const Frame& frame) {
+            if (written == frame_count)
+                throw Error(path + ": more than the " + std::to_string(frame_count) + " frames its header states");
+            if (frame.size() != grid.voxel_count())
+                throw Error(path + ": frame " + std::to_string(written) + " does not match the grid");
             out.write(reinterpret_cast<const char*>(frame.data()), std::streamsize(frame.size() * sizeof(glm::vec3)));
+            ++written;
+        });
+        if (written != frame_count)
+            throw Error(path + ": " + std::to_string(written) + " frames written, its header states " +
+                        std::to_string(frame_count));
+    });
+}
+
+void write_npy(const std::string& path, const Sequence& seq) {
+    write_npy_frames(path, seq.grid, int(seq.frames.size()), [&](const std::function<void(const Frame&)>& add) {
+        for (const Frame& frame : seq.frames) add(frame);
     });
 }
 

@@ -128,3 +128,36 @@ TEST(Npy, FailedWriteLeavesTheOldFile) {
     EXPECT_EQ(io::read_npy(tmp("keep.npy")).frames[0], s.frames[0]);
     EXPECT_ERROR_WITH(io::write_npy("/nonexistent-dir/x.npy", s), "/nonexistent-dir/x.npy: cannot create temporary file");
 }
+
+// A header's shape is checked before any size is computed from it: a product past 64 bits is
+// refused naming the shape (it used to overflow first: "shape needs -9223372036854775808 bytes").
+TEST(Npy, RefusesAShapeTooLargeWithoutOverflowing) {
+    const std::string p = tmp("huge.npy");
+    write_raw_npy(p, "{'descr': '<f4', 'fortran_order': False, 'shape': (100000, 100000, 100000, 100000, 3), }", 24);
+    EXPECT_ERROR_WITH(io::read_npy(p), "array shape (100000, 100000, 100000, 100000, 3) is too large");
+    try {
+        io::read_npy(p);
+    } catch (const Error& e) {
+        EXPECT_EQ(std::string(e.what()).find("-9223372036854775808"), std::string::npos) << e.what();
+    }
+    // Every axis at the largest the reader takes (2^24): 2^96 voxels.
+    write_raw_npy(p, "{'descr': '<f4', 'fortran_order': False, 'shape': (16777216, 16777216, 16777216, 16777216, 3), }",
+                  0);
+    EXPECT_ERROR_WITH(io::read_npy(p), "array shape (16777216, 16777216, 16777216, 16777216, 3) is too large");
+    // Large but representable: compared with the file's length, never allocated.
+    write_raw_npy(p, "{'descr': '<f4', 'fortran_order': False, 'shape': (16777216, 16777216, 1, 1, 3), }", 24);
+    EXPECT_ERROR_WITH(io::read_npy(p), "holds 24 data bytes, shape needs 3377699720527872");
+}
+
+// A header length is checked against the file's length before the header is read into memory.
+TEST(Npy, RefusesAHeaderLongerThanTheFile) {
+    const std::string p = tmp("short_header.npy");
+    {
+        std::ofstream out(p, std::ios::binary);
+        out.write("\x93NUMPY\x02\x00", 8);
+        const unsigned char len[4] = {0x00, 0x00, 0x08, 0x00};  // 512 KiB of header claimed
+        out.write(reinterpret_cast<const char*>(len), 4);
+        out << "{'descr': '<f4', ";
+    }
+    EXPECT_ERROR_WITH(io::read_npy(p), "short_header.npy: npy header is truncated: 524288 bytes claimed, the file has 17 after its prefix");
+}
