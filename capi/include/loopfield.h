@@ -123,11 +123,12 @@ typedef struct lf_input_options {
 /* Fills defaults and sets size. Thread-safe. */
 LF_API lf_result LF_CALL lf_input_options_default(lf_input_options* options);
 
-/* A sequence from files the library reads (DESIGN.md "Formats at the edges"): .npy of shape
- * (frames, nz, ny, nx, 3) float32, read whole; or one file per frame, read when a frame is
- * asked for (memory stays bounded): OpenEXR slice atlases, Unity .vf (placed by `origin` and
- * `voxel_size`), Unreal .fga. Those take one file, a pattern (frame.%04d.exr, frame.####.vf)
- * or a directory (then state `format`). `options` may be NULL (defaults). Thread-safe. */
+/* A sequence from files the library reads, each frame read when it is asked for (memory stays
+ * bounded by the frames in use): .npy of shape (frames, nz, ny, nx, 3) float32 (its header is
+ * checked at once, each frame's values when it is read); or one file per frame: OpenEXR slice
+ * atlases, Unity .vf (.npy and .vf placed by `origin` and `voxel_size`), Unreal .fga. Those take
+ * one file, a pattern (frame.%04d.exr, frame.####.vf) or a directory of numbered files (whose one
+ * known extension gives the format). `options` may be NULL (defaults). Thread-safe. */
 LF_API lf_result LF_CALL lf_sequence_open(uint32_t header_version, const char* path,
                                           const lf_input_options* options, lf_sequence* out);
 

@@ -35,7 +35,7 @@ void require_exists(const std::string& path) {
         throw Failure(LF_ERROR_IO, path + ": no such file or directory");
 }
 
-// Through the one input layer; .npy is read whole, the other formats frame by frame, when asked.
+// Through the one input layer: frames are read when asked for.
 std::unique_ptr<FrameSource> open_input(const std::string& path, const lf_input_options& o) {
     require_exists(path);
     io::InputOptions read;

@@ -22,7 +22,7 @@ struct Registry {
 
     Registry() {
         openers.emplace_back("npy", [](const std::string& path, const InputOptions& o) {
-            return OpenedInput{std::make_unique<SequenceSource>(read_npy(path, o.placement, o.fps)), {}};
+            return OpenedInput{std::make_unique<NpyFrameSource>(path, o.placement, o.fps), {}};
         });
         openers.emplace_back("exr", [](const std::string& path, const InputOptions& o) {
             ExrReadOptions exr;

@@ -88,12 +88,15 @@ struct DecodeArgs {
 
 void run_decode(const DecodeArgs& a) {
     const auto f = Field::open(a.path);
-    Sequence s;
-    s.grid = f->grid();
-    s.fps = f->fps();
-    s.frames = f->decode_all(a.threads);
-    io::write_npy(a.out, s);
-    std::printf("wrote   %s (%d frames, %s)\n", a.out.c_str(), s.frame_count(), describe(s.grid).c_str());
+    // Frame by frame into the file: memory is one frame, whatever K.
+    io::write_npy_frames(a.out, f->grid(), f->frame_count(), [&](const std::function<void(const Frame&)>& add) {
+        Frame frame(f->grid().voxel_count());
+        for (int k = 0; k < f->frame_count(); ++k) {
+            f->decode_frame(k, &frame[0].x, a.threads);
+            add(frame);
+        }
+    });
+    std::printf("wrote   %s (%d frames, %s)\n", a.out.c_str(), f->frame_count(), describe(f->grid()).c_str());
 }
 
 void add_decode_command(CLI::App& app) {

@@ -171,10 +171,12 @@ void run_bake(const BakeArgs& a) {
                     100.0 * field->max_rel_error());
         return;
     }
-    const Sequence looped = bake_sequence(*source, plan, control);
+    // Each output frame straight into the file: memory is the bake's, not K frames.
+    io::write_npy_frames(a.out, source->grid(), plan.loop(), [&](const std::function<void(const Frame&)>& add) {
+        bake(*source, plan, [&](int, const Frame& frame) { add(frame); }, control);
+    });
     progress.reset();
-    io::write_npy(a.out, looped);
-    std::printf("wrote   %s (%d frames)\n", a.out.c_str(), looped.frame_count());
+    std::printf("wrote   %s (%d frames)\n", a.out.c_str(), plan.loop());
 }
 
 void add_bake_command(CLI::App& app) {

@@ -25,7 +25,7 @@ void add_input_options(CLI::App& command, InputOptions& options);
 /// file and problem.
 Sequence load_input(const InputOptions& options);
 
-/// The same input as a FrameSource for the bake, reading frames on demand (.npy is read whole).
+/// The same input as a FrameSource for the bake, reading frames on demand.
 std::unique_ptr<FrameSource> open_input(const InputOptions& options);
 
 }  // namespace loopfield::cli

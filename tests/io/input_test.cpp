@@ -1,6 +1,8 @@
 // The one input layer: formats by extension, by directory contents and by name, and added formats.
 #include <filesystem>
+#include <cmath>
 #include <fstream>
+#include <functional>
 
 #include "loopfield/io/input.hpp"
 #include "loopfield/io/npy.hpp"
@@ -69,4 +71,48 @@ TEST(Input, AnApplicationAddsItsOwnFormat) {
     EXPECT_EQ(s.fps, 24.0);
     EXPECT_EQ(report, "made, not read");
     EXPECT_ERROR_WITH(io::add_input_format("", nullptr), "a format needs a name and an opener");
+}
+
+TEST(Input, NpyFramesAreReadWhenAskedAndCheckedThen) {
+    const std::string path = test::scratch_dir("input_npy_lazy") + "/in.npy";
+    Sequence s = small_sequence();
+    s.frames[1][4].y = std::nanf("");
+    io::write_npy(path, s);
+    io::NpyFrameSource source(path);
+    EXPECT_EQ(source.frame_count(), 3);  // the header only, at open
+    EXPECT_EQ((*source.load(2))[0], glm::vec3(2, 0, 1));
+    EXPECT_ERROR_WITH(source.load(1), "in.npy: frame 1");
+    EXPECT_ERROR_WITH(source.load(3), "frame 3 asked for, the file has 3");
+}
+
+TEST(Input, NpyWrittenFrameByFrameOrNotAtAll) {
+    const std::string path = test::scratch_dir("input_npy_stream") + "/out.npy";
+    const Sequence s = small_sequence();
+    io::write_npy_frames(path, s.grid, 3, [&](const std::function<void(const Frame&)>& add) {
+        for (const Frame& f : s.frames) add(f);
+    });
+    EXPECT_EQ(io::read_npy(path).frames, s.frames);
+    // Too few frames, too many, or a failure mid-way: the earlier file stays, no temporary is left.
+    EXPECT_ERROR_WITH(io::write_npy_frames(path, s.grid, 4,
+                                           [&](const std::function<void(const Frame&)>& add) { add(s.frames[0]); }),
+                      "1 frames written, its header states 4");
+    EXPECT_ERROR_WITH(io::write_npy_frames(path, s.grid, 1,
+                                           [&](const std::function<void(const Frame&)>& add) {
+                                               add(s.frames[0]);
+                                               add(s.frames[1]);
+                                           }),
+                      "more than the 1 frames its header states");
+    EXPECT_ERROR_WITH(io::write_npy_frames(path, s.grid, 3,
+                                           [&](const std::function<void(const Frame&)>& add) {
+                                               add(s.frames[0]);
+                                               throw Error("bake cancelled");
+                                           }),
+                      "bake cancelled");
+    EXPECT_EQ(io::read_npy(path).frames, s.frames);
+    int files = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(std::filesystem::path(path).parent_path())) {
+        (void)entry;
+        ++files;
+    }
+    EXPECT_EQ(files, 1);
 }

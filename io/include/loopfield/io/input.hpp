@@ -45,8 +45,8 @@ std::string input_formats_text();
 std::string input_format(const std::string& path, const InputOptions& options);
 
 /// The input as a FrameSource that reads frames when the bake asks for them, so memory stays bounded
-/// by the frames in use (every format but .npy, which is read whole). Throws Error naming the path:
-/// an unknown format lists the known ones.
+/// by the frames in use, for every format. Throws Error naming the path: an unknown format lists the
+/// known ones.
 OpenedInput open_input(const std::string& path, const InputOptions& options);
 
 /// The whole input in memory.
