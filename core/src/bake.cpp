@@ -439,16 +439,16 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
             recipes[g] = plan.recipe(g, t);
             for (const FrameWeight& fw : recipes[g]) slot_of_frame.emplace(fw.frame, 0);
         }
-        // A phase voxel reads start + t + jK, j in {0, 1, 2}: j = 0 if its phase is at most t, else
-        // 1, and j + 1 too within its seam blend. The phases' range says which j any voxel needs
-        // (a frame more than needed is harmless; the margin of one frame covers rounding).
+        // A phase voxel (phase p) reads start + t + jK, j = -floor((t - p) / K) >= 0, and within its
+        // seam blend also j + 1. The phases' range bounds the j any voxel needs; one more on each
+        // side covers rounding (a frame more than needed is harmless, and none past the plan's).
         const int first_frame = schedule.options().start + t;
+        int j_last = -1;  // by_wrap[j] for j in [0, j_last]
         if (phase_group < plan.group_count() && plan.group_size(phase_group) > 0) {
-            const int B = schedule.options().seam_blend;
-            const bool wrap[3] = {phase_range.first <= float(t), phase_range.second > float(t - B - 1),
-                                  B > 0 && phase_range.second > float(t + K - B - 1)};
-            for (int j = 0; j < 3; ++j)
-                if (wrap[j] && first_frame + j * K < plan.required_frames()) slot_of_frame.emplace(first_frame + j * K, 0);
+            const int j_lo = std::max(0, int(std::floor((double(phase_range.first) - t) / K)));
+            j_last = std::max(0, int(std::ceil((double(phase_range.second) - t) / K))) + 2;
+            for (int j = j_lo; j <= j_last; ++j)
+                if (first_frame + j * K < plan.required_frames()) slot_of_frame.emplace(first_frame + j * K, 0);
         }
         // Keep the frames still needed, drop the others, load the new ones.
         for (auto it = loaded.begin(); it != loaded.end();)
@@ -469,13 +469,13 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
             for (const FrameWeight& fw : recipes[g]) terms[g].push_back({slot_of_frame[fw.frame], fw.weight});
         }
         const auto slot_value = [&](const Term& term, std::size_t v) { return frames[term.slot][v]; };
-        const glm::vec3* by_wrap[3] = {nullptr, nullptr, nullptr};
-        for (int j = 0; j < 3; ++j) {
+        std::vector<const glm::vec3*> by_wrap(std::size_t(j_last + 1), nullptr);
+        for (int j = 0; j <= j_last; ++j) {
             const auto it = slot_of_frame.find(first_frame + j * K);
-            if (it != slot_of_frame.end()) by_wrap[j] = frames[it->second];
+            if (it != slot_of_frame.end()) by_wrap[std::size_t(j)] = frames[it->second];
         }
         const auto frame_value = [&](const FrameWeight& fw, std::size_t v) {
-            return by_wrap[(fw.frame - first_frame) / K][v];
+            return by_wrap[std::size_t((fw.frame - first_frame) / K)][v];
         };
 
         detail::parallel_for(runs.size(), plan.options().threads, [&](std::size_t first, std::size_t last) {

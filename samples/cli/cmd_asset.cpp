@@ -7,6 +7,7 @@
 #include "loopfield/asset.hpp"
 #include "loopfield/error.hpp"
 #include "loopfield/field.hpp"
+#include "loopfield/io/frame_files.hpp"
 #include "loopfield/io/npy.hpp"
 
 namespace loopfield::cli {
@@ -87,6 +88,8 @@ struct DecodeArgs {
 };
 
 void run_decode(const DecodeArgs& a) {
+    if (io::lower_extension(a.out) != "npy")
+        throw UsageError("decode: --out " + a.out + " must end in .npy (export writes the other formats)");
     const auto f = Field::open(a.path);
     // Frame by frame into the file: memory is one frame, whatever K.
     io::write_npy_frames(a.out, f->grid(), f->frame_count(), [&](const std::function<void(const Frame&)>& add) {

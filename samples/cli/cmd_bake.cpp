@@ -28,7 +28,7 @@ FlowLine parse_flowline(const std::string& text) {
         char c1 = 0, c2 = 0;
         std::istringstream s(point);
         if (!(s >> p.x >> c1 >> p.y >> c2 >> p.z) || c1 != ',' || c2 != ',' || !s.eof())
-            throw Error("--flowline: point '" + point + "' is not x,y,z");
+            throw UsageError("--flowline: point '" + point + "' is not x,y,z");
         line.points.push_back(p);
     }
     return line;
@@ -111,27 +111,45 @@ EncodeOptions encode_options(const BakeArgs& a) {
     EncodeOptions e;
     if (!a.codec.empty()) e.codec = parse_codec(a.codec);
     else if (a.tolerance_given()) e.codec = best_lossy_codec;
+    if (a.tolerance_given() && !codec_is_lossy(e.codec))
+        throw UsageError("bake: --tolerance applies to lossy codecs, not --codec " + a.codec + " (exact or half)");
     if (a.tolerance_given()) e.tolerance = a.tolerance;
     e.threads = a.options.threads;
     e.validate();
     return e;
 }
 
+// The options' words and numbers; a value that names nothing is the command line's error.
+BakeOptions parse_options(const BakeArgs& a) {
+    try {
+        BakeOptions options = a.options;
+        options.schedule.kind = parse_schedule_kind(a.schedule);
+        options.overlap = parse_overlap(a.overlap);
+        options.fill = parse_fill(a.fill);
+        options.schedule.step = parse_step(a.step);
+        options.phase = parse_phase(a.phase);
+        options.placement = parse_placement(a.placement);
+        parse_start(a.start, options);
+        parse_loop(a.loop, options);
+        return options;
+    } catch (const UsageError&) {
+        throw;
+    } catch (const Error& e) {
+        throw UsageError(e.what());
+    }
+}
+
 void run_bake(const BakeArgs& a) {
-    BakeOptions options = a.options;
-    options.schedule.kind = parse_schedule_kind(a.schedule);
-    options.overlap = parse_overlap(a.overlap);
-    options.fill = parse_fill(a.fill);
-    options.schedule.step = parse_step(a.step);
-    options.phase = parse_phase(a.phase);
-    options.placement = parse_placement(a.placement);
-    parse_start(a.start, options);
-    parse_loop(a.loop, options);
+    BakeOptions options = parse_options(a);
+    if (options.schedule.kind != ScheduleKind::staggered && (!a.flowline.empty() || !a.flowline_file.empty()))
+        throw UsageError("bake: --flowline and --flowline-file apply to the staggered schedule, not --schedule " +
+                         a.schedule);
     if (options.schedule.kind == ScheduleKind::staggered) {
         if (!a.flowline.empty() && !a.flowline_file.empty())
-            throw Error("bake: give --flowline or --flowline-file, not both");
+            throw UsageError("bake: give --flowline or --flowline-file, not both");
         if (a.flowline.empty() && a.flowline_file.empty())
-            throw Error("bake: the staggered schedule needs --flowline \"x,y,z x,y,z ...\" or --flowline-file FILE.gltf");
+            throw UsageError("bake: the staggered schedule needs --flowline \"x,y,z x,y,z ...\", --flowline auto or "
+                             "--flowline-file FILE.gltf");
         if (a.flowline != "auto")
             options.flowline = a.flowline_file.empty() ? parse_flowline(a.flowline)
                                                        : io::read_gltf_flowline(a.flowline_file, a.flowline_node);
@@ -139,9 +157,9 @@ void run_bake(const BakeArgs& a) {
     const std::string out_format = io::lower_extension(a.out);
     const bool to_asset = out_format == "lfld";
     if (!to_asset && out_format != "npy")
-        throw Error("bake: --out " + a.out + " must end in .lfld (compressed asset) or .npy (dense frames)");
+        throw UsageError("bake: --out " + a.out + " must end in .lfld (compressed asset) or .npy (dense frames)");
     if (!to_asset && (!a.codec.empty() || a.tolerance_given()))
-        throw Error("bake: --codec and --tolerance apply to .lfld output, not " + a.out);
+        throw UsageError("bake: --codec and --tolerance apply to .lfld output, not " + a.out);
     const EncodeOptions encode = to_asset ? encode_options(a) : EncodeOptions{};
     // Read on demand: the bake holds only the input frames the current output frame reads.
     const std::unique_ptr<FrameSource> source = open_input(a.input);

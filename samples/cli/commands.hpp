@@ -7,7 +7,19 @@
 
 #include <CLI/CLI.hpp>
 
+#include "loopfield/error.hpp"
+
 namespace loopfield::cli {
+
+/// Exit codes: 0 success, 1 the data or a file was refused, 2 the command line was.
+enum ExitCode { exit_ok = 0, exit_data_error = 1, exit_usage_error = 2 };
+
+/// A command line that cannot be right whatever the data: an option that does not apply, two
+/// options that exclude each other. Exits with exit_usage_error.
+class UsageError : public Error {
+public:
+    using Error::Error;
+};
 
 /// Adds one subcommand to the app (options and callback).
 using CommandFactory = void (*)(CLI::App& app);

@@ -6,6 +6,7 @@
 
 #include "commands.hpp"
 #include "loopfield/error.hpp"
+#include "loopfield/version.hpp"
 
 namespace loopfield::cli {
 
@@ -45,16 +46,24 @@ int main(int argc, char** argv) {
     std::sort(commands.begin(), commands.end(),
               [](const RegisteredCommand& a, const RegisteredCommand& b) { return std::string(a.name) < b.name; });
     for (const RegisteredCommand& c : commands) c.add(app);
+    app.set_version_flag("--version", std::string("loopfield ") + loopfield::version_string());
+    app.footer("Exit codes: 0 success, 1 the data or a file was refused, 2 the command line was.");
     try {
         app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
+    } catch (const CLI::Success& e) {  // --help, --version
         return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        app.exit(e);
+        return exit_usage_error;
+    } catch (const UsageError& e) {
+        std::cerr << "loopfield: usage error: " << e.what() << "\n";
+        return exit_usage_error;
     } catch (const loopfield::Error& e) {
         std::cerr << "loopfield: error: " << e.what() << "\n";
-        return 1;
+        return exit_data_error;
     } catch (const std::exception& e) {
         std::cerr << "loopfield: unexpected error: " << e.what() << "\n";
-        return 2;
+        return exit_data_error;
     }
-    return 0;
+    return exit_ok;
 }

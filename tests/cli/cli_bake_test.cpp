@@ -50,14 +50,30 @@ TEST(CliBake, ErrorsNameTheProblem) {
     std::string log;
     EXPECT_EQ(1, run_cli("bake " + test_tmp("nope.npy") + " --out " + test_tmp("x.npy") + " --schedule simple", &log));
     EXPECT_NE(log.find("nope.npy: cannot open for reading"), std::string::npos) << log;
-    EXPECT_EQ(1, run_cli("bake " + input + " --out " + test_tmp("x.npy") + " --loop 3", &log));
+    EXPECT_EQ(2, run_cli("bake " + input + " --out " + test_tmp("x.npy") + " --loop 3", &log));
     EXPECT_NE(log.find("needs --flowline"), std::string::npos) << log;
     EXPECT_EQ(1, run_cli("bake " + input + " --out " + test_tmp("x.npy") + " --loop 30 --schedule simple", &log));
     EXPECT_NE(log.find("the plan needs 30 input frames"), std::string::npos) << log;
-    EXPECT_EQ(1, run_cli("bake " + input + " --out " + test_tmp("x.npy") + " --flowline \"1,2 3,4,5\"", &log));
+    EXPECT_EQ(2, run_cli("bake " + input + " --out " + test_tmp("x.npy") + " --flowline \"1,2 3,4,5\"", &log));
     EXPECT_NE(log.find("point '1,2' is not x,y,z"), std::string::npos) << log;
-    EXPECT_NE(0, run_cli("bake " + input + " --out " + test_tmp("x.npy") + " --schedule bounce", &log));
+    EXPECT_EQ(2, run_cli("bake " + input + " --out " + test_tmp("x.npy") + " --schedule bounce", &log));
     EXPECT_NE(log.find("bounce"), std::string::npos) << log;
+    // Exit codes: 1 for the data, 2 for the command line (unknown command or option, an option
+    // that does not apply, a missing value).
+    EXPECT_EQ(2, run_cli("bounce", &log));
+    EXPECT_EQ(2, run_cli("bake " + input + " --out " + test_tmp("x.npy") + " --no-such-option", &log));
+    EXPECT_EQ(2, run_cli("bake " + input, &log));
+    EXPECT_NE(log.find("--out is required"), std::string::npos) << log;
+    EXPECT_EQ(2, run_cli("bake " + input + " --out " + test_tmp("x.npy") + " --schedule simple --flowline auto", &log));
+    EXPECT_NE(log.find("apply to the staggered schedule, not --schedule simple"), std::string::npos) << log;
+    EXPECT_EQ(2, run_cli("bake " + input + " --out " + test_tmp("x.lfld") + " --schedule simple --codec raw --tolerance 0.01",
+                         &log));
+    EXPECT_NE(log.find("--tolerance applies to lossy codecs, not --codec raw"), std::string::npos) << log;
+    EXPECT_EQ(2, run_cli("bake " + input + " --out " + test_tmp("x.exr") + " --schedule simple", &log));
+    EXPECT_EQ(2, run_cli("decode " + input + " --out " + test_tmp("x.exr"), &log));
+    EXPECT_NE(log.find("must end in .npy"), std::string::npos) << log;
+    EXPECT_EQ(0, run_cli("--version", &log));
+    EXPECT_NE(log.find("loopfield "), std::string::npos) << log;
 }
 
 TEST(CliBake, PrintsWhatItChoseFromTheInput) {
@@ -81,13 +97,13 @@ TEST(CliBake, PrintsWhatItChoseFromTheInput) {
     EXPECT_NE(log.find("chose   phase flow: the flow takes"), std::string::npos) << log;
     EXPECT_NE(log.find("chose   placement adaptive"), std::string::npos) << log;
     EXPECT_NE(log.find("phase flow (last block at"), std::string::npos) << log;
-    EXPECT_EQ(1, run_cli("bake " + input + " --out " + test_tmp("x.npy") + " --schedule simple --loop auto:5", &log));
+    EXPECT_EQ(2, run_cli("bake " + input + " --out " + test_tmp("x.npy") + " --schedule simple --loop auto:5", &log));
     EXPECT_NE(log.find("--loop: 'auto:5' is not K or auto:MIN:MAX"), std::string::npos) << log;
-    EXPECT_EQ(1, run_cli("bake " + input + " --out " + test_tmp("x.npy") + " --schedule simple --loop auto:5:4", &log));
+    EXPECT_EQ(2, run_cli("bake " + input + " --out " + test_tmp("x.npy") + " --schedule simple --loop auto:5:4", &log));
     EXPECT_NE(log.find("--loop: '4' is not a whole number >= 5"), std::string::npos) << log;
-    EXPECT_EQ(1, run_cli("bake " + input + " --out " + test_tmp("x.npy") + " --schedule simple --start soon", &log));
+    EXPECT_EQ(2, run_cli("bake " + input + " --out " + test_tmp("x.npy") + " --schedule simple --start soon", &log));
     EXPECT_NE(log.find("--start: 'soon' is not a whole number >= 0"), std::string::npos) << log;
-    EXPECT_EQ(1, run_cli("bake " + input + " --out " + test_tmp("x.npy") + " --schedule simple --phase spiral", &log));
+    EXPECT_EQ(2, run_cli("bake " + input + " --out " + test_tmp("x.npy") + " --schedule simple --phase spiral", &log));
     EXPECT_NE(log.find("phase: 'spiral' is not one of linear, flow"), std::string::npos) << log;
 }
 

@@ -361,3 +361,27 @@ TEST(Bake, FitStepSpreadsTheStaircaseOverTheFramesTheInputHas) {
     o.flowline = FlowLine{{{2, 2, 0}, {2, 2, 40}}};
     EXPECT_EQ(BakePlan(g, o, 80).required_frames(), 80);  // the fitted plan uses every frame
 }
+
+// Phases past K (many blocks, a short loop): a smooth-phase voxel may read K, 2K, ... frames on;
+// every voxel is its own recipe's weighted sum, exactly.
+TEST(Bake, SmoothPhasesBeyondTheLoopLengthReadTheirOwnFrames) {
+    const Sequence in = tagged_sequence({3, 3, 24}, 40);
+    BakeOptions o = staggered_options(4, 20, 3, FlowLine{{{1.5, 1.5, 0.5}, {1.5, 1.5, 23.5}}});
+    o.overlap = Overlap::smooth;
+    o.fill = Fill::blend;
+    o.schedule.seam_blend = 2;
+    o.schedule.step = 1.0;  // phases 0..19, five loop lengths
+    const BakePlan plan(in.grid, o, in.frame_count());
+    ASSERT_GT(plan.required_frames(), 19 + 4);
+    const Sequence out = bake_sequence(in, o);
+    const std::vector<float>& phase = plan.voxel_phases();
+    EXPECT_GT(*std::max_element(phase.begin(), phase.end()), 12.0f);
+    for (int t = 0; t < 4; ++t)
+        for (std::size_t v = 0; v < in.grid.voxel_count(); ++v) {
+            FrameWeight parts[2];
+            const int count = plan.schedule().phase_recipe(double(phase[v]), t, parts);
+            glm::vec3 expected(0.0f);
+            for (int p = 0; p < count; ++p) expected += parts[p].weight * in.frames[std::size_t(parts[p].frame)][v];
+            ASSERT_EQ(out.frames[std::size_t(t)][v], expected) << "t " << t << " voxel " << v;
+        }
+}
