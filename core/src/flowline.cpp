@@ -17,7 +17,9 @@ void FlowLine::validate() const {
         for (int a = 0; a < 3; ++a)
             if (!std::isfinite(points[i][a]))
                 throw Error("flow line: point " + std::to_string(i) + " is not finite");
-    if (!(length() > 0.0)) throw Error("flow line: has zero length (all points coincide)");
+    const double total = length();
+    if (!(total > 0.0)) throw Error("flow line: has zero length (all points coincide)");
+    if (!std::isfinite(total)) throw Error("flow line: its length overflows (points too far apart)");
 }
 
 double FlowLine::length() const {

@@ -29,6 +29,17 @@ void Grid::validate() const {
         s << "grid: voxel size is " << voxel_size << ", must be finite and > 0";
         throw Error(s.str());
     }
+    // Sampling works in floats: the domain's corners and 1 / h must be finite floats too.
+    constexpr double world_limit = 1e30;
+    for (int a = 0; a < 3; ++a) {
+        const double far = origin[a] + double(dims[a]) * voxel_size;
+        if (!(std::abs(origin[a]) <= world_limit && std::abs(far) <= world_limit && 1.0 / voxel_size <= world_limit)) {
+            std::ostringstream s;
+            s << "grid: the domain along " << axis[a] << " runs from " << origin[a] << " to " << far << " (voxel size "
+              << voxel_size << "); world coordinates and 1 / voxel size must stay within 1e30";
+            throw Error(s.str());
+        }
+    }
     // Three floats per voxel must be addressable; refuse grids whose byte size overflows.
     const double voxels = double(dims.x) * double(dims.y) * double(dims.z);
     if (voxels * 3.0 * sizeof(float) > double(std::numeric_limits<std::ptrdiff_t>::max()))

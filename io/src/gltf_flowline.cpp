@@ -81,8 +81,14 @@ std::vector<double> read_accessor(const std::string& path, const tinygltf::Model
                        "); quantized or normalized positions are not supported");
     if (a.sparse.isSparse) fail(path, what + " is a sparse accessor, which is not supported");
     const int comps = tinygltf::GetNumComponentsInType(std::uint32_t(a.type));
-    std::vector<double> out(a.count * std::size_t(comps), 0.0);
-    if (a.bufferView < 0) return out;  // all zeros, as glTF says
+    if (comps <= 0) fail(path, what + " has an invalid accessor type");
+    // The count is the file's claim: bounded before it sizes anything, and every offset below is
+    // checked against the buffer in arithmetic that cannot wrap (counts and offsets < 2^40).
+    constexpr std::size_t max_count = std::size_t(1) << 24;  // 16M points: far more than any flow line
+    if (a.count > max_count)
+        fail(path, what + " claims " + std::to_string(a.count) + " elements; at most " + std::to_string(max_count) +
+                       " are read");
+    if (a.bufferView < 0) return std::vector<double>(a.count * std::size_t(comps), 0.0);  // all zeros, as glTF says
     if (std::size_t(a.bufferView) >= model.bufferViews.size()) fail(path, what + " refers to a missing buffer view");
     const tinygltf::BufferView& view = model.bufferViews[std::size_t(a.bufferView)];
     if (view.buffer < 0 || std::size_t(view.buffer) >= model.buffers.size())
@@ -91,12 +97,16 @@ std::vector<double> read_accessor(const std::string& path, const tinygltf::Model
     const int stride = a.ByteStride(view);
     const int csize = tinygltf::GetComponentSizeInBytes(std::uint32_t(a.componentType));
     if (stride <= 0 || csize <= 0) fail(path, what + " has an invalid stride or component type");
+    constexpr std::size_t max_offset = std::size_t(1) << 40;
+    if (view.byteOffset > max_offset || a.byteOffset > max_offset || view.byteLength > max_offset)
+        fail(path, what + " has an offset or length past any buffer");
     const std::size_t begin = view.byteOffset + a.byteOffset;
     if (a.count > 0) {
         const std::size_t last = begin + (a.count - 1) * std::size_t(stride) + std::size_t(comps * csize);
         if (last > view.byteOffset + view.byteLength || last > data.size())
             fail(path, what + " reads past the end of its buffer");
     }
+    std::vector<double> out(a.count * std::size_t(comps), 0.0);
     for (std::size_t i = 0; i < a.count; ++i)
         for (int c = 0; c < comps; ++c) {
             const unsigned char* p = data.data() + begin + i * std::size_t(stride) + std::size_t(c * csize);
@@ -242,9 +252,13 @@ GltfFlowLine extract(const std::string& path, const tinygltf::Model& model, cons
     std::vector<int> indices;
     if (prim.indices >= 0) {
         const std::vector<double> raw = read_accessor(path, model, prim.indices, TINYGLTF_TYPE_SCALAR, false, what + " indices");
+        const tinygltf::Accessor& ia = model.accessors[std::size_t(prim.indices)];
+        if (ia.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT)
+            fail(path, what + " has float indices; glTF indices are unsigned integers");
         for (double v : raw) {
-            if (v >= double(vertex_count)) fail(path, what + " has index " + std::to_string(std::int64_t(v)) + " past its " +
-                                                          std::to_string(vertex_count) + " vertices");
+            if (!(v >= 0.0 && v < double(vertex_count)))
+                fail(path, what + " has index " + std::to_string(v) + " outside its " + std::to_string(vertex_count) +
+                               " vertices");
             indices.push_back(int(v));
         }
     } else {

@@ -7,7 +7,7 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
-#include <regex>
+#include <cctype>
 #include <sstream>
 #include <vector>
 
@@ -21,29 +21,48 @@ namespace {
 
 constexpr char kMagic[] = "\x93NUMPY";
 
+// Where the value of 'key' starts in the header dict (after the colon and spaces), or npos.
+// Scanned by hand: std::regex recurses once per character matched, and a long header overflowed
+// the stack.
+std::size_t value_of(const std::string& header, const char* key) {
+    const std::size_t at = header.find(key);
+    if (at == std::string::npos) return at;
+    std::size_t i = at + std::strlen(key);
+    while (i < header.size() && std::isspace(static_cast<unsigned char>(header[i]))) ++i;
+    if (i == header.size() || header[i] != ':') return std::string::npos;
+    ++i;
+    while (i < header.size() && std::isspace(static_cast<unsigned char>(header[i]))) ++i;
+    return i;
+}
+
 // Parses the header dict, e.g. {'descr': '<f4', 'fortran_order': False, 'shape': (60, 100, 50, 50, 3), }
 std::vector<std::int64_t> parse_header(const std::string& path, const std::string& header) {
-    std::smatch m;
-    if (!std::regex_search(header, m, std::regex(R"('descr'\s*:\s*'([^']*)')")))
+    std::size_t i = value_of(header, "'descr'");
+    const std::size_t descr_end = i == std::string::npos || header[i] != '\'' ? i : header.find('\'', i + 1);
+    if (i == std::string::npos || descr_end == std::string::npos || header[i] != '\'')
         fail(path, "npy header has no 'descr'");
-    const std::string descr = m[1];
+    const std::string descr = header.substr(i + 1, descr_end - i - 1);
     if (descr != "<f4")
-        fail(path, "dtype '" + descr + "' is not supported; expected little-endian float32 ('<f4')");
-    if (!std::regex_search(header, m, std::regex(R"('fortran_order'\s*:\s*(True|False))")))
+        fail(path, "dtype '" + descr.substr(0, 40) + "' is not supported; expected little-endian float32 ('<f4')");
+    i = value_of(header, "'fortran_order'");
+    if (i == std::string::npos || (header.compare(i, 4, "True") != 0 && header.compare(i, 5, "False") != 0))
         fail(path, "npy header has no 'fortran_order'");
-    if (m[1] == "True") fail(path, "Fortran-order arrays are not supported; save a C-order array");
-    if (!std::regex_search(header, m, std::regex(R"('shape'\s*:\s*\(([^)]*)\))")))
-        fail(path, "npy header has no 'shape'");
+    if (header.compare(i, 4, "True") == 0) fail(path, "Fortran-order arrays are not supported; save a C-order array");
+    i = value_of(header, "'shape'");
+    const std::size_t shape_end = i == std::string::npos || header[i] != '(' ? std::string::npos : header.find(')', i);
+    if (shape_end == std::string::npos) fail(path, "npy header has no 'shape'");
     std::vector<std::int64_t> shape;
-    std::stringstream items(m[1].str());
+    std::stringstream items(header.substr(i + 1, shape_end - i - 1));
     for (std::string item; std::getline(items, item, ',');) {
         if (item.find_first_not_of(" \t") == std::string::npos) continue;
         try {
             std::size_t used = 0;
             shape.push_back(std::stoll(item, &used));
+            if (item.find_first_not_of(" \t", used) != std::string::npos) throw std::invalid_argument(item);
         } catch (const std::exception&) {
-            fail(path, "npy shape entry '" + item + "' is not an integer");
+            fail(path, "npy shape entry '" + item.substr(0, 40) + "' is not an integer");
         }
+        if (shape.size() > 8) fail(path, "npy shape has more than 8 axes");
     }
     return shape;
 }

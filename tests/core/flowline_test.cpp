@@ -36,6 +36,8 @@ TEST(FlowLine, RefusesBadLines) {
     EXPECT_ERROR_WITH(points_along(FlowLine{{{1, 2, 3}, {1, 2, 3}}}, 3), "zero length");
     EXPECT_ERROR_WITH(points_along(FlowLine{{{0, 0, 0}, {0, 0, 1}}}, 0), "count is 0");
     EXPECT_ERROR_WITH(points_along(FlowLine{{{0, 0, 0}, {0, std::nan(""), 1}}}, 2), "point 1 is not finite");
+    // Finite points whose distance overflows: the centres would be NaN.
+    EXPECT_ERROR_WITH(points_along(FlowLine{{{-1e308, 0, 0}, {1e308, 0, 0}}}, 2), "its length overflows");
 }
 
 TEST(Blocks, PlacementFollowsTheConvention) {

@@ -53,6 +53,13 @@ TEST(Grid, RefusesBadGrids) {
     EXPECT_ERROR_WITH(g.validate(), "origin.y is not finite");
     g.origin.y = 0.0;
     EXPECT_NO_THROW(g.validate());
+    // Sampling works in floats: a subnormal voxel size (1 / h overflows) or a domain past float
+    // range would turn points into NaN indices.
+    g.voxel_size = 4e-309;
+    EXPECT_ERROR_WITH(g.validate(), "1 / voxel size must stay within 1e30");
+    g.voxel_size = 1.0;
+    g.origin.x = -1e39;
+    EXPECT_ERROR_WITH(g.validate(), "the domain along x runs from -1e+39");
 }
 
 TEST(Sequence, RefusesNaNInfAndWrongSizesNamingFrameAndVoxel) {

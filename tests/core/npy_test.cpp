@@ -161,3 +161,13 @@ TEST(Npy, RefusesAHeaderLongerThanTheFile) {
     }
     EXPECT_ERROR_WITH(io::read_npy(p), "short_header.npy: npy header is truncated: 524288 bytes claimed, the file has 17 after its prefix");
 }
+
+// The header is scanned without std::regex, whose recursion overflowed the stack on a long value.
+TEST(Npy, ALongHeaderValueIsRefusedNotRecursedInto) {
+    const std::string p = tmp("long_descr.npy");
+    write_raw_npy(p, "{'descr': '" + std::string(60000, 'f') + "', 'fortran_order': False, 'shape': (1, 1, 1, 1, 3), }",
+                  12);
+    EXPECT_ERROR_WITH(io::read_npy(p), "dtype 'ffffffff");
+    write_raw_npy(p, "{'descr': '<f4', 'fortran_order': False, 'shape': (1, 1, 1, 1, 3x), }", 12);
+    EXPECT_ERROR_WITH(io::read_npy(p), "npy shape entry ' 3x' is not an integer");
+}

@@ -3,6 +3,7 @@
 #include <zlib.h>
 
 #include <cmath>
+#include <algorithm>
 #include <cstring>
 #include <limits>
 #include <sstream>
@@ -58,8 +59,11 @@ UnitLayout make_layout(const Grid& grid, int frame_count, int brick, int frames_
     l.frames_per_group = frames_per_group;
     l.frame_count = frame_count;
     l.dims = grid.dims;
-    for (int a = 0; a < 3; ++a) l.bricks[a] = (grid.dims[a] + brick - 1) / brick;
-    l.groups = (frame_count + frames_per_group - 1) / frames_per_group;
+    // Ceiling divisions in 64 bits: a header's dims or frame count near INT_MAX must not overflow
+    // before the unit count is checked against the table.
+    for (int a = 0; a < 3; ++a)
+        l.bricks[a] = int((std::int64_t(grid.dims[a]) + brick - 1) / std::max(brick, 1));
+    l.groups = int((std::int64_t(frame_count) + frames_per_group - 1) / std::max(frames_per_group, 1));
     return l;
 }
 

@@ -194,9 +194,8 @@ struct Sampler::Impl {
 
     /// Continuous index on one axis, clamped to the voxel-centre range: base voxel, next voxel, fraction.
     static inline void axis(double u, int n, int& i0, int& i1, float& f) {
-        u = u < 0.0 ? 0.0 : u;
         const double top = double(n - 1);
-        u = u > top ? top : u;
+        u = u > 0.0 ? (u < top ? u : top) : 0.0;  // NaN (from a NaN point) goes to 0 too
         i0 = int(u);
         if (i0 > n - 2) i0 = n > 1 ? n - 2 : 0;
         i1 = n > 1 ? i0 + 1 : 0;
@@ -267,7 +266,7 @@ struct Sampler::Impl {
         const std::size_t stride[3] = {3, row_y, row_z};
         for (int a = 0; a < 3; ++a) {
             float u = (p[a] - origin_f[a]) * inv_h_f - 0.5f;
-            u = std::min(std::max(u, 0.0f), top_f[a]);  // also maps NaN to 0
+            u = u > 0.0f ? std::min(u, top_f[a]) : 0.0f;  // NaN to 0 too
             offset += stride[a] * std::size_t(int(u));
         }
         for (const float* base : {ts.data0 + offset, ts.data1 + offset}) {
