@@ -13,6 +13,9 @@ add_test(NAME capi.c_test COMMAND loopfield_capi_c_test ${CMAKE_CURRENT_BINARY_D
 # Input files through the C ABI: EXR, .fga written by loopfield::io, and Unity's own .vf files.
 loopfield_add_gtest(loopfield_capi_input_files_test SOURCES input_files_test.cpp LIBS loopfield::capi loopfield::io)
 
+# Many threads sampling one field while others open and release their own (bounded in time).
+loopfield_add_gtest(loopfield_capi_stress_test SOURCES stress_test.cpp LIBS loopfield::capi Threads::Threads)
+
 # The header compiles as C++ too (engines include it from C++).
 add_executable(loopfield_capi_cxx_include cxx_include.cpp)
 target_link_libraries(loopfield_capi_cxx_include PRIVATE loopfield::capi)
