@@ -2,7 +2,6 @@
 # What the C ABI and the Python module share: frame sources over caller memory, callbacks and
 # fields, opening a field file, encoding and metrics over sources, and the sampler pool.
 add_library(loopfield_bridge STATIC
-  src/field_file.cpp
   src/sources.cpp
   src/source_pipeline.cpp
   src/sampler_pool.cpp

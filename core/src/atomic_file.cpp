@@ -22,7 +22,7 @@ void sync_to_disk(const std::string& file, const std::string& what) {
     if (fd < 0 || ::fsync(fd) != 0) {
         const int err = errno;
         if (fd >= 0) ::close(fd);
-        throw Error(what + ": cannot flush " + file + " to disk: " + std::strerror(err));
+        throw FileError(what + ": cannot flush " + file + " to disk: " + std::strerror(err), err);
     }
     ::close(fd);
 }
@@ -45,8 +45,10 @@ void write_file_atomically_to_path(const std::string& path, const std::function<
     try {
         write(temp);
         sync_to_disk(temp, path);
-        if (std::rename(temp.c_str(), path.c_str()) != 0)
-            throw Error(path + ": cannot rename temporary file into place: " + std::strerror(errno));
+        if (std::rename(temp.c_str(), path.c_str()) != 0) {
+            const int err = errno;
+            throw FileError(path + ": cannot rename temporary file into place: " + std::strerror(err), err);
+        }
         sync_directory_of(path);
     } catch (...) {
         std::remove(temp.c_str());
@@ -57,12 +59,18 @@ void write_file_atomically_to_path(const std::string& path, const std::function<
 void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write) {
     write_file_atomically_to_path(path, [&](const std::string& temp) {
         std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-        if (!out) throw Error(path + ": cannot create temporary file " + temp + ": " + std::strerror(errno));
+        if (!out) {
+            const int err = errno;
+            throw FileError(path + ": cannot create temporary file " + temp + ": " + std::strerror(err), err);
+        }
         write(out);
         out.flush();
-        if (!out) throw Error(path + ": write failed: " + std::strerror(errno));
+        if (!out) {
+            const int err = errno;
+            throw FileError(path + ": write failed: " + std::strerror(err), err);
+        }
         out.close();
-        if (!out) throw Error(path + ": closing the temporary file failed");
+        if (!out) throw FileError(path + ": closing the temporary file failed", EIO);
     });
 }
 

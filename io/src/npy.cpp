@@ -172,7 +172,7 @@ void read_frame(std::istream& in, const std::string& path, const NpyLayout& layo
 Sequence read_npy(const std::string& path, const Grid& placement, double fps) {
     check_fps(path, fps);
     std::ifstream in(path, std::ios::binary);
-    if (!in) fail(path, "cannot open for reading");
+    if (!in) throw FileError(path + ": cannot open for reading: " + std::strerror(errno), errno);
     const NpyLayout layout = read_layout(in, path, placement);
     Sequence seq;
     seq.grid = layout.grid;
@@ -194,7 +194,7 @@ NpyFrameSource::NpyFrameSource(const std::string& path, const Grid& placement, d
     impl_->path = path;
     impl_->fps = fps;
     impl_->in.open(path, std::ios::binary);
-    if (!impl_->in) fail(path, "cannot open for reading");
+    if (!impl_->in) throw FileError(path + ": cannot open for reading: " + std::strerror(errno), errno);
     impl_->layout = read_layout(impl_->in, path, placement);
 }
 

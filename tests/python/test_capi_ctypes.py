@@ -489,6 +489,11 @@ def test_bake_equals_dense_bake_and_encode(lib, hv, handles, frames):
     assert asset_bytes(lib, f) == asset_bytes(lib, again)
 
 
+def test_a_directory_is_an_io_error_not_a_bad_asset(lib, hv, tmp_path):
+    check(lib, lib.lf_field_open(hv, str(tmp_path).encode(), None, ct.byref(lf.Fld())), lf.LF_ERROR_IO)
+    assert "is a directory" in last_error(lib)
+
+
 def test_field_info_and_provenance(lib, hv, handles, frames):
     _, f = baked(lib, hv, handles, frames, codec="pred")
     i = info(lib, f)

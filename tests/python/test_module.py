@@ -187,6 +187,16 @@ def test_load_frames_reads_any_input(frames, tmp_path):
         loopfield.load_frames(tmp_path / "missing.npy")
 
 
+def test_files_the_system_refuses_are_os_errors(tmp_path):
+    with pytest.raises(FileNotFoundError):
+        loopfield.open(tmp_path / "missing.lfld")
+    with pytest.raises(IsADirectoryError):
+        loopfield.open(tmp_path)
+    (tmp_path / "bad.lfld").write_bytes(b"not an asset")
+    with pytest.raises(ValueError, match="bad.lfld"):
+        loopfield.open(tmp_path / "bad.lfld")
+
+
 def test_progress_and_cancel(frames):
     seen = []
     bake(frames, progress=lambda done, total: seen.append((done, total)))

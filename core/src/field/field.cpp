@@ -56,12 +56,20 @@ std::shared_ptr<const Field> Field::open(const std::string& path) {
     auto impl = std::make_unique<Impl>();
     impl->source = path;
     const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) throw Error(path + ": cannot open: " + std::strerror(errno));
+    if (fd < 0) {
+        const int err = errno;
+        throw FileError(path + ": cannot open: " + std::strerror(err), err);
+    }
     struct stat st {};
     if (fstat(fd, &st) != 0) {
         const int err = errno;
         ::close(fd);
-        throw Error(path + ": cannot stat: " + std::strerror(err));
+        throw FileError(path + ": cannot stat: " + std::strerror(err), err);
+    }
+    if (!S_ISREG(st.st_mode)) {
+        ::close(fd);
+        const int err = S_ISDIR(st.st_mode) ? EISDIR : EINVAL;
+        throw FileError(path + ": cannot open: " + (S_ISDIR(st.st_mode) ? "is a directory" : "not a regular file"), err);
     }
     impl->size = std::size_t(st.st_size);
     if (impl->size > 0) {
@@ -69,7 +77,7 @@ std::shared_ptr<const Field> Field::open(const std::string& path) {
         if (m == MAP_FAILED) {
             const int err = errno;
             ::close(fd);
-            throw Error(path + ": cannot map: " + std::strerror(err));
+            throw FileError(path + ": cannot map: " + std::strerror(err), err);
         }
         impl->mapping = m;
         impl->mapping_size = impl->size;
