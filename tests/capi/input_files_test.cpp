@@ -111,6 +111,11 @@ namespace {
 // Unity's own .vf files (../shared/data/vf): one frame each, placed by the options.
 TEST(CapiEngineInput, UnityVfFile) {
     const std::string path = std::string(LOOPFIELD_SHARED_DATA) + "/vf/Vortex01.vf";
+    // A real file made by Unity, read in place: a clone without the shared data skips, never fails.
+    if (!fs::is_directory(LOOPFIELD_SHARED_DATA))
+        GTEST_SKIP() << "the shared data directory " << LOOPFIELD_SHARED_DATA << " is absent (LOOPFIELD_SHARED_DATA); "
+                     << path << " not read";
+    if (!fs::is_regular_file(path)) GTEST_SKIP() << path << " is absent from the shared data directory";
     lf_input_options o;
     lf_input_options_default(&o);
     o.voxel_size = 0.5;

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include <gtest/gtest.h>
 
@@ -211,6 +212,77 @@ TEST(Asset, ForgedPredUnitsAreRefusedOrDecodeFinite) {
     }
     EXPECT_GT(forged, 1000u);
     EXPECT_GT(refused, 0u);  // edits of the sizes and of zstd's own headers
+}
+
+// A forged time-prediction flag on a group's first frame, which has no frame to be predicted
+// from (its low neighbour is -1): refused with an Error naming the unit, on a one-frame decode
+// (which walks the prediction path first) and a whole-unit one alike. Before the fix the
+// one-frame decode wrote needed[-1] (ASan: stack-buffer-overflow in NeededFrames).
+// Format 1.3 units (mode 5, frame streams): the payload starts with the nt flag bytes.
+TEST(Asset, ForgedTimeFlagOnAGroupsFirstFrameIsRefused) {
+    const std::shared_ptr<const Field> field = small_field();
+    const std::vector<std::uint8_t> image = bytes_of(*field);
+    const std::size_t groups = std::size_t(field->group_count()), bricks = field->unit_count() / groups;
+    std::size_t tested = 0;
+    for (std::size_t unit = 0; unit < field->unit_count(); ++unit) {
+        const std::size_t entry = section_offset(image, 0) + 24 * unit;
+        std::uint64_t offset;
+        std::uint32_t mode;
+        std::memcpy(&offset, &image[entry], 8);
+        std::memcpy(&mode, &image[entry + 16], 4);
+        if (mode != 5) continue;
+        SCOPED_TRACE("format 1.3, unit " + std::to_string(unit));
+        const std::string name = "unit " + std::to_string(unit) + ":";
+        std::vector<std::uint8_t> bad = image;
+        bad[section_offset(image, 2) + offset] = 1;  // flags[0]: frame 0 predicted in time
+        reseal_unit(bad, unit);
+        const auto f = Field::from_memory(bad.data(), bad.size(), BufferMode::borrow);
+        const int first = int(unit / bricks) * field->frames_per_group();
+        std::vector<float> frame(f->grid().voxel_count() * 3);
+        expect_error([&] { f->decode_frame(first, frame.data()); }, {name.c_str(), "first frame"});
+        std::vector<float> whole(std::size_t(f->brick() * f->brick() * f->brick() * 3 * f->frames_per_group()));
+        expect_error([&] { f->decode_unit(unit % bricks, int(unit / bricks), whole.data()); },
+                     {name.c_str(), "first frame"});
+        ++tested;
+    }
+    EXPECT_GT(tested, 0u);
+}
+
+// The same in format 1.0's units (mode 0, one zstd frame for the unit): [varint 0][varint 0]
+// [magic][descriptor 0][window][block header] then, in a raw block, the flags and the codes.
+TEST(Asset, ForgedTimeFlagOnAGroupsFirstFrameIsRefusedInFormat10) {
+    const std::string path = std::string(LOOPFIELD_FIELD_TEST_DATA) + "/turbulent_v1_0.lfld";
+    std::vector<std::uint8_t> old;
+    {
+        std::ifstream in(path, std::ios::binary);
+        old.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    ASSERT_FALSE(old.empty()) << path;
+    const auto golden = Field::from_memory(old.data(), old.size(), BufferMode::copy);
+    const std::size_t old_bricks = golden->unit_count() / std::size_t(golden->group_count());
+    std::size_t tested_old = 0;
+    for (std::size_t unit = 0; unit < golden->unit_count(); ++unit) {
+        const std::size_t entry = section_offset(old, 0) + 24 * unit;
+        std::uint64_t offset;
+        std::uint32_t size, mode;
+        std::memcpy(&offset, &old[entry], 8);
+        std::memcpy(&size, &old[entry + 8], 4);
+        std::memcpy(&mode, &old[entry + 16], 4);
+        const std::uint8_t* p = &old[section_offset(old, 2) + offset];
+        const bool raw_block = mode == 0 && size > 12 && p[0] == 0 && p[1] == 0 && p[6] == 0 && ((p[8] >> 1) & 3) == 0;
+        if (!raw_block) continue;
+        SCOPED_TRACE("format 1.0, unit " + std::to_string(unit));
+        const std::string name = "unit " + std::to_string(unit) + ":";
+        std::vector<std::uint8_t> bad = old;
+        bad[section_offset(old, 2) + offset + 11] = 1;  // flags[0]
+        reseal_unit(bad, unit);
+        const auto f = Field::from_memory(bad.data(), bad.size(), BufferMode::borrow);
+        const int first = int(unit / old_bricks) * f->frames_per_group();
+        std::vector<float> frame(f->grid().voxel_count() * 3);
+        expect_error([&] { f->decode_frame(first, frame.data()); }, {name.c_str(), "first frame"});
+        ++tested_old;
+    }
+    EXPECT_GT(tested_old, 0u);
 }
 
 TEST(Asset, RefusesOffsetsSizesAndCountsThatDisagree) {

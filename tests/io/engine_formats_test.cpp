@@ -23,7 +23,21 @@ void write_bytes(const std::string& path, const std::string& bytes) {
 
 const char* const kUnityFiles[] = {"Channel01", "CurlNoise01", "PerlinNoise01", "Vortex01"};
 
+/// Why a real file from the shared data directory (../shared/data beside the repository, made
+/// by other tools) cannot be read, or "" when it can: a clone without it skips, never fails.
+std::string shared_file_missing(const std::string& path) {
+    const std::string dir = LOOPFIELD_SHARED_DATA;
+    if (!std::filesystem::is_directory(dir))
+        return "the shared data directory " + dir + " is absent (LOOPFIELD_SHARED_DATA); " + path + " not read";
+    if (!std::filesystem::is_regular_file(path)) return path + " is absent from the shared data directory";
+    return "";
+}
+
 TEST(Vf, RealUnityFilesReadAndRoundTripByteIdentical) {
+    for (const char* name : kUnityFiles) {
+        const std::string missing = shared_file_missing(std::string(LOOPFIELD_SHARED_DATA) + "/vf/" + name + ".vf");
+        if (!missing.empty()) GTEST_SKIP() << missing;
+    }
     const std::string dir = test::scratch_dir("vf_unity");
     for (const char* name : kUnityFiles) {
         SCOPED_TRACE(name);
@@ -66,7 +80,14 @@ TEST(Vf, NonCubicRoundTripKeepsXFastestOrder) {
 
 TEST(Vf, Refusals) {
     const std::string dir = test::scratch_dir("vf_bad");
-    const std::string good = bytes_of(std::string(LOOPFIELD_SHARED_DATA) + "/vf/Vortex01.vf");
+    // A good 32 x 32 x 32 file of our own (the size of Unity's samples), so that the refusals
+    // need no file from the shared data directory.
+    Grid g;
+    g.dims = {32, 32, 32};
+    io::write_vf(dir + "/good.vf", g.dims, test::pattern_frame(g));
+    const std::string good = bytes_of(dir + "/good.vf");
+    ASSERT_EQ(good.size(), 10u + 12u * 32 * 32 * 32);
+    ASSERT_NO_THROW(io::read_vf(dir + "/good.vf"));
     write_bytes(dir + "/magic.vf", "VF_U" + good.substr(4));
     test::expect_error([&] { io::read_vf(dir + "/magic.vf"); }, {"magic.vf", "VF_V"});
     write_bytes(dir + "/short.vf", good.substr(0, good.size() - 1));

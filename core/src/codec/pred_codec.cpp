@@ -700,8 +700,13 @@ namespace {
 #if defined(__SSE2__)
 /// A voxel's three floats (lane 3 zero). A four-float load that overlaps the voxel stored
 /// just before would wait for that store (store forwarding fails): left neighbours along x.
+/// Floats are only 4-byte aligned, so the first two go through memcpy (a double read at a
+/// misaligned address is undefined behaviour; compilers make the memcpy one movsd/movq, as
+/// _mm_load_sd was, with the same bits).
 inline __m128 load3(const float* p) {
-    return _mm_movelh_ps(_mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(p))), _mm_load_ss(p + 2));
+    double xy;
+    std::memcpy(&xy, p, sizeof xy);
+    return _mm_movelh_ps(_mm_castpd_ps(_mm_set_sd(xy)), _mm_load_ss(p + 2));
 }
 
 // Lane c holds component c of a voxel; lane 3 is the next float, ignored (the buffers
@@ -1108,8 +1113,19 @@ void read_specials(const std::int8_t* ci, std::size_t n, SideStreams& side, std:
     }
 }
 
-/// The frames a decode needs, from the flags: every frame, or `only_frame` and,
-/// transitively, the frames it is predicted from. `last` is the last one in coding order.
+/// Refuses flags (read from the unit, so untrusted) that predict in time a frame with no frame
+/// to be predicted from: the group's first frame (its low neighbour is -1). Every other frame
+/// has a low neighbour, coded before it; a nonzero flag means "predicted in time".
+void check_time_flags(const TimeOrder& to, const std::uint8_t* flags, const ByteReader& errors) {
+    for (int k = 0; k < to.count; ++k) {
+        const int t = to.order[k];
+        if (flags[t] && to.lo[t] < 0) errors.fail("pred unit predicts its first frame in time");
+    }
+}
+
+/// The frames a decode needs, from the flags (which check_time_flags has accepted): every frame,
+/// or `only_frame` and, transitively, the frames it is predicted from. `last` is the last one in
+/// coding order.
 struct NeededFrames {
     bool needed[64];
     int last;
@@ -1122,7 +1138,7 @@ struct NeededFrames {
             const int t = to.order[k];
             if (t == only_frame) last = k;
             if (!needed[t] || !flags[t]) continue;
-            needed[to.lo[t]] = true;
+            if (to.lo[t] >= 0) needed[to.lo[t]] = true;  // never -1 after check_time_flags; kept in range regardless
             if (to.hi[t] >= 0) needed[to.hi[t]] = true;
         }
     }
@@ -1349,6 +1365,7 @@ void pred_decode(UnitMode mode, const std::uint8_t* payload, std::size_t size, c
     }
     if (offset != r.remaining()) r.fail("pred frame streams do not fill the unit");
     const std::uint8_t* streams = r.take(offset);
+    check_time_flags(to, flags, r);
     const NeededFrames need(to, flags, only_frame);
     DecodeScratch& s = decode_scratch;
     const SpaceScheme scheme = mode == UnitMode::coded_frames ? SpaceScheme::faces_zyx : SpaceScheme::faces_xyz;
@@ -1400,6 +1417,7 @@ void pred_decode_single_stream(const std::uint8_t* payload, std::size_t size, co
     SideStreams side{ByteReader(flags + shape.nt + values, std::size_t(varint_bytes), what),
                      flags + shape.nt + values + varint_bytes, std::size_t(exact_count)};
     const TimeOrder to(shape.nt);
+    check_time_flags(to, flags, r);
     const NeededFrames need(to, flags, only_frame);
     // One frame needs the codes up to its own (in coding order) and nothing of the side streams
     // stored after all codes, when there are none; otherwise the whole stream.
