@@ -15,6 +15,14 @@ option(LOOPFIELD_BUILD_SAMPLES "Build the command-line tool and samples" ON)
 option(LOOPFIELD_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(LOOPFIELD_BUILD_PYTHON "Build the Python module" OFF)
 option(LOOPFIELD_WITH_OPENVDB "Read and write OpenVDB caches (on when OpenVDB is found)" ON)
+option(LOOPFIELD_FUZZ "Build the libFuzzer targets (Clang only; a build of its own: scripts/fuzz.sh)" OFF)
+set(LOOPFIELD_SANITIZE "" CACHE STRING
+    "Sanitizers for every target, as -fsanitize takes them: address,undefined or thread (a build of its own: scripts/sanitize.sh)")
+if(LOOPFIELD_SANITIZE)
+  # A report stops the program, as a crash would: a test cannot pass past one.
+  add_compile_options(-fsanitize=${LOOPFIELD_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=${LOOPFIELD_SANITIZE})
+endif()
 
 find_package(glm REQUIRED)
 find_package(Threads REQUIRED)
@@ -39,6 +47,10 @@ if(LOOPFIELD_BUILD_TESTS)
 endif()
 if(LOOPFIELD_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(LOOPFIELD_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()
 
 # Installation: find_package(loopfield) gives loopfield::core, loopfield::io, loopfield::vdb

@@ -1,10 +1,12 @@
 # The README's two commands.
 #   make demo   set up, build, and run `loopfield demo` on the built-in plume
 #   make test   set up, build, and run every test (C++ via ctest, Python via pytest)
+# and, for CI and before a release:
+#   make fuzz   the libFuzzer targets (Clang, ASan, UBSan): every kept input, then 60 s of fuzzing each
 BUILD_DIR ?= build
 export LOOPFIELD_BUILD_DIR := $(BUILD_DIR)
 
-.PHONY: demo test build
+.PHONY: demo test build fuzz
 build:
 	scripts/setup.sh
 
@@ -14,3 +16,6 @@ demo: build
 test:
 	scripts/setup.sh --python
 	scripts/test.sh
+
+fuzz:
+	scripts/fuzz.sh

@@ -4,6 +4,7 @@
 #
 #   scripts/setup.sh            packages + build
 #   scripts/setup.sh --python   also the Python venv (.venv) with the test tools
+#   scripts/setup.sh --packages-only [EXTRA ...]   the packages (and extra ones) only, no build
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -13,6 +14,12 @@ DEBIAN_PACKAGES=(
   libzfp-dev libzstd-dev libkissfft-dev libopenvdb-dev libboost-iostreams-dev libtbb-dev
   libcli11-dev libgtest-dev pybind11-dev
 )
+PACKAGES_ONLY=0
+if [[ "${1:-}" == "--packages-only" ]]; then
+  PACKAGES_ONLY=1
+  shift
+  DEBIAN_PACKAGES+=("$@")
+fi
 BUILD_DIR=${LOOPFIELD_BUILD_DIR:-build}
 JOBS=${LOOPFIELD_JOBS:-$(nproc)}
 CMAKE_ARGS=()
@@ -33,6 +40,8 @@ if ((${#missing[@]})); then
     exit 1
   fi
 fi
+
+((PACKAGES_ONLY)) && exit 0
 
 if [[ "${1:-}" == "--python" ]]; then
   if [[ ! -x .venv/bin/python ]]; then
