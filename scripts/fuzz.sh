@@ -15,4 +15,4 @@ cmake -S . -B "$BUILD_DIR" -G Ninja -DLOOPFIELD_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWi
   -DLOOPFIELD_BUILD_PYTHON=OFF >"$BUILD_DIR/configure.log" 2>&1 || { cat "$BUILD_DIR/configure.log" >&2; exit 1; }
 cmake --build "$BUILD_DIR" -j "${LOOPFIELD_JOBS:-$(nproc)}"
 ctest --test-dir "$BUILD_DIR" -L regression --output-on-failure
-ctest --test-dir "$BUILD_DIR" -L fuzz --output-on-failure
+ctest --test-dir "$BUILD_DIR" -L fuzz --output-on-failure -j "${LOOPFIELD_JOBS:-$(nproc)}"
