@@ -1,9 +1,12 @@
-// `loopfield info LOOP.lfld` and `loopfield decode LOOP.lfld --out loop.npy`.
+// `loopfield info PATH` (an asset or any input) and `loopfield decode LOOP.lfld --out loop.npy`.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "input.hpp"
 #include "loopfield/asset.hpp"
 #include "loopfield/error.hpp"
 #include "loopfield/field.hpp"
@@ -14,13 +17,59 @@ namespace loopfield::cli {
 namespace {
 
 struct InfoArgs {
-    std::string path;
+    InputOptions input;
     bool verify = false;
     bool json = false;
 };
 
+// An input sequence: its grid, frames, rate and the speeds it holds (every frame read once).
+void run_input_info(const InfoArgs& a) {
+    const std::unique_ptr<FrameSource> source = open_input(a.input);
+    const Grid& g = source->grid();
+    double lo = INFINITY, hi = 0.0, sum2 = 0.0;
+    auto progress = std::make_unique<Progress>("read");
+    for (int i = 0; i < source->frame_count(); ++i) {
+        const std::shared_ptr<const Frame> frame = source->load(i);
+        validate_frame(g, *frame, a.input.path + ": frame " + std::to_string(i));
+        for (const glm::vec3& v : *frame) {
+            const double s2 = double(v.x) * v.x + double(v.y) * v.y + double(v.z) * v.z;
+            lo = std::min(lo, s2);
+            hi = std::max(hi, s2);
+            sum2 += s2;
+        }
+        progress->update(i + 1, source->frame_count());
+    }
+    progress.reset();
+    const double count = double(g.voxel_count()) * source->frame_count();
+    const double min_speed = std::sqrt(lo), max_speed = std::sqrt(hi), rms_speed = std::sqrt(sum2 / count);
+    const std::string format = io::input_format(a.input.path, a.input.read);
+    if (a.json) {
+        const nlohmann::json j = {{"path", a.input.path},
+                                  {"format", format},
+                                  {"dims", {g.dims.x, g.dims.y, g.dims.z}},
+                                  {"origin", {g.origin.x, g.origin.y, g.origin.z}},
+                                  {"voxel_size", g.voxel_size},
+                                  {"frames", source->frame_count()},
+                                  {"fps", source->fps()},
+                                  {"speed", {{"min", min_speed}, {"max", max_speed}, {"rms", rms_speed}}}};
+        std::printf("%s\n", j.dump(2).c_str());
+        return;
+    }
+    std::printf("input       %s (%s)\n", a.input.path.c_str(), format.c_str());
+    std::printf("grid        %s\n", describe(g).c_str());
+    std::printf("frames      %d at %g fps (%.3f s)\n", source->frame_count(), source->fps(),
+                source->frame_count() / source->fps());
+    std::printf("speed       %.4g .. %.4g, rms %.4g (world units per second)\n", min_speed, max_speed, rms_speed);
+}
+
 void run_info(const InfoArgs& a) {
-    const auto f = Field::open(a.path);
+    if (io::lower_extension(a.input.path) != "lfld") {
+        if (a.verify) throw UsageError("info: --verify applies to .lfld assets, not " + a.input.path);
+        run_input_info(a);
+        return;
+    }
+    const std::string& path = a.input.path;
+    const auto f = Field::open(path);
     if (a.verify) f->verify();
     const Field::UnitCounts units = f->unit_counts();
     const asset::FormatVersion version = f->format_version();
@@ -28,7 +77,7 @@ void run_info(const InfoArgs& a) {
     const glm::ivec3 b = f->brick_counts();
     if (a.json) {
         const nlohmann::json j = {
-            {"path", a.path},
+            {"path", path},
             {"format", format},
             {"dims", {f->grid().dims.x, f->grid().dims.y, f->grid().dims.z}},
             {"origin", {f->grid().origin.x, f->grid().origin.y, f->grid().origin.z}},
@@ -52,7 +101,7 @@ void run_info(const InfoArgs& a) {
         return;
     }
     const Grid& g = f->grid();
-    std::printf("file        %s (%zu bytes, format %s)\n", a.path.c_str(), f->byte_size(), format.c_str());
+    std::printf("file        %s (%zu bytes, format %s)\n", path.c_str(), f->byte_size(), format.c_str());
     std::printf("grid        %s\n", describe(g).c_str());
     std::printf("bounds      (%g, %g, %g) .. (%g, %g, %g)\n", f->bounds_min().x, f->bounds_min().y, f->bounds_min().z,
                 f->bounds_max().x, f->bounds_max().y, f->bounds_max().z);
@@ -74,9 +123,9 @@ void run_info(const InfoArgs& a) {
 
 void add_info_command(CLI::App& app) {
     auto args = std::make_shared<InfoArgs>();
-    CLI::App* cmd = app.add_subcommand("info", "Print what a baked .lfld asset holds");
-    cmd->add_option("LOOP", args->path, "The asset (.lfld)")->required();
-    cmd->add_flag("--verify", args->verify, "Also check every unit's checksum and decode it");
+    CLI::App* cmd = app.add_subcommand("info", "Print what a baked .lfld asset or an input sequence holds");
+    add_input_options(*cmd, args->input);
+    cmd->add_flag("--verify", args->verify, "An .lfld asset: also check every unit's checksum and decode it");
     cmd->add_flag("--json", args->json, "Print one JSON object");
     cmd->callback([args] { run_info(*args); });
 }

@@ -107,6 +107,21 @@ TEST(CliBake, PrintsWhatItChoseFromTheInput) {
     EXPECT_NE(log.find("phase: 'spiral' is not one of linear, flow"), std::string::npos) << log;
 }
 
+TEST(CliBake, InfoDescribesAnInputBeforeItIsBaked) {
+    const std::string input = write_tagged_input("cli_info_in.npy");
+    std::string log;
+    ASSERT_EQ(0, run_cli("info " + input + " --voxel-size 0.5 --fps 30", &log)) << log;
+    EXPECT_NE(log.find("grid        2 x 2 x 8 voxels, origin (0, 0, 0), voxel size 0.5"), std::string::npos) << log;
+    EXPECT_NE(log.find("frames      12 at 30 fps (0.400 s)"), std::string::npos) << log;
+    // Frame f holds (f, z, 0): speeds from 0 (frame 0, layer 0) to |(11, 7, 0)|.
+    EXPECT_NE(log.find("speed       0 .. 13.04"), std::string::npos) << log;
+    ASSERT_EQ(0, run_cli("info " + input + " --json", &log)) << log;
+    EXPECT_NE(log.find("\"format\": \"npy\""), std::string::npos) << log;
+    EXPECT_NE(log.find("\"frames\": 12"), std::string::npos) << log;
+    EXPECT_EQ(2, run_cli("info " + input + " --verify", &log));
+    EXPECT_NE(log.find("--verify applies to .lfld assets"), std::string::npos) << log;
+}
+
 TEST(CliBake, MetricsRanksTheSimpleLoopWorst) {
     const std::string input = write_tagged_input("cli_metrics_in.npy");
     ASSERT_EQ(0, run_cli("bake " + input + " --out " + test_tmp("cli_simple.npy") + " --loop 4 --schedule simple"));
