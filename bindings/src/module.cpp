@@ -313,7 +313,7 @@ std::string repr_metrics(const LoopMetrics& m) {
 
 /// A loop for metrics: a Field (its decoded frames) or an array of frames on the input's grid.
 std::unique_ptr<FrameSource> loop_source(const py::object& loop, const Grid& grid, double fps, FrameArray& keep) {
-    if (py::isinstance<PyField>(loop)) return std::make_unique<bridge::FieldSource>(loop.cast<PyField&>().ptr());
+    if (py::isinstance<PyField>(loop)) return std::make_unique<FieldFrameSource>(loop.cast<PyField&>().ptr());
     keep = frame_array(loop, "loop", {grid.origin.x, grid.origin.y, grid.origin.z}, grid.voxel_size);
     return std::make_unique<bridge::BorrowedSource>(borrowed_source(keep, fps));
 }

@@ -126,7 +126,7 @@ LF_API lf_result LF_CALL lf_sequence_from_field(lf_field field, lf_sequence* out
     require(out, "out");
     *out = nullptr;
     require(field, "field");
-    *out = new_sequence(std::make_unique<bridge::FieldSource>(field->field));
+    *out = new_sequence(std::make_unique<FieldFrameSource>(field->field));
     LF_ENTRY_END(LF_ERROR_INVALID_ARGUMENT)
 }
 

@@ -69,15 +69,4 @@ std::shared_ptr<const Frame> CallbackSource::load(int index) {
     return frame;
 }
 
-FieldSource::FieldSource(std::shared_ptr<const Field> field) : field_(std::move(field)) {
-    if (!field_) throw Error("field: null");
-}
-
-std::shared_ptr<const Frame> FieldSource::load(int index) {
-    check_frame_index(*this, index);
-    auto frame = std::make_shared<Frame>(field_->grid().voxel_count());
-    field_->decode_frame(index, &frame->data()->x);
-    return frame;
-}
-
 }  // namespace loopfield::bridge

@@ -58,19 +58,6 @@ private:
     Loader load_;
 };
 
-/// The K decoded frames of a field.
-class FieldSource final : public FrameSource {
-public:
-    explicit FieldSource(std::shared_ptr<const Field> field);
-    const Grid& grid() const override { return field_->grid(); }
-    double fps() const override { return field_->fps(); }
-    int frame_count() const override { return field_->frame_count(); }
-    std::shared_ptr<const Frame> load(int index) override;
-
-private:
-    std::shared_ptr<const Field> field_;
-};
-
 /// Throws Error unless index is in [0, source.frame_count()).
 void check_frame_index(const FrameSource& source, int index);
 

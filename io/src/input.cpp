@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "loopfield/error.hpp"
+#include "loopfield/field.hpp"
 #include "loopfield/io/exr.hpp"
 #include "loopfield/io/file_source.hpp"
 #include "loopfield/io/frame_files.hpp"
@@ -37,6 +38,9 @@ struct Registry {
         });
         openers.emplace_back("fga", [](const std::string& path, const InputOptions& o) {
             return OpenedInput{open_fga_sequence(path, o.fps), {}};
+        });
+        openers.emplace_back("lfld", [](const std::string& path, const InputOptions&) {  // a baked loop, decoded
+            return OpenedInput{std::make_unique<FieldFrameSource>(Field::open(path)), {}};
         });
     }
 };
@@ -88,8 +92,9 @@ std::string input_format(const std::string& path, const InputOptions& options) {
     std::set<std::string> found;
     for (const auto& entry : std::filesystem::directory_iterator(path, ec)) {
         const std::string ext = lower_extension(entry.path().string());
-        // One .npy holds a whole sequence: a directory of them is not one input.
-        if (ext != "npy" && std::find(known.begin(), known.end(), ext) != known.end()) found.insert(ext);
+        // One .npy or .lfld holds a whole sequence: a directory of them is not one input.
+        if (ext != "npy" && ext != "lfld" && std::find(known.begin(), known.end(), ext) != known.end())
+            found.insert(ext);
     }
     if (found.size() == 1) return *found.begin();
     throw Error(path + ": directory holds " + (found.empty() ? "no frame files" : "several kinds of frame files") +

@@ -261,7 +261,9 @@ void add_metrics_command(CLI::App& app) {
     auto args = std::make_shared<MetricsArgs>();
     CLI::App* cmd = app.add_subcommand("metrics", "Measure how smooth a looped field is against its input");
     add_input_options(*cmd, args->looped);
-    cmd->add_option("--input", args->input, "The input frames the loop was baked from (.npy)")->required();
+    cmd->add_option("--input", args->input,
+                    "The input the loop was baked from, any input format (read with the same options)")
+        ->required();
     cmd->add_option("--start", args->start, "The bake's start frame")->capture_default_str();
     cmd->add_option("--used", args->used, "Input frames the bake read from --start (its plan says; 0: all)");
     cmd->callback([args] {
@@ -274,9 +276,11 @@ void add_metrics_command(CLI::App& app) {
         const int available = input.frame_count() - args->start;
         const int count = args->used > 0 ? args->used : available;
         if (args->start < 0 || count < 2 || count > available)
-            throw Error("metrics: --start " + std::to_string(args->start) + " and --used " + std::to_string(args->used) +
-                        " do not select at least 2 of the " + std::to_string(input.frame_count()) + " frames of " +
-                        args->input);
+            throw UsageError("metrics: --start " + std::to_string(args->start) + " --used " + std::to_string(count) +
+                             " selects input frames [" + std::to_string(args->start) + ", " +
+                             std::to_string(args->start + count) + "); " + args->input + " has frames [0, " +
+                             std::to_string(input.frame_count()) + ") and the loop needs at least 2 (--used counts "
+                             "from --start)");
         const std::vector<const Frame*> used = frame_pointers(input, args->start, count);
         MetricsTable table;
         table.add("input", measure_loop(input.grid, used, used, false));

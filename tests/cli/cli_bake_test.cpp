@@ -129,6 +129,12 @@ TEST(CliBake, MetricsRanksTheSimpleLoopWorst) {
     ASSERT_EQ(0, run_cli("metrics " + test_tmp("cli_simple.npy") + " --input " + input + " --used 4", &log)) << log;
     // The simple loop of a ramp jumps by 3 frames at once: seam ratio 3.
     EXPECT_NE(log.find("3.000"), std::string::npos) << log;
+    // The same loop as a compressed asset (exact codec) measures the same.
+    ASSERT_EQ(0, run_cli("bake " + input + " --out " + test_tmp("cli_simple.lfld") + " --loop 4 --schedule simple --codec raw"));
+    ASSERT_EQ(0, run_cli("metrics " + test_tmp("cli_simple.lfld") + " --input " + input + " --used 4", &log)) << log;
+    EXPECT_NE(log.find("3.000"), std::string::npos) << log;
+    EXPECT_EQ(2, run_cli("metrics " + test_tmp("cli_simple.npy") + " --input " + input + " --start 10 --used 4", &log));
+    EXPECT_NE(log.find("selects input frames [10, 14); "), std::string::npos) << log;
 }
 
 TEST(CliBake, AutoFlowLineFollowsTheFlowAndSizesTheBlocks) {

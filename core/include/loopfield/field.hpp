@@ -112,6 +112,21 @@ private:
     std::unique_ptr<Impl> impl_;
 };
 
+/// A field's K frames as a FrameSource, each decoded when it is asked for: to measure a loop,
+/// bake from it, or export it like any input.
+class FieldFrameSource final : public FrameSource {
+public:
+    explicit FieldFrameSource(std::shared_ptr<const Field> field);  // throws Error for null
+    const Grid& grid() const override { return field_->grid(); }
+    double fps() const override { return field_->fps(); }
+    int frame_count() const override { return field_->frame_count(); }
+    std::shared_ptr<const Frame> load(int index) override;  // throws Error naming an index out of range
+    const std::shared_ptr<const Field>& field() const { return field_; }
+
+private:
+    std::shared_ptr<const Field> field_;
+};
+
 /// Encodes a loop streamed one frame at a time (frames 0 .. K-1 in order). Memory is
 /// bounded by one frame group of dense frames plus the compressed output. Not
 /// thread-safe (one thread drives it; it encodes with options.threads internally).

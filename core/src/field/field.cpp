@@ -190,6 +190,18 @@ void Field::decode_frame_half(int k, std::uint16_t* out, int threads) const {
     for (std::size_t i = 0; i < frame.size(); ++i) out[i] = detail::float_to_half(frame[i]);
 }
 
+FieldFrameSource::FieldFrameSource(std::shared_ptr<const Field> field) : field_(std::move(field)) {
+    if (!field_) throw Error("field frames: no field");
+}
+
+std::shared_ptr<const Frame> FieldFrameSource::load(int index) {
+    if (index < 0 || index >= field_->frame_count())
+        throw Error("frame " + std::to_string(index) + " out of range [0, " + std::to_string(field_->frame_count()) + ")");
+    auto frame = std::make_shared<Frame>(field_->grid().voxel_count());
+    field_->decode_frame(index, &frame->data()->x);
+    return frame;
+}
+
 std::vector<Frame> Field::decode_all(int threads) const {
     std::vector<Frame> frames(std::size_t(frame_count()), Frame(grid().voxel_count()));
     for (int k = 0; k < frame_count(); ++k) decode_frame(k, &frames[std::size_t(k)][0].x, threads);

@@ -29,13 +29,14 @@ struct OpenedInput {
     std::string report;
 };
 
-/// Opens one format. The built-in ones are npy, exr, vf and fga; loopfield::vdb adds vdb
+/// Opens one format. The built-in ones are npy, exr, vf, fga and lfld (a baked loop, its frames
+/// decoded when asked for); loopfield::vdb adds vdb
 /// (io::add_vdb_input() in loopfield/io/vdb.hpp), and an application may add its own.
 using InputOpener = std::function<OpenedInput(const std::string& path, const InputOptions& options)>;
 /// Adds (or replaces) the opener of `format` (lower case, as extensions are matched). Thread-safe.
 void add_input_format(const std::string& format, InputOpener opener);
 
-/// The formats open_input() reads, in the order added: "npy, exr, vf, fga[, vdb]".
+/// The formats open_input() reads, in the order added: "npy, exr, vf, fga, lfld[, vdb]".
 std::vector<std::string> input_formats();
 std::string input_formats_text();
 
