@@ -413,8 +413,12 @@ PYBIND11_MODULE(_loopfield, m) {
              "Decoded frame k as (nz, ny, nx, 3), float32 or float16.")
         .def("frames", &PyField::frames, "All K decoded frames as (K, nz, ny, nx, 3) float32.")
         .def(
-            "save", [](const PyField& f, const std::string& path) { f.field().save(path); }, py::arg("path"),
-            "Writes the .lfld asset (through a temporary file renamed when complete).")
+            "save",
+            [](const PyField& f, const py::object& path) {
+                f.field().save(py::str(py::module_::import("os").attr("fspath")(path)));
+            },
+            py::arg("path"), "Writes the .lfld asset to a path (str or os.PathLike), through a temporary file renamed "
+                             "when complete.")
         .def("to_bytes",
              [](const PyField& f) {
                  return py::bytes(reinterpret_cast<const char*>(f.field().data()), f.field().byte_size());
@@ -460,7 +464,9 @@ PYBIND11_MODULE(_loopfield, m) {
         py::arg("fps") = qd.fps, py::arg("codec") = codec_default, py::arg("tolerance") = ed.tolerance, py::arg("brick") = ed.brick,
         py::arg("frames_per_group") = ed.frames_per_group, py::arg("zstd_level") = ed.zstd_level, py::arg("progress") = py::none(),
         py::arg("border") = border_default,
-        "Bakes a seamless loop of `loop` frames from frames (F, nz, ny, nx, 3) and compresses it into a Field.");
+        "Bakes a seamless loop of `loop` frames from frames (F, nz, ny, nx, 3) and compresses it into a Field. "
+        "progress(done, total) is called after each output frame; returning True cancels the bake (it then "
+        "raises loopfield.Cancelled), and an exception it raises stops the bake and is raised again.");
 
     m.def(
         "bake_frames",

@@ -181,6 +181,9 @@ def test_load_frames_reads_any_input(frames, tmp_path):
     assert placement == dict(origin=(1.0, 2.0, 3.0), voxel_size=0.1, fps=30.0)
     field = loopfield.bake(loaded, **placement, **BAKE, flowline=FLOWLINE + np.array([1, 2, 3]), codec="raw")
     assert field.fps == 30.0
+    field.save(tmp_path / "loop.lfld")  # path-like, as open() takes
+    again, _ = loopfield.load_frames(tmp_path / "loop.lfld")  # an asset is an input too: its frames decoded
+    assert again.shape == (8,) + frames.shape[1:]
     with pytest.raises(ValueError, match="unknown input format 'txt'"):
         loopfield.load_frames(tmp_path / "notes.txt")
     with pytest.raises(ValueError, match="cannot open"):
