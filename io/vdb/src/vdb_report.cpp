@@ -1,6 +1,7 @@
 // The plain-data parts of loopfield::vdb (no OpenVDB here): boxes, rule names, the report text.
 #include "loopfield/io/vdb.hpp"
 
+#include <cstdint>
 #include <filesystem>
 #include <sstream>
 #include <vector>
@@ -77,6 +78,9 @@ void parse_vdb_domain(const std::string& text, VdbReadOptions& options) {
                     "': expected auto, active, resolution or a box of six integers i0,j0,k0,i1,j1,k1");
     const VoxelBox box{{v[0], v[1], v[2]}, {v[3], v[4], v[5]}};
     if (box.empty()) throw Error("vdb domain '" + text + "': the box is empty (a max corner below its min)");
+    for (int a = 0; a < 3; ++a)
+        if (std::int64_t(v[std::size_t(a + 3)]) - v[std::size_t(a)] + 1 > (1 << 24))
+            throw Error("vdb domain '" + text + "': the box is more than 16777216 voxels along an axis");
     options.domain = VdbDomainRule::user_box;
     options.box = box;
 }

@@ -6,6 +6,8 @@
 // OpenVDB itself stays inside this library's .cpp files: this header is plain C++.
 #pragma once
 
+#include <algorithm>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -23,7 +25,14 @@ struct VoxelBox {
     glm::ivec3 max{-1, -1, -1};
 
     bool empty() const { return max.x < min.x || max.y < min.y || max.z < min.z; }
-    glm::ivec3 dims() const { return empty() ? glm::ivec3(0) : max - min + 1; }
+    /// Voxels along each axis, in 64-bit arithmetic saturated at INT_MAX (corners far apart must
+    /// not overflow; a reader refuses such a size).
+    glm::ivec3 dims() const {
+        if (empty()) return glm::ivec3(0);
+        glm::ivec3 d;
+        for (int a = 0; a < 3; ++a) d[a] = int(std::min<std::int64_t>(std::int64_t(max[a]) - min[a] + 1, INT32_MAX));
+        return d;
+    }
     bool contains(const VoxelBox& other) const;
     /// Smallest box holding both (an empty box adds nothing).
     VoxelBox united(const VoxelBox& other) const;
