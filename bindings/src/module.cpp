@@ -49,6 +49,12 @@ struct FrameArray {
     int frames = 0;
 };
 
+// The `origin` keyword: three world coordinates.
+glm::dvec3 origin_point(const std::vector<double>& origin) {
+    if (origin.size() != 3) throw Error("origin: expected 3 values (x, y, z), got " + std::to_string(origin.size()));
+    return {origin[0], origin[1], origin[2]};
+}
+
 FrameArray frame_array(const py::handle& frames, const std::string& what, const std::vector<double>& origin,
                        double voxel_size) {
     // The shape is checked on the array as given, before a conversion could copy a huge one.
@@ -61,13 +67,13 @@ FrameArray frame_array(const py::handle& frames, const std::string& what, const 
         if (given.shape(i) > INT_MAX)
             throw Error(what + ": axis " + std::to_string(i) + " (" + axis_names[i] + ") has " +
                         std::to_string(given.shape(i)) + " entries, more than " + std::to_string(INT_MAX));
-    if (origin.size() != 3) throw Error("origin: expected 3 values (x, y, z), got " + std::to_string(origin.size()));
+    const glm::dvec3 corner = origin_point(origin);
     FrameArray f;
     f.array = FloatArray::ensure(given);
     if (!f.array) throw Error(what + ": expected a float32 array of shape (frames, nz, ny, nx, 3)");
     f.frames = int(f.array.shape(0));
     f.grid.dims = {int(f.array.shape(3)), int(f.array.shape(2)), int(f.array.shape(1))};
-    f.grid.origin = {origin[0], origin[1], origin[2]};
+    f.grid.origin = corner;
     f.grid.voxel_size = voxel_size;
     return f;
 }
@@ -541,8 +547,7 @@ PYBIND11_MODULE(_loopfield, m) {
            bool fill_gaps, const std::string& domain) {
             io::InputOptions o;
             if (format) o.format = *format;
-            if (origin.size() != 3) throw Error("origin: expected 3 values (x, y, z), got " + std::to_string(origin.size()));
-            o.placement.origin = {origin[0], origin[1], origin[2]};
+            o.placement.origin = origin_point(origin);
             o.placement.voxel_size = voxel_size;
             o.fps_given = fps.has_value();
             if (fps) o.fps = *fps;
@@ -607,11 +612,7 @@ PYBIND11_MODULE(_loopfield, m) {
         [gd, qd](const py::object& loop, const py::handle& input, const std::optional<std::vector<double>>& origin,
                  const std::optional<double>& voxel_size, int start, int count, bool periodic) {
             Grid place = gd;  // where the input lies: the field's grid, else the caller's placement
-            if (origin) {
-                if (origin->size() != 3)
-                    throw Error("origin: expected 3 values (x, y, z), got " + std::to_string(origin->size()));
-                place.origin = {(*origin)[0], (*origin)[1], (*origin)[2]};
-            }
+            if (origin) place.origin = origin_point(*origin);
             if (voxel_size) place.voxel_size = *voxel_size;
             if (py::isinstance<PyField>(loop)) {  // measure a field against input on the field's grid
                 const Grid& g = loop.cast<PyField&>().field().grid();
