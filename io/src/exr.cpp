@@ -61,17 +61,18 @@ Imf::Compression to_imf(ExrCompression c) {
     throw Error("unknown EXR compression");
 }
 
+// Width and height in 64 bits: a header's claimed dims times the tiles can pass int before it is checked.
 struct AtlasShape {
     int tiles_x = 0, tiles_y = 0;
-    int width = 0, height = 0;
+    std::int64_t width = 0, height = 0;
 };
 
 AtlasShape atlas_shape(const glm::ivec3& dims, int tiles_x) {
     AtlasShape s;
     s.tiles_x = tiles_x;
     s.tiles_y = (dims.z + tiles_x - 1) / tiles_x;
-    s.width = dims.x * tiles_x;
-    s.height = dims.y * s.tiles_y;
+    s.width = std::int64_t(dims.x) * tiles_x;
+    s.height = std::int64_t(dims.y) * s.tiles_y;
     return s;
 }
 
@@ -122,7 +123,7 @@ void write_atlas(Imf::OStream& stream, Imf::Header& header, Imf::PixelType type,
     for (int c = 0; c < 3; ++c)
         fb.insert(kChannels[c], Imf::Slice(type, reinterpret_cast<char*>(atlas.data() + c), xs, ys));
     file.setFrameBuffer(fb);
-    file.writePixels(s.height);
+    file.writePixels(int(s.height));
 }
 
 }  // namespace
@@ -161,7 +162,7 @@ void write_exr_frame(const std::string& path, const Grid& grid, const Frame& fra
                                    " exceeds the half-float range (65504); write float pixels");
     }
 
-    Imf::Header header(s.width, s.height);
+    Imf::Header header(int(s.width), int(s.height));
     header.compression() = to_imf(options.compression);
     header.insert(kDims, Imf::V3iAttribute(Imath::V3i(grid.dims.x, grid.dims.y, grid.dims.z)));
     header.insert(kOrigin, Imf::V3dAttribute(Imath::V3d(grid.origin.x, grid.origin.y, grid.origin.z)));

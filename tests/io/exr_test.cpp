@@ -172,6 +172,27 @@ TEST(Exr, RefusesMissingAndIntegerChannelsAndNonExr) {
     test::expect_error([&] { io::read_exr_frame(dir + "/ours.exr", opt); }, {"ours.exr", "2 tiles per row", "1 were stated"});
 }
 
+TEST(Exr, RefusesClaimedDimsWhoseAtlasOverflowsInt) {
+    // Our attributes claiming 67108866 x 1 x 64 voxels in 32 tiles per row: the atlas width,
+    // 2^31 + 64 pixels, overflows int before it is compared with the 4 x 4 pixels present.
+    const std::string dir = test::scratch_dir("exr_huge_dims");
+    const std::string path = dir + "/huge.exr";
+    {
+        Imf::Header header(4, 4);
+        for (const char* c : {"R", "G", "B"}) header.channels().insert(c, Imf::Channel(Imf::FLOAT));
+        header.insert("loopfield.dims", Imf::V3iAttribute(Imath::V3i(67108866, 1, 64)));
+        header.insert("loopfield.tilesX", Imf::IntAttribute(32));
+        std::vector<float> pixels(4 * 4 * 3, 0.0f);
+        Imf::OutputFile file(path.c_str(), header);
+        Imf::FrameBuffer fb;
+        for (int c = 0; c < 3; ++c)
+            fb.insert(std::string(1, "RGB"[c]), Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(pixels.data() + c), 12, 48));
+        file.setFrameBuffer(fb);
+        file.writePixels(4);
+    }
+    test::expect_error([&] { io::read_exr_info(path, {}); }, {"huge.exr", "4 x 4 pixels", "needs 2147483712 x 2"});
+}
+
 TEST(Exr, WriterRefusesBadInput) {
     const std::string dir = test::scratch_dir("exr_write_bad");
     const Grid g = grid_of(2, 2, 3);
