@@ -15,7 +15,7 @@ loopfield_add_library(io SOURCES
   src/input.cpp
   src/streamline.cpp
 )
-target_link_libraries(loopfield_io PUBLIC loopfield::core
+target_link_libraries(loopfield_io PUBLIC loopfield::bake
   PRIVATE OpenEXR::OpenEXR TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 
 # OpenVDB caches: an optional part with its own switch (LOOPFIELD_WITH_OPENVDB).

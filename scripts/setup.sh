@@ -12,7 +12,9 @@ DEBIAN_PACKAGES=(
   build-essential cmake ninja-build pkg-config binutils
   libglm-dev libopenexr-dev openexr libtinygltf-dev nlohmann-json3-dev libstb-dev
   libzfp-dev libzstd-dev libkissfft-dev libopenvdb-dev libboost-iostreams-dev libtbb-dev
-  libcli11-dev libgtest-dev pybind11-dev
+  libcli11-dev libgtest-dev pybind11-dev libgif-dev
+  mono-mcs mono-runtime                      # the C# layer's test (tests/csharp)
+  g++-mingw-w64-x86-64-posix wine64          # the Windows build of the platform layer, run under wine
 )
 PACKAGES_ONLY=0
 if [[ "${1:-}" == "--packages-only" ]]; then

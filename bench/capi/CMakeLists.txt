@@ -3,7 +3,7 @@ if(NOT TARGET loopfield_capi)
   return()
 endif()
 add_executable(loopfield_capi_bench capi_bench.cpp)
-target_link_libraries(loopfield_capi_bench PRIVATE loopfield::capi loopfield::core)
+target_link_libraries(loopfield_capi_bench PRIVATE loopfield::capi_bake loopfield::bake)
 loopfield_warnings(loopfield_capi_bench)
 
 if(TARGET loopfield_python)

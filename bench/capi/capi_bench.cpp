@@ -7,7 +7,8 @@
 // frames per batch, as an engine's update does) and is given as points per second and
 // as a ratio to the C++ Sampler::sample_batch. Baselines: memcpy of the points, and a
 // hand-written trilinear sampler over two dense float32 frames (what an engine does with
-// an uncompressed 3D texture).
+// an uncompressed 3D texture). Then one point per call from 1 and 2 threads: a C++ Sampler
+// per thread, an lf_sampler per thread, and the shared lf_sample, in points/s per thread.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -16,12 +17,15 @@
 #include <functional>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <glm/glm.hpp>
 
-#include "loopfield.h"
+#include "loopfield_bake.h"
 #include "loopfield/field.hpp"
+#include "loopfield/sampler.hpp"
+#include "loopfield/encoder.hpp"
 
 using namespace loopfield;
 
@@ -99,6 +103,22 @@ struct DenseSampler {
     }
 };
 
+// Points per second per thread when `threads` threads each run body(thread, round) at once,
+// each over `points` points: the best of `rounds` rounds (after one warm-up), so a thread
+// stalled by the other core's load does not count against a variant.
+double per_thread_rate(int threads, int rounds, std::size_t points, const std::function<void(int, int)>& body) {
+    double best = 0.0;
+    for (int r = -1; r < rounds; ++r) {
+        std::vector<std::thread> pool;
+        const auto t0 = std::chrono::steady_clock::now();
+        for (int i = 0; i < threads; ++i) pool.emplace_back([&, i] { body(i, r); });
+        for (std::thread& t : pool) t.join();
+        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (r >= 0) best = std::max(best, double(points) / seconds);
+    }
+    return best;
+}
+
 void require_ok(lf_result r, const char* what) {
     if (r != LF_OK) {
         std::fprintf(stderr, "%s: %s: %s\n", what, lf_result_string(r), lf_last_error());
@@ -163,6 +183,48 @@ int main(int argc, char** argv) {
                  }});
     const double copy = t[0], dense_s = t[1], cpp = t[2], cabi = t[3], csingle = t[4] * double(n) / double(single_n);
     const bool identical = std::memcmp(out_cpp.data(), out_c.data(), out_c.size() * sizeof(float)) == 0;
+
+    // One point per call from 1 and 2 threads at once, as particle updates on job threads do:
+    // a C++ Sampler per thread, an lf_sampler per thread (no lock), and lf_sample (which leases
+    // one of the field's samplers per call, under its mutex). Each thread samples its own slice.
+    struct ThreadRow {
+        int threads;
+        double cpp, sampler, shared;
+    };
+    std::vector<ThreadRow> thread_rows;
+    for (int threads : {1, 2}) {
+        const std::size_t m = single_n / std::size_t(threads);
+        std::vector<Sampler> cpp_samplers;
+        std::vector<lf_sampler> c_samplers(std::size_t(threads), nullptr);
+        for (int i = 0; i < threads; ++i) {
+            cpp_samplers.emplace_back(field);
+            require_ok(lf_sampler_create(cfield, nullptr, &c_samplers[std::size_t(i)]), "lf_sampler_create");
+        }
+        auto slice = [&](int i) { return &xyz[3 * m * std::size_t(i)]; };
+        ThreadRow row{threads, 0, 0, 0};
+        row.cpp = per_thread_rate(threads, rounds, m, [&](int i, int r) {
+            const float* p = slice(i);
+            float v[3] = {0, 0, 0};
+            for (std::size_t k = 0; k < m; ++k) {
+                const glm::vec3 u = cpp_samplers[std::size_t(i)].sample(time_of(r), glm::dvec3(p[3 * k], p[3 * k + 1], p[3 * k + 2]));
+                v[0] += u.x;
+            }
+            out[std::size_t(i)] = v[0];
+        });
+        row.sampler = per_thread_rate(threads, rounds, m, [&](int i, int r) {
+            const float* p = slice(i);
+            float v[3];
+            for (std::size_t k = 0; k < m; ++k)
+                require_ok(lf_sampler_sample(c_samplers[std::size_t(i)], time_of(r), &p[3 * k], v), "lf_sampler_sample");
+        });
+        row.shared = per_thread_rate(threads, rounds, m, [&](int i, int r) {
+            const float* p = slice(i);
+            float v[3];
+            for (std::size_t k = 0; k < m; ++k) require_ok(lf_sample(cfield, time_of(r), &p[3 * k], v), "lf_sample");
+        });
+        for (lf_sampler c : c_samplers) lf_sampler_release(c);
+        thread_rows.push_back(row);
+    }
     lf_field_release(cfield);
 
     const double pps_cpp = double(n) / cpp;
@@ -176,9 +238,14 @@ int main(int argc, char** argv) {
                 {"C ABI lf_sample, one call per point", csingle}};
     if (json) {
         std::printf("{\"points\": %zu, \"codec\": \"%s\", \"cpp_points_per_s\": %.6g, \"capi_batch_points_per_s\": %.6g, "
-                    "\"capi_single_points_per_s\": %.6g, \"dense_points_per_s\": %.6g, \"identical\": %s}\n",
+                    "\"capi_single_points_per_s\": %.6g, \"dense_points_per_s\": %.6g, \"identical\": %s, \"per_thread\": [",
                     n, codec_name(field->codec()), pps_cpp, double(n) / cabi, double(n) / csingle,
                     double(n) / dense_s, identical ? "true" : "false");
+        for (std::size_t i = 0; i < thread_rows.size(); ++i)
+            std::printf("%s{\"threads\": %d, \"cpp_sampler\": %.6g, \"lf_sampler_sample\": %.6g, \"lf_sample\": %.6g}",
+                        i ? ", " : "", thread_rows[i].threads, thread_rows[i].cpp, thread_rows[i].sampler,
+                        thread_rows[i].shared);
+        std::printf("]}\n");
         return identical ? 0 : 1;
     }
     std::printf("field %s: K = %d, %s, codec %s, %.1fx compressed; %zu points per batch, %d rounds\n",
@@ -188,5 +255,10 @@ int main(int argc, char** argv) {
     for (const Row& row : rows)
         std::printf("%-46s %14.4g %11.3fx\n", row.name, double(n) / row.seconds, (double(n) / row.seconds) / pps_cpp);
     std::printf("C ABI batch output %s the C++ output\n", identical ? "is bit-identical to" : "DIFFERS from");
+    std::printf("\none point per call, points/s per thread (%zu points over the threads; best of %d rounds)\n", single_n,
+                rounds);
+    std::printf("%-8s %16s %18s %16s %16s\n", "threads", "C++ Sampler", "lf_sampler_sample", "lf_sample", "sampler/lf_sample");
+    for (const ThreadRow& r : thread_rows)
+        std::printf("%-8d %16.4g %18.4g %16.4g %15.2fx\n", r.threads, r.cpp, r.sampler, r.shared, r.sampler / r.shared);
     return identical ? 0 : 1;
 }

@@ -32,6 +32,8 @@
 
 #include "loopfield/error.hpp"
 #include "loopfield/field.hpp"
+#include "loopfield/sampler.hpp"
+#include "loopfield/encoder.hpp"
 #include "loopfield/io/npy.hpp"
 #include "synthetic_fields.hpp"
 

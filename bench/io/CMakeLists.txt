@@ -1,2 +1,2 @@
 add_executable(loopfield_io_bench exr_bench.cpp)
-target_link_libraries(loopfield_io_bench PRIVATE loopfield::io loopfield::core)
+target_link_libraries(loopfield_io_bench PRIVATE loopfield::io loopfield::bake)

@@ -31,10 +31,13 @@ __all__ = ["Cancelled", "Error", "Field", "Metrics", "__version__", "bake", "bak
            "metrics", "open", "capi_library_path"]
 
 
-def capi_library_path():
-    """Path of the C ABI shared library installed beside this package (for ctypes/cffi), or None."""
+def capi_library_path(bake=False):
+    """Path of a C ABI shared library installed beside this package (for ctypes/cffi), or None:
+    the runtime (libloopfield: open, sample, decode), or with bake=True libloopfield_bake (the
+    runtime and loopfield_bake.h: input files, bake, encode, metrics)."""
     here = _os.path.dirname(__file__)
-    for name in ("libloopfield.so", "libloopfield.dylib", "loopfield.dll"):
+    stem = "loopfield_bake" if bake else "loopfield"
+    for name in ("lib" + stem + ".so", "lib" + stem + ".dylib", stem + ".dll"):
         path = _os.path.join(here, name)
         if _os.path.exists(path):
             return path

@@ -15,6 +15,7 @@
 #include "loopfield/choose.hpp"
 #include "loopfield/error.hpp"
 #include "loopfield/field.hpp"
+#include "loopfield/sampler.hpp"
 #include "loopfield/io/input.hpp"
 #include "loopfield/metrics.hpp"
 #include "loopfield/pipeline.hpp"
@@ -22,9 +23,7 @@
 #ifdef LOOPFIELD_HAVE_OPENVDB
 #include "loopfield/io/vdb.hpp"
 #endif
-#include "field_file.hpp"
 #include "source_pipeline.hpp"
-#include "sampler_pool.hpp"
 #include "sources.hpp"
 
 namespace py = pybind11;
@@ -193,7 +192,7 @@ public:
             error_.reset();
             throw e;
         }
-        if (cancel_) throw Cancelled();
+        if (cancel_) throw Cancelled("bake cancelled");
     }
 
 private:
@@ -227,7 +226,7 @@ public:
         float* o = out.mutable_data();
         {
             py::gil_scoped_release nogil;
-            bridge::SamplerPool::Lease sampler(samplers_);
+            SamplerPool::Lease sampler(samplers_);
             sampler->sample_batch(t, xyz, count, o);
         }
         return out;
@@ -275,7 +274,7 @@ public:
 
 private:
     std::shared_ptr<const Field> field_;
-    bridge::SamplerPool samplers_;
+    SamplerPool samplers_;
 };
 
 // The border modes by name, in enum order (core names Fill and Codec, not Border).
@@ -596,8 +595,8 @@ PYBIND11_MODULE(_loopfield, m) {
             }
             const py::object path = py::module_::import("os").attr("fspath")(source);
             try {
-                return std::make_shared<PyField>(bridge::open_field_file(py::str(path)), b);
-            } catch (const bridge::FileError& e) {
+                return std::make_shared<PyField>(Field::open(py::str(path)), b);
+            } catch (const FileError& e) {
                 // As Python's open() raises: OSError(errno, strerror, path), so FileNotFoundError when missing.
                 PyErr_SetObject(PyExc_OSError,
                                 py::make_tuple(e.error_number(), std::strerror(e.error_number()), path).ptr());

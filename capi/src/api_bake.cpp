@@ -9,7 +9,7 @@
 #include "loopfield/choose.hpp"
 #include "loopfield/error.hpp"
 #include "loopfield/pipeline.hpp"
-#include "options.hpp"
+#include "bake_options.hpp"
 #include "source_pipeline.hpp"
 
 using namespace loopfield;

@@ -3,8 +3,8 @@
 #include <string>
 
 #include "errors.hpp"
-#include "field_file.hpp"
 #include "handles.hpp"
+#include "loopfield/sampler.hpp"
 #include "loopfield/error.hpp"
 #include "options.hpp"
 
@@ -30,6 +30,29 @@ void require_finite_point(const float* xyz) {
         if (!std::isfinite(xyz[i]))
             throw Failure(LF_ERROR_INVALID_ARGUMENT,
                           "xyz[" + std::to_string(i) + "] is " + non_finite_name(xyz[i]) + ", not a finite coordinate");
+}
+
+// The checks every single-point sampling call makes, before it takes a sampler.
+void check_sample(double t, const float* xyz, const float* out) {
+    require(xyz, "xyz");
+    require(out, "out");
+    require_finite_time(t);
+    require_finite_point(xyz);
+}
+
+void check_sample_batch(double t, const float* xyz, uint64_t count, const float* out) {
+    if (count > 0) {
+        require(xyz, "xyz");
+        require(out, "out");
+    }
+    require_finite_time(t);
+}
+
+void sample_one(Sampler& sampler, double t, const float* xyz, float* out) {
+    const glm::vec3 v = sampler.sample(t, glm::dvec3(xyz[0], xyz[1], xyz[2]));
+    out[0] = v.x;
+    out[1] = v.y;
+    out[2] = v.z;
 }
 
 // Frame k and a caller buffer of `count` elements for 3 * voxels values.
@@ -63,7 +86,7 @@ LF_API lf_result LF_CALL lf_field_open(uint32_t header_version, const char* path
     check_header_version(header_version);
     require(path, "path");
     const SamplerOptions s = to_sampler_options(read_struct(options, default_field_options(), "lf_field_options"));
-    *out = new_field_handle(bridge::open_field_file(path), s);
+    *out = new_field_handle(Field::open(path), s);
     LF_ENTRY_END(LF_ERROR_INVALID_ASSET)
 }
 
@@ -134,29 +157,54 @@ LF_API lf_result LF_CALL lf_field_get_provenance(lf_field field, const char** js
 LF_API lf_result LF_CALL lf_sample(lf_field field, double t, const float* xyz, float* out) {
     LF_ENTRY_BEGIN
     lf_field_t& f = deref(field);
-    require(xyz, "xyz");
-    require(out, "out");
-    require_finite_time(t);
-    require_finite_point(xyz);
-    bridge::SamplerPool::Lease sampler(f.samplers);
-    const glm::vec3 v = sampler->sample(t, glm::dvec3(xyz[0], xyz[1], xyz[2]));
-    out[0] = v.x;
-    out[1] = v.y;
-    out[2] = v.z;
+    check_sample(t, xyz, out);
+    SamplerPool::Lease sampler(f.samplers);
+    sample_one(*sampler, t, xyz, out);
     LF_ENTRY_END(LF_ERROR_INVALID_ASSET)
 }
 
 LF_API lf_result LF_CALL lf_sample_batch(lf_field field, double t, const float* xyz, uint64_t count, float* out) {
     LF_ENTRY_BEGIN
     lf_field_t& f = deref(field);
-    if (count > 0) {
-        require(xyz, "xyz");
-        require(out, "out");
-    }
-    require_finite_time(t);
-    bridge::SamplerPool::Lease sampler(f.samplers);
+    check_sample_batch(t, xyz, count, out);
+    SamplerPool::Lease sampler(f.samplers);
     sampler->sample_batch(t, xyz, std::size_t(count), out);
     LF_ENTRY_END(LF_ERROR_INVALID_ASSET)
+}
+
+LF_API lf_result LF_CALL lf_sampler_create(lf_field field, const lf_field_options* options, lf_sampler* out) {
+    LF_ENTRY_BEGIN
+    require(out, "out");
+    *out = nullptr;
+    lf_field_t& f = deref(field);
+    const SamplerOptions sampler_options =
+        options ? to_sampler_options(read_struct(options, default_field_options(), "lf_field_options"))
+                : f.samplers.options();
+    *out = new lf_sampler_t{Sampler(f.field, sampler_options)};
+    LF_ENTRY_END(LF_ERROR_INVALID_ARGUMENT)
+}
+
+LF_API lf_result LF_CALL lf_sampler_sample(lf_sampler sampler, double t, const float* xyz, float* out) {
+    LF_ENTRY_BEGIN
+    require(sampler, "sampler");
+    check_sample(t, xyz, out);
+    sample_one(sampler->sampler, t, xyz, out);
+    LF_ENTRY_END(LF_ERROR_INVALID_ASSET)
+}
+
+LF_API lf_result LF_CALL lf_sampler_sample_batch(lf_sampler sampler, double t, const float* xyz, uint64_t count,
+                                                 float* out) {
+    LF_ENTRY_BEGIN
+    require(sampler, "sampler");
+    check_sample_batch(t, xyz, count, out);
+    sampler->sampler.sample_batch(t, xyz, std::size_t(count), out);
+    LF_ENTRY_END(LF_ERROR_INVALID_ASSET)
+}
+
+LF_API lf_result LF_CALL lf_sampler_release(lf_sampler sampler) {
+    LF_ENTRY_BEGIN
+    delete sampler;
+    LF_ENTRY_END(LF_ERROR_INTERNAL)
 }
 
 LF_API lf_result LF_CALL lf_field_decode_frame(lf_field field, int32_t k, float* out, uint64_t float_count) {

@@ -8,7 +8,7 @@
 #include "loopfield/io/frame_files.hpp"
 #include "loopfield/io/input.hpp"
 #include "loopfield/io/npy.hpp"
-#include "options.hpp"
+#include "bake_options.hpp"
 #include "sources.hpp"
 
 using namespace loopfield;

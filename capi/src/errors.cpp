@@ -2,15 +2,24 @@
 
 #include <new>
 
-#include "loopfield/bake.hpp"
 #include "loopfield/error.hpp"
-#include "field_file.hpp"
-#include "sources.hpp"
 
 namespace loopfield::capi {
 namespace {
 
 thread_local std::string last_error;
+
+// The one table from a library error's kind to a result; `invalid` is what the entry point
+// says an invalid value means there (an asset for lf_sample, input for lf_bake, ...).
+lf_result result_of(ErrorKind kind, lf_result invalid) {
+    switch (kind) {
+        case ErrorKind::invalid: return invalid;
+        case ErrorKind::file: return LF_ERROR_IO;
+        case ErrorKind::buffer_too_small: return LF_ERROR_BUFFER_TOO_SMALL;
+        case ErrorKind::cancelled: return LF_ERROR_CANCELLED;
+    }
+    return LF_ERROR_INTERNAL;
+}
 
 }  // namespace
 
@@ -24,17 +33,8 @@ lf_result fail_from_exception(const char* function, lf_result error_code) noexce
     } catch (const Failure& e) {
         code = e.code();
         message = e.what();
-    } catch (const Cancelled& e) {
-        code = LF_ERROR_CANCELLED;
-        message = e.what();
-    } catch (const bridge::BufferTooSmall& e) {
-        code = LF_ERROR_BUFFER_TOO_SMALL;
-        message = e.what();
-    } catch (const bridge::FileError& e) {
-        code = LF_ERROR_IO;
-        message = e.what();
     } catch (const Error& e) {
-        code = error_code;
+        code = result_of(e.kind(), error_code);
         message = e.what();
     } catch (const std::bad_alloc&) {
         code = LF_ERROR_OUT_OF_MEMORY;

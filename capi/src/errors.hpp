@@ -25,6 +25,16 @@ void clear_error();
 /// `error_code` is the result a loopfield::Error means in this entry point.
 lf_result fail_from_exception(const char* function, lf_result error_code) noexcept;
 
+/// An enum value from the C side, refused (naming `what`) outside [0, last].
+template <class Enum>
+inline Enum checked_enum(std::int32_t value, std::int32_t last, const char* what) {
+    if (value < 0 || value > last)
+        throw Failure(LF_ERROR_INVALID_ARGUMENT,
+                      std::string(what) + " is " + std::to_string(value) + ", not in [0, " + std::to_string(last) + "]");
+    return Enum(value);
+}
+
+
 /// Throws Failure(LF_ERROR_NULL_POINTER) naming `what` when p is null.
 inline void require(const void* p, const char* what) {
     if (!p) throw Failure(LF_ERROR_NULL_POINTER, std::string(what) + " is NULL");

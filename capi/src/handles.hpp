@@ -9,8 +9,8 @@
 
 #include "loopfield.h"
 #include "loopfield/field.hpp"
+#include "loopfield/sampler.hpp"
 #include "loopfield/grid.hpp"
-#include "sampler_pool.hpp"
 
 /// A FrameSource; sources are single-threaded, so every use takes the mutex.
 struct lf_sequence_t {
@@ -25,7 +25,7 @@ struct lf_field_t {
         : field(std::move(f)), samplers(field, options) {}
     std::atomic<std::int32_t> references{1};
     std::shared_ptr<const loopfield::Field> field;
-    loopfield::bridge::SamplerPool samplers;
+    loopfield::SamplerPool samplers;
 };
 
 namespace loopfield::capi {
@@ -36,3 +36,9 @@ inline lf_field new_field_handle(std::shared_ptr<const Field> field, const Sampl
 }
 
 }  // namespace loopfield::capi
+
+/// One caller's sampler (lf_sampler_create): used by one thread at a time, so no lock.
+struct lf_sampler_t {
+    loopfield::Sampler sampler;
+};
+

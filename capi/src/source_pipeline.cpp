@@ -1,6 +1,7 @@
 #include "source_pipeline.hpp"
 
 #include "sources.hpp"
+#include "loopfield/encoder.hpp"
 
 namespace loopfield::bridge {
 

@@ -15,12 +15,6 @@ namespace loopfield::bridge {
 /// Throws Error naming the problem: an invalid grid, or an fps that is not finite and > 0.
 void validate_grid_and_fps(const Grid& grid, double fps);
 
-/// A caller's array that holds fewer values than the call needs (the C ABI's LF_ERROR_BUFFER_TOO_SMALL).
-class BufferTooSmall : public Error {
-public:
-    using Error::Error;
-};
-
 /// `frame_count` contiguous frames of 3 * voxels floats at `data`, read in place: the
 /// caller keeps them alive and unchanged. Each load copies one frame.
 class BorrowedSource final : public FrameSource {

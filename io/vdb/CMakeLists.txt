@@ -28,7 +28,7 @@ loopfield_add_library(vdb SOURCES
 )
 # OpenVDB stays private: the public header is plain C++, so users never compile OpenVDB's headers.
 # loopfield::io finds the files of a sequence (find_frame_files), as for every other reader.
-target_link_libraries(loopfield_vdb PUBLIC loopfield::core PRIVATE loopfield::io OpenVDB::openvdb)
+target_link_libraries(loopfield_vdb PUBLIC loopfield::bake PRIVATE loopfield::io OpenVDB::openvdb)
 target_compile_definitions(loopfield_vdb PUBLIC LOOPFIELD_HAVE_OPENVDB)
 
 # OpenVDB as found here, for tests and benchmarks that inspect files with OpenVDB itself

@@ -15,7 +15,7 @@ add_executable(loopfield_cli
 )
 set_target_properties(loopfield_cli PROPERTIES OUTPUT_NAME loopfield)
 target_include_directories(loopfield_cli SYSTEM PRIVATE ${STB_INCLUDE_DIR})
-target_link_libraries(loopfield_cli PRIVATE loopfield::core loopfield::io loopfield::plume CLI11::CLI11
+target_link_libraries(loopfield_cli PRIVATE loopfield::bake loopfield::io loopfield::plume CLI11::CLI11
   nlohmann_json::nlohmann_json ${STB_LIBRARY})
 # export --format vdb and .vdb input, when the optional OpenVDB part is built.
 if(TARGET loopfield::vdb)

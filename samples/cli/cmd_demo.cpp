@@ -17,6 +17,7 @@
 #include "loopfield/error.hpp"
 #include "loopfield/io/npy.hpp"
 #include "loopfield/field.hpp"
+#include "loopfield/encoder.hpp"
 #include "loopfield/metrics.hpp"
 #include "loopfield/pipeline.hpp"
 #include "loopfield/plume.hpp"

@@ -12,6 +12,7 @@
 #include "input.hpp"
 #include "loopfield/error.hpp"
 #include "loopfield/field.hpp"
+#include "loopfield/sampler.hpp"
 #include "loopfield/flowline.hpp"
 #include "loopfield/provenance.hpp"
 #include "loopfield/io/box_frame.hpp"

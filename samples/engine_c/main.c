@@ -20,7 +20,7 @@
 #include <string.h>
 #include <time.h>
 
-#include "loopfield.h"
+#include "loopfield_bake.h"
 
 static int check(lf_result r, const char* what) {
     if (r != LF_OK) {

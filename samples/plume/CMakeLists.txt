@@ -8,5 +8,5 @@ loopfield_add_library(plume SOURCES
   src/solver.cpp
 )
 target_link_libraries(loopfield_plume
-  PUBLIC loopfield::core
+  PUBLIC loopfield::bake
   PRIVATE TBB::tbb nlohmann_json::nlohmann_json Threads::Threads)

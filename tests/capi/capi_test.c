@@ -10,7 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "loopfield.h"
+#include "loopfield_bake.h"
 
 static int failures = 0;
 
@@ -200,6 +200,14 @@ static void test_null_arguments(void) {
     CHECK_RESULT(lf_bake(NULL, NULL, NULL, &f), LF_ERROR_NULL_POINTER);
     CHECK_RESULT(lf_sample(NULL, 0.0, xyz, out), LF_ERROR_NULL_POINTER);
     CHECK_RESULT(lf_sample_batch(NULL, 0.0, xyz, 1, out), LF_ERROR_NULL_POINTER);
+    {
+        lf_sampler sampler = (lf_sampler)1; /* a failed create sets *out to NULL */
+        CHECK_RESULT(lf_sampler_create(NULL, NULL, &sampler), LF_ERROR_NULL_POINTER);
+        CHECK(sampler == NULL);
+        CHECK_RESULT(lf_sampler_sample(NULL, 0.0, xyz, out), LF_ERROR_NULL_POINTER);
+        CHECK_RESULT(lf_sampler_sample_batch(NULL, 0.0, xyz, 1, out), LF_ERROR_NULL_POINTER);
+        CHECK_OK(lf_sampler_release(NULL));
+    }
     CHECK_RESULT(lf_field_open(LF_HEADER_VERSION, NULL, NULL, &f), LF_ERROR_NULL_POINTER);
     CHECK_RESULT(lf_field_save(NULL, "x.lfld"), LF_ERROR_NULL_POINTER);
     CHECK_RESULT(lf_field_retain(NULL), LF_ERROR_NULL_POINTER);
@@ -406,6 +414,27 @@ static void test_bake_sample_and_assets(const char* tmp) {
             CHECK(memcmp(batch, v, sizeof v) == 0);
             CHECK(isnan(batch[3]) && isnan(batch[4]) && isnan(batch[5]));
         }
+        /* A sampler of the caller's own: its options, its checks, the field's values. */
+        {
+            lf_sampler sampler = NULL;
+            lf_field_options zero_border;
+            const float outside[3] = {100.0f, 100.0f, 100.0f};
+            float u[3];
+            CHECK_OK(lf_field_options_default(&zero_border));
+            zero_border.border = LF_BORDER_ZERO;
+            CHECK_OK(lf_sampler_create(f, &zero_border, &sampler));
+            CHECK_OK(lf_sampler_sample(sampler, 2.0, p, u));
+            CHECK(memcmp(u, v, sizeof v) == 0);
+            CHECK_OK(lf_sampler_sample(sampler, 2.0, outside, u));
+            CHECK(u[0] == 0.0f && u[1] == 0.0f && u[2] == 0.0f);
+            CHECK_RESULT(lf_sampler_sample(sampler, NAN, p, u), LF_ERROR_INVALID_ARGUMENT);
+            CHECK(strstr(lf_last_error(), "lf_sampler_sample: t is nan") != NULL);
+            CHECK_RESULT(lf_sampler_sample_batch(sampler, 2.0, NULL, 1, batch), LF_ERROR_NULL_POINTER);
+            CHECK_OK(lf_sampler_release(sampler));
+            zero_border.border = 7;
+            CHECK_RESULT(lf_sampler_create(f, &zero_border, &sampler), LF_ERROR_INVALID_ARGUMENT);
+            CHECK(sampler == NULL);
+        }
     }
 
     /* Save, open from a path and from memory (copied and borrowed): the same asset bytes. */
@@ -611,6 +640,22 @@ static void* sample_concurrently(void* arg) {
         float v[3];
         if (lf_sample(st->field, sample_times[2], &points[3 * i], v) != LF_OK) ++st->errors;
         if (memcmp(v, &reference[2][3 * i], sizeof v) != 0) ++st->mismatches;
+    }
+    /* The same through a sampler of this thread's own (no lock): the same values. */
+    {
+        lf_sampler sampler = NULL;
+        if (lf_sampler_create(st->field, NULL, &sampler) != LF_OK) ++st->errors;
+        for (round = 0; sampler && round < 2 * TIMES; ++round) {
+            const int k = (round + st->index) % TIMES;
+            if (lf_sampler_sample_batch(sampler, sample_times[k], points, POINTS, out) != LF_OK) ++st->errors;
+            if (memcmp(out, reference[k], sizeof(float) * POINTS * 3) != 0) ++st->mismatches;
+        }
+        for (i = 0; sampler && i < POINTS; i += 89) {
+            float v[3];
+            if (lf_sampler_sample(sampler, sample_times[3], &points[3 * i], v) != LF_OK) ++st->errors;
+            if (memcmp(v, &reference[3][3 * i], sizeof v) != 0) ++st->mismatches;
+        }
+        if (lf_sampler_release(sampler) != LF_OK) ++st->errors;
     }
     free(out);
     return NULL;

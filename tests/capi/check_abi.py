@@ -1,14 +1,23 @@
 #!/usr/bin/env python3
-"""The C ABI's surface, three ways that must agree:
-the functions loopfield.h declares with LF_API, the dynamic symbols libloopfield.so
-exports (only lf_*, nothing else: the version script), and the C# DllImport
-declarations of the Unity wrapper (same names, same number of parameters).
+"""The C ABI's surface, checked several ways that must agree:
+- libloopfield (the runtime) exports exactly the functions loopfield.h declares with
+  LF_API, and libloopfield_bake exactly those of loopfield.h and loopfield_bake.h;
+  neither exports anything but lf_* (the version script);
+- libloopfield needs no library of the offline bake (OpenEXR, Imath, OpenVDB, kissfft,
+  ...): what an engine ships links zstd, zfp and zlib only;
+- the C# DllImport declarations (every .cs file under CSHARP_DIR) wrap the runtime's
+  functions, the same names with the same number of parameters.
 
-usage: check_abi.py HEADER LIBRARY CSHARP_FILE
+usage: check_abi.py RUNTIME_HEADER BAKE_HEADER RUNTIME_LIBRARY BAKE_LIBRARY CSHARP_DIR
 """
+import os
 import re
 import subprocess
 import sys
+
+# Libraries of the offline bake that the runtime must not need (DT_NEEDED name prefixes).
+BAKE_ONLY_LIBRARIES = ("libOpenEXR", "libImath", "libIex", "libIlmThread", "libopenvdb", "libtbb",
+                       "libblosc", "libkissfft", "libboost")
 
 
 def header_functions(path):
@@ -42,34 +51,58 @@ def csharp_functions(path):
     return found
 
 
-def main():
-    header, library, csharp = sys.argv[1:4]
-    declared = header_functions(header)
-    exported = exported_symbols(library)
-    wrapped = csharp_functions(csharp)
-    errors = []
-    if len(declared) < 30:
-        errors.append(f"only {len(declared)} functions parsed from {header}: the parser is broken")
+def needed_libraries(path):
+    out = subprocess.run(["readelf", "-d", path], check=True, capture_output=True, text=True).stdout
+    return re.findall(r"\(NEEDED\)\s+Shared library: \[([^\]]+)\]", out)
+
+
+def csharp_dir_functions(directory):
+    found = {}
+    for root, _, files in os.walk(directory):
+        for name in files:
+            if name.endswith(".cs"):
+                found.update(csharp_functions(os.path.join(root, name)))
+    return found
+
+
+def compare(errors, what, declared, exported):
     not_lf = sorted(s for s in exported if not s.startswith("lf_"))
     if not_lf:
-        errors.append(f"exported symbols that are not lf_*: {not_lf[:20]}{' ...' if len(not_lf) > 20 else ''}")
+        errors.append(f"{what} exports symbols that are not lf_*: {not_lf[:20]}{' ...' if len(not_lf) > 20 else ''}")
     for name in sorted(set(declared) - exported):
-        errors.append(f"declared but not exported: {name}")
+        errors.append(f"{what}: declared but not exported: {name}")
     for name in sorted(exported - set(declared)):
-        errors.append(f"exported but not declared in the header: {name}")
-    for name in sorted(set(declared) - set(wrapped)):
+        errors.append(f"{what}: exported but not declared in its headers: {name}")
+
+
+def main():
+    runtime_header, bake_header, runtime_library, bake_library, csharp_dir = sys.argv[1:6]
+    runtime = header_functions(runtime_header)
+    bake = header_functions(bake_header)
+    errors = []
+    if len(runtime) < 15 or len(bake) < 15:
+        errors.append(f"only {len(runtime)} + {len(bake)} functions parsed from the headers: the parser is broken")
+    for name in sorted(set(runtime) & set(bake)):
+        errors.append(f"{name} is declared in both headers")
+    compare(errors, "libloopfield", runtime, exported_symbols(runtime_library))
+    compare(errors, "libloopfield_bake", {**runtime, **bake}, exported_symbols(bake_library))
+    needed = needed_libraries(runtime_library)
+    for lib in needed:
+        if lib.startswith(BAKE_ONLY_LIBRARIES):
+            errors.append(f"libloopfield needs {lib}, a library of the offline bake")
+    wrapped = csharp_dir_functions(csharp_dir)
+    for name in sorted(set(runtime) - set(wrapped)):
         errors.append(f"missing from the C# wrapper: {name}")
-    for name in sorted(set(wrapped) - set(declared)):
-        errors.append(f"in the C# wrapper but not in the header: {name}")
-    for name in sorted(set(declared) & set(wrapped)):
-        if declared[name] != wrapped[name]:
-            errors.append(f"{name}: {declared[name]} parameters in C, {wrapped[name]} in C#")
+    for name in sorted(set(wrapped) - set(runtime)):
+        errors.append(f"in the C# wrapper but not in the runtime header: {name}")
+    for name in sorted(set(runtime) & set(wrapped)):
+        if runtime[name] != wrapped[name]:
+            errors.append(f"{name}: {runtime[name]} parameters in C, {wrapped[name]} in C#")
     if errors:
         print("\n".join(errors))
         return 1
-    print(f"{len(declared)} functions: declared == exported == C# wrapper; only lf_* exported")
-    for name in sorted(declared):
-        print(f"  {name}({declared[name]})")
+    print(f"libloopfield: {len(runtime)} functions, declared == exported == C# wrapper; needs {', '.join(needed)}")
+    print(f"libloopfield_bake: {len(runtime) + len(bake)} functions, declared == exported; only lf_* exported")
     return 0
 
 

@@ -1,5 +1,6 @@
 // loopfield.h from C++: extern "C" linkage, and the version macros agree with the library.
 #include "loopfield.h"
+#include "loopfield_bake.h"
 
 #include <cstdio>
 

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "loopfield.h"
+#include "loopfield_bake.h"
 #include "loopfield/io/box_frame.hpp"
 #include "loopfield/io/engine_formats.hpp"
 #include "loopfield/io/exr.hpp"

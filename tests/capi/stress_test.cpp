@@ -12,7 +12,7 @@
 
 #include <gtest/gtest.h>
 
-#include "loopfield.h"
+#include "loopfield_bake.h"
 
 namespace {
 

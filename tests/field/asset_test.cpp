@@ -12,6 +12,7 @@
 
 #include "loopfield/asset.hpp"
 #include "loopfield/field.hpp"
+#include "loopfield/encoder.hpp"
 #include "synthetic_fields.hpp"
 #include "test_util.hpp"
 

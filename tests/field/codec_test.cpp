@@ -6,6 +6,7 @@
 
 #include "loopfield/codec.hpp"
 #include "loopfield/field.hpp"
+#include "loopfield/encoder.hpp"
 #include "synthetic_fields.hpp"
 #include "test_util.hpp"
 

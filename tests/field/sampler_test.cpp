@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include "loopfield/field.hpp"
+#include "loopfield/sampler.hpp"
+#include "loopfield/encoder.hpp"
 #include "synthetic_fields.hpp"
 #include "test_util.hpp"
 

@@ -29,7 +29,7 @@ foreach(_lf_option LOOPFIELD_BUILD_TESTS LOOPFIELD_BUILD_SAMPLES LOOPFIELD_BUILD
       "(and LOOPFIELD_BUILD_TESTS, _SAMPLES, _BENCHMARKS, _PYTHON all OFF).")
   endif()
 endforeach()
-foreach(_lf_target loopfield_core loopfield_io)
+foreach(_lf_target loopfield_runtime loopfield_bake loopfield_io)
   if(NOT TARGET ${_lf_target})
     message(FATAL_ERROR "tests/fuzz: target ${_lf_target} is missing: add tests/fuzz after core/ and io/")
   endif()
@@ -51,7 +51,7 @@ set(LOOPFIELD_FUZZ_LINK_FLAGS -fsanitize=address,undefined -fno-sanitize-recover
 # so that libFuzzer sees their branches. The shared C ABI library (loopfield_capi) cannot be
 # linked with a static sanitizer runtime (its --no-undefined): the C ABI target builds the
 # same sources into a static library of its own instead, and the shared one is left out.
-foreach(_lf_target loopfield_core loopfield_io loopfield_bridge loopfield_vdb)
+foreach(_lf_target loopfield_runtime loopfield_bake loopfield_io loopfield_bridge loopfield_vdb)
   if(TARGET ${_lf_target})
     target_compile_options(${_lf_target} PRIVATE ${LOOPFIELD_FUZZ_COMPILE_FLAGS} -fsanitize=fuzzer-no-link)
     target_link_options(${_lf_target} INTERFACE ${LOOPFIELD_FUZZ_LINK_FLAGS})
@@ -122,7 +122,7 @@ endfunction()
 
 # The seed generator: small valid files from the project's own writers, one folder per target.
 add_executable(fuzz_make_seeds make_seeds.cpp)
-target_link_libraries(fuzz_make_seeds PRIVATE loopfield::core loopfield::io $<TARGET_NAME_IF_EXISTS:loopfield_vdb>)
+target_link_libraries(fuzz_make_seeds PRIVATE loopfield::bake loopfield::io $<TARGET_NAME_IF_EXISTS:loopfield_vdb>)
 target_link_options(fuzz_make_seeds PRIVATE ${LOOPFIELD_FUZZ_LINK_FLAGS})
 loopfield_warnings(fuzz_make_seeds)
 add_custom_command(OUTPUT ${LOOPFIELD_FUZZ_SEEDS}/.stamp
@@ -135,7 +135,7 @@ add_custom_target(fuzz_seeds ALL DEPENDS ${LOOPFIELD_FUZZ_SEEDS}/.stamp)
 # The .lfld files of every format version the tests keep (1.0 to 1.3: pred unit modes 0, 3, 4, 5).
 set(lfld_versions ${LOOPFIELD_FUZZ_ROOT}/tests/field/data)
 
-loopfield_add_fuzzer(lfld SOURCES fuzz_lfld.cpp LIBS loopfield::core ZLIB::ZLIB
+loopfield_add_fuzzer(lfld SOURCES fuzz_lfld.cpp LIBS loopfield::bake ZLIB::ZLIB
   DICT lfld.dict CORPORA ${lfld_versions} ARGS -max_len=32768)
 loopfield_add_fuzzer(npy SOURCES fuzz_npy.cpp LIBS loopfield::io DICT npy.dict ARGS -max_len=8192)
 loopfield_add_fuzzer(exr SOURCES fuzz_exr.cpp LIBS loopfield::io DICT exr.dict ARGS -max_len=16384)
@@ -143,7 +143,7 @@ loopfield_add_fuzzer(gltf SOURCES fuzz_gltf.cpp LIBS loopfield::io DICT gltf.dic
 loopfield_add_fuzzer(vf SOURCES fuzz_vf.cpp LIBS loopfield::io DICT vf.dict ARGS -max_len=8192)
 loopfield_add_fuzzer(fga SOURCES fuzz_fga.cpp LIBS loopfield::io DICT fga.dict ARGS -max_len=8192)
 loopfield_add_fuzzer(options SOURCES fuzz_options.cpp
-  LIBS loopfield::core $<TARGET_NAME_IF_EXISTS:loopfield_vdb> DICT options.dict ARGS -max_len=1024)
+  LIBS loopfield::bake $<TARGET_NAME_IF_EXISTS:loopfield_vdb> DICT options.dict ARGS -max_len=1024)
 if(TARGET loopfield_vdb)
   # Its bounded run is labelled openvdb, not fuzz: Debian's OpenVDB 10.0 itself fails within
   # seconds (allocations sized by the file, an uninitialised size in bloscFromStream; see
@@ -168,7 +168,7 @@ if(TARGET loopfield_capi AND TARGET loopfield_bridge)
   target_include_directories(loopfield_fuzz_capi PUBLIC ${capi_dir}/include)
   target_compile_definitions(loopfield_fuzz_capi PRIVATE LOOPFIELD_CAPI_BUILD)
   target_compile_options(loopfield_fuzz_capi PRIVATE ${LOOPFIELD_FUZZ_COMPILE_FLAGS} -fsanitize=fuzzer-no-link)
-  target_link_libraries(loopfield_fuzz_capi PUBLIC loopfield_bridge loopfield::core loopfield::io)
+  target_link_libraries(loopfield_fuzz_capi PUBLIC loopfield_bridge loopfield::bake loopfield::io)
   loopfield_add_fuzzer(capi SOURCES fuzz_capi.cpp LIBS loopfield_fuzz_capi ZLIB::ZLIB
     DICT lfld.dict CORPORA ${lfld_versions} ARGS -max_len=32768)
 endif()

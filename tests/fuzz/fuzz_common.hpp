@@ -17,6 +17,7 @@
 #include <cstring>
 #include <string>
 
+#include "loopfield/sampler.hpp"
 #include "loopfield/error.hpp"
 
 namespace loopfield::fuzz {

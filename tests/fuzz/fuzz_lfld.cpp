@@ -12,6 +12,7 @@
 #include "lfld_mutator.hpp"
 #include "loopfield/asset.hpp"
 #include "loopfield/field.hpp"
+#include "loopfield/sampler.hpp"
 
 namespace {
 

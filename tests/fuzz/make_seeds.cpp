@@ -10,6 +10,7 @@
 #include "loopfield/codec.hpp"
 #include "loopfield/error.hpp"
 #include "loopfield/field.hpp"
+#include "loopfield/encoder.hpp"
 #include "loopfield/grid.hpp"
 #include "loopfield/io/box_frame.hpp"
 #include "loopfield/io/engine_formats.hpp"

@@ -12,7 +12,7 @@ loopfield_add_gtest(loopfield_io_tests
 # `loopfield export` end to end (from a baked .lfld), when the CLI is built.
 if(TARGET loopfield_cli)
   loopfield_add_gtest(loopfield_io_cli_tests SOURCES cli_export_test.cpp
-    LIBS loopfield::io loopfield::core TinyGLTF::TinyGLTF)
+    LIBS loopfield::io loopfield::bake TinyGLTF::TinyGLTF)
   target_compile_definitions(loopfield_io_cli_tests PRIVATE LOOPFIELD_CLI="$<TARGET_FILE:loopfield_cli>")
   add_dependencies(loopfield_io_cli_tests loopfield_cli)
   # export --format vdb read back (--vdb-tolerance, --vdb-half), when the OpenVDB part is built.

@@ -6,6 +6,7 @@
 
 #include "loopfield/bake.hpp"
 #include "loopfield/field.hpp"
+#include "loopfield/encoder.hpp"
 #include "loopfield/io/engine_formats.hpp"
 #include "loopfield/io/exr.hpp"
 #include "loopfield/io/gltf.hpp"

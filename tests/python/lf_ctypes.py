@@ -128,14 +128,15 @@ SIGNATURES = {
 
 
 def load_library():
-    """By name, as an engine does (the loader's search path: LD_LIBRARY_PATH on Linux);
-    else LOOPFIELD_CAPI_LIBRARY (a path); else the build tree named by LOOPFIELD_BUILD_DIR;
-    else the copy installed beside the Python package (pip install .)."""
-    candidates = ["libloopfield.so", "libloopfield.dylib", "loopfield.dll"]
+    """libloopfield_bake (these tests bake through the C ABI), by name as a tool does (the
+    loader's search path: LD_LIBRARY_PATH on Linux); else LOOPFIELD_CAPI_LIBRARY (a path); else
+    the build tree named by LOOPFIELD_BUILD_DIR; else the copy installed beside the Python
+    package (pip install .)."""
+    candidates = ["libloopfield_bake.so", "libloopfield_bake.dylib", "loopfield_bake.dll"]
     if os.environ.get("LOOPFIELD_CAPI_LIBRARY"):
         candidates.insert(0, os.environ["LOOPFIELD_CAPI_LIBRARY"])
     if os.environ.get("LOOPFIELD_BUILD_DIR"):
-        candidates.append(os.path.join(os.path.abspath(os.environ["LOOPFIELD_BUILD_DIR"]), "capi", "libloopfield.so"))
+        candidates.append(os.path.join(os.path.abspath(os.environ["LOOPFIELD_BUILD_DIR"]), "capi", "libloopfield_bake.so"))
     errors = []
     for name in candidates:
         try:
@@ -144,7 +145,7 @@ def load_library():
             errors.append(str(e))
     try:
         import loopfield
-        path = loopfield.capi_library_path()
+        path = loopfield.capi_library_path(bake=True)
         if path:
             return ctypes.CDLL(path)
     except ImportError:

@@ -6,6 +6,7 @@
 #include <loopfield/field.hpp>
 #include <loopfield/pipeline.hpp>
 #include <loopfield/version.hpp>
+#include "loopfield/sampler.hpp"
 
 int main() {
     using namespace loopfield;

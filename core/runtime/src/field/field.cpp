@@ -1,10 +1,3 @@
-#include <fcntl.h>
-#include <sys/mman.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
-#include <cerrno>
-#include <cstdio>
 #include <cstring>
 #include <ostream>
 
@@ -14,11 +7,12 @@
 #include "loopfield/atomic_file.hpp"
 #include "loopfield/error.hpp"
 #include "../parallel.hpp"
+#include "../platform/file_mapping.hpp"
 
 namespace loopfield {
 
 Field::Impl::~Impl() {
-    if (mapping) munmap(mapping, mapping_size);
+    platform::MappedFile::unmap(mapping, mapping_size);
 }
 
 void Field::Impl::attach(bool check_units) {
@@ -55,40 +49,14 @@ Field::~Field() = default;
 std::shared_ptr<const Field> Field::open(const std::string& path) {
     auto impl = std::make_unique<Impl>();
     impl->source = path;
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) {
-        const int err = errno;
-        throw FileError(path + ": cannot open: " + std::strerror(err), err);
-    }
-    struct stat st {};
-    if (fstat(fd, &st) != 0) {
-        const int err = errno;
-        ::close(fd);
-        throw FileError(path + ": cannot stat: " + std::strerror(err), err);
-    }
-    if (!S_ISREG(st.st_mode)) {
-        ::close(fd);
-        const int err = S_ISDIR(st.st_mode) ? EISDIR : EINVAL;
-        throw FileError(path + ": cannot open: " + (S_ISDIR(st.st_mode) ? "is a directory" : "not a regular file"), err);
-    }
-    impl->size = std::size_t(st.st_size);
-    if (impl->size > 0) {
-        void* m = mmap(nullptr, impl->size, PROT_READ, MAP_PRIVATE, fd, 0);
-        if (m == MAP_FAILED) {
-            const int err = errno;
-            ::close(fd);
-            throw FileError(path + ": cannot map: " + std::strerror(err), err);
-        }
-        impl->mapping = m;
-        impl->mapping_size = impl->size;
-        impl->data = static_cast<const std::uint8_t*>(m);
-    } else {
-        static const std::uint8_t empty = 0;
-        impl->data = &empty;
-    }
-    ::close(fd);  // the mapping keeps the file's pages
+    platform::MappedFile file = platform::MappedFile::open(path);
+    impl->data = file.data();  // stays valid after release(), also for an empty file
+    impl->size = file.size();
+    const platform::MappedFile::Released mapping = file.release();
+    impl->mapping = mapping.base;
+    impl->mapping_size = mapping.size;
     impl->attach(false);
-    return std::make_shared<const Field>(std::move(impl));
+    return std::shared_ptr<const Field>(new Field(std::move(impl)));
 }
 
 std::shared_ptr<const Field> Field::from_memory(const void* data, std::size_t size, BufferMode mode) {
@@ -106,7 +74,7 @@ std::shared_ptr<const Field> Field::from_memory(const void* data, std::size_t si
     }
     impl->size = size;
     impl->attach(false);
-    return std::make_shared<const Field>(std::move(impl));
+    return std::shared_ptr<const Field>(new Field(std::move(impl)));
 }
 
 const Grid& Field::grid() const { return impl_->header.grid; }

@@ -1,4 +1,4 @@
-// loopfield — the compressed looped field and its sampler.
+// loopfield — the compressed looped field (sampling: sampler.hpp; encoding: encoder.hpp).
 //
 // A Field is a baked loop of K frames held compressed per unit (codec.hpp): it
 // is always backed by one validated .lfld asset image (asset.hpp), either its
@@ -104,11 +104,12 @@ public:
     void decode_unit(std::size_t brick_index, int group, float* out) const;
     int frames_in_group(int group) const;
 
-    struct Impl;
-    explicit Field(std::unique_ptr<Impl> impl);  ///< internal; use open, from_memory or encoding.
-    const Impl& impl() const { return *impl_; }
-
 private:
+    friend class FieldEncoder;  // makes a Field of the asset it wrote
+    friend class Sampler;       // reads the units in place
+    struct Impl;
+    explicit Field(std::unique_ptr<Impl> impl);
+    const Impl& impl() const { return *impl_; }
     std::unique_ptr<Impl> impl_;
 };
 
@@ -125,99 +126,6 @@ public:
 
 private:
     std::shared_ptr<const Field> field_;
-};
-
-/// Encodes a loop streamed one frame at a time (frames 0 .. K-1 in order). Memory is
-/// bounded by one frame group of dense frames plus the compressed output. Not
-/// thread-safe (one thread drives it; it encodes with options.threads internally).
-///
-/// The tolerance is relative to the loop's largest speed, which a stream knows only at
-/// its end: each group is encoded against the largest speed seen so far, which is never
-/// above the final one, so the bound holds (encode_field knows the maximum up front).
-class FieldEncoder {
-public:
-    /// Throws Error on an invalid grid, K < 1, fps not finite and > 0, invalid options,
-    /// or provenance that is not a JSON object.
-    FieldEncoder(const Grid& grid, int frame_count, double fps, const EncodeOptions& options,
-                 const std::string& provenance_json = "{}");
-    ~FieldEncoder();
-    FieldEncoder(const FieldEncoder&) = delete;
-    FieldEncoder& operator=(const FieldEncoder&) = delete;
-
-    /// Adds the next frame. Throws Error on a size mismatch, NaN or Inf (naming the
-    /// frame and voxel), or more than K frames.
-    void add_frame(const Frame& frame);
-    void add_frame(const glm::vec3* voxels, std::size_t voxel_count);
-    int frames_added() const;
-    /// Throws Error unless exactly K frames were added. The encoder is spent afterwards.
-    std::shared_ptr<const Field> finish();
-
-    struct Impl;
-
-private:
-    friend std::shared_ptr<const Field> encode_field(const Grid&, double, const std::vector<Frame>&,
-                                                     const EncodeOptions&, const std::string&);
-    std::unique_ptr<Impl> impl_;
-};
-
-/// Encodes frames held in memory (K = frames.size()).
-std::shared_ptr<const Field> encode_field(const Grid& grid, double fps, const std::vector<Frame>& frames,
-                                          const EncodeOptions& options,
-                                          const std::string& provenance_json = "{}");
-
-/// Outside the domain box [origin, origin + dims * h]:
-enum class Border {
-    clamp,  ///< the value at the nearest point of the voxel-centre box (u clamped to [0, n-1]).
-    zero,   ///< zero velocity. Inside the box the two modes agree.
-};
-
-struct SamplerOptions {
-    Border border = Border::clamp;
-    /// Memory for decoded frames (float32, the grid's voxels x 3 each, filled brick by brick
-    /// as used; pages are committed as first touched). The cache keeps as many frames as fit,
-    /// but never fewer than 2 (whatever the budget), and with room for two frame groups it
-    /// keeps whole groups (a unit then decodes straight into place). The default 64 MiB keeps
-    /// 16 frames of a 50 x 50 x 100 grid (two groups of 8: playing forward decodes each unit
-    /// once per group), 12 of a 64 x 64 x 112 grid, and 2 of a 128 x 128 x 160 grid.
-    std::size_t cache_bytes = std::size_t(64) << 20;
-};
-
-/// Samples a Field with a small cache of decoded units. Cheap to create; NOT
-/// thread-safe: use one Sampler per thread (many Samplers may share one Field).
-/// After warm-up, sample and sample_batch do not allocate.
-class Sampler {
-public:
-    /// Throws Error on a null field.
-    explicit Sampler(std::shared_ptr<const Field> field, const SamplerOptions& options = {});
-    ~Sampler();
-    Sampler(Sampler&&) noexcept;
-    Sampler& operator=(Sampler&&) noexcept;
-
-    /// Velocity at time t (frames; any finite real) and world point p. Throws Error on a
-    /// non-finite t or p.
-    glm::vec3 sample(double t, const glm::dvec3& p);
-    /// `count` points xyz[3 i .. 3 i + 2] (world) at one time t, into out[3 i .. 3 i + 2].
-    /// Caller-owned arrays; a non-finite point gives NaN output (no throw per point).
-    /// Throws Error on a non-finite t, or a null pointer with count > 0.
-    void sample_batch(double t, const float* xyz, std::size_t count, float* out);
-
-    /// Frame k in [0, K) into `out` (3 * voxel_count floats, x fastest), like
-    /// Field::decode_frame, but through this Sampler's unit cache: playing frames in
-    /// order decodes each unit once per frame group instead of once per frame, when the
-    /// cache holds a group's bricks (see SamplerOptions). Throws Error on a bad k or null out.
-    void decode_frame(int k, float* out);
-
-    const Field& field() const;
-    const std::shared_ptr<const Field>& field_ptr() const;
-    Border border() const;
-    std::size_t cache_capacity_units() const;  ///< brick frames (one brick, one frame) the cache holds.
-    std::size_t cache_bytes() const;           ///< memory the cache holds when full.
-    std::uint64_t unit_decodes() const;        ///< units decoded so far (cache misses).
-
-    struct Impl;
-
-private:
-    std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace loopfield

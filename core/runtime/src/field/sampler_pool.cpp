@@ -1,8 +1,7 @@
-#include "sampler_pool.hpp"
-
 #include "loopfield/error.hpp"
+#include "loopfield/sampler.hpp"
 
-namespace loopfield::bridge {
+namespace loopfield {
 
 SamplerPool::SamplerPool(std::shared_ptr<const Field> field, const SamplerOptions& options)
     : field_(std::move(field)), options_(options) {
@@ -29,4 +28,4 @@ SamplerPool::Lease::~Lease() {
     }
 }
 
-}  // namespace loopfield::bridge
+}  // namespace loopfield

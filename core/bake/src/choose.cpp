@@ -86,7 +86,7 @@ Analysis analyse(FrameSource& input, const std::vector<Block>& blocks, const Flo
     const int frames = input.frame_count();
     a.samples.resize(std::size_t(frames));
     for (int f = 0; f < frames; ++f) {
-        if (control.cancel && control.cancel->load()) throw Cancelled();
+        if (control.cancel && control.cancel->load()) throw Cancelled("bake cancelled");
         const std::shared_ptr<const Frame> frame = input.load(f);
         validate_frame(grid, *frame, "input frame " + std::to_string(f));
         std::vector<glm::vec3>& out = a.samples[std::size_t(f)];

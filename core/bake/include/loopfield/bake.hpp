@@ -163,11 +163,6 @@ struct BakeControl {
                                                          // the next frame, or after the last one
 };
 
-class Cancelled : public Error {
-public:
-    Cancelled() : Error("bake cancelled") {}
-};
-
 /// Bakes the loop, one output frame at a time: memory is one output frame plus the
 /// input frames that frame reads. Checks that the input's grid matches the plan and
 /// that it has required_frames() frames (naming both numbers), and validates every

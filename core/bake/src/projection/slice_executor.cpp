@@ -6,7 +6,7 @@
 #include <immintrin.h>
 #endif
 
-#include "../parallel.hpp"
+#include "parallel.hpp"
 
 namespace loopfield::detail {
 

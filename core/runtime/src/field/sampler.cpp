@@ -22,6 +22,7 @@
 #endif
 
 #include "field_impl.hpp"
+#include "loopfield/sampler.hpp"
 #include "loopfield/error.hpp"
 
 namespace loopfield {

@@ -336,7 +336,7 @@ std::vector<glm::vec3> temporal_mean(FrameSource& input, const BakePlan& plan, c
     const int first = plan.schedule().options().start, count = plan.schedule().span();
     std::vector<glm::dvec3> sum(voxels, glm::dvec3(0.0));
     for (int f = first; f < first + count; ++f) {
-        if (control.cancel && control.cancel->load()) throw Cancelled();
+        if (control.cancel && control.cancel->load()) throw Cancelled("bake cancelled");
         const std::shared_ptr<const Frame> frame = input.load(f);
         validate(f, *frame);
         detail::parallel_for(voxels, plan.options().threads, [&](std::size_t v0, std::size_t v1) {
@@ -431,7 +431,7 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
     };
 
     for (int t = 0; t < K; ++t) {
-        if (control.cancel && control.cancel->load()) throw Cancelled();
+        if (control.cancel && control.cancel->load()) throw Cancelled("bake cancelled");
         std::vector<std::vector<FrameWeight>> recipes(plan.group_count());
         std::map<int, std::uint32_t> slot_of_frame;
         for (std::size_t g = 0; g < recipes.size(); ++g) {
@@ -506,7 +506,7 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
         if (control.progress) control.progress(t + 1, K);
     }
     // A stop asked for during the last frame's progress call is honoured too.
-    if (control.cancel && control.cancel->load()) throw Cancelled();
+    if (control.cancel && control.cancel->load()) throw Cancelled("bake cancelled");
 }
 
 Sequence bake_sequence(FrameSource& input, const BakePlan& plan, const BakeControl& control) {

@@ -3,9 +3,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "field_impl.hpp"
+#include "field/field_impl.hpp"
+#include "loopfield/encoder.hpp"
 #include "loopfield/error.hpp"
-#include "../parallel.hpp"
+#include "parallel.hpp"
 
 namespace loopfield {
 
@@ -195,7 +196,7 @@ std::shared_ptr<const Field> FieldEncoder::finish() {
     impl->data = impl->owned.data();
     impl->size = impl->owned.size();
     impl->attach(false);
-    return std::make_shared<const Field>(std::move(impl));
+    return std::shared_ptr<const Field>(new Field(std::move(impl)));
 }
 
 std::shared_ptr<const Field> encode_field(const Grid& grid, double fps, const std::vector<Frame>& frames,

@@ -1,10 +1,8 @@
 #include "loopfield/pipeline.hpp"
 
-#include "loopfield/version.hpp"
+#include "loopfield/encoder.hpp"
 
 namespace loopfield {
-
-const char* version_string() { return LOOPFIELD_VERSION_STRING; }
 
 std::shared_ptr<const Field> bake_field(FrameSource& input, const BakePlan& plan, const EncodeOptions& encode,
                                         const BakeControl& control, const std::string& input_name) {

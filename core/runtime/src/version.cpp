@@ -1,0 +1,7 @@
+#include "loopfield/version.hpp"
+
+namespace loopfield {
+
+const char* version_string() { return LOOPFIELD_VERSION_STRING; }
+
+}  // namespace loopfield
