@@ -108,7 +108,7 @@ inline bool skip(const char* what) {
     return l.find(std::string(",") + what + ",") != std::string::npos;
 }
 
-/// The known bug "sampler-nan" (core/src/field/sampler.cpp): a NaN continuous index reaches
+/// The known bug "sampler-nan" (core/runtime/src/field/sampler.cpp): a NaN continuous index reaches
 /// int(u) (UBSan float-cast-overflow). Besides non-finite batch points (prefetch_point) it fires
 /// on finite points when 1 / voxel size overflows (a subnormal h: 0 * inf in locate/axis) and,
 /// in a batch, when the grid's corners are beyond float range (prefetch_point's float index).
@@ -120,7 +120,7 @@ inline bool sampler_clear_of_known_nan(const double lo[3], const double hi[3], d
     return 1.0 / h < 1e38 && h < 1e38;
 }
 
-/// The known bug "layout-overflow" (core/src/asset/asset.cpp, make_layout): ceil(n / B) and
+/// The known bug "layout-overflow" (core/runtime/src/asset/asset.cpp, make_layout): ceil(n / B) and
 /// ceil(K / G) computed as (n + B - 1) / B in int overflow for a header's dims or K near
 /// INT_MAX (UBSan signed-integer-overflow), before the unit count is checked. True when the
 /// .lfld header at `data` is clear of it.

@@ -66,7 +66,7 @@ void flow_line(fuzz::Bytes& in) {
         (void)points_at(line, fractions);
     } catch (const Error&) {
     }
-    // The known bug "flowline-inf-length" (core/src/flowline.cpp:97-103, place_blocks): finite
+    // The known bug "flowline-inf-length" (core/bake/src/flowline.cpp:97-103, place_blocks): finite
     // points whose total length overflows to inf pass validate(); points_along then gives NaN
     // centres, and std::clamp passes NaN on to int() (UBSan float-cast-overflow).
     if (!std::isfinite(line.length()) && fuzz::skip("flowline-inf-length")) return;
