@@ -6,7 +6,7 @@
  *
  * Two shared libraries implement this header:
  *  - libloopfield (loopfield.dll): the runtime a game ships. Opens baked .lfld assets,
- *    samples and decodes them; depends on zstd, zfp and zlib only.
+ *    samples and decodes them; depends on zfp and zlib only (zstd is linked in).
  *  - libloopfield_bake (loopfield_bake.dll): the runtime and the offline bake of
  *    loopfield_bake.h (input files, bake, encode, metrics), for editors and tools.
  * A program links one of the two; handles of one library mean nothing to the other.

@@ -7,7 +7,7 @@ loopfield_add_library(runtime SOURCES
   src/asset/asset.cpp
   src/atomic_file.cpp
   src/codec/codec.cpp
-  src/codec/pred_codec.cpp
+  src/codec/pred_decode.cpp
   src/codec/unit_codec.cpp
   src/codec/zfp_codec.cpp
   src/field/field.cpp
@@ -22,14 +22,18 @@ if(WIN32)
 else()
   target_sources(loopfield_runtime PRIVATE src/platform/file_mapping_posix.cpp)
 endif()
-# Encoder and decoder must round identically wherever the library is built: no FMA contraction.
-set_source_files_properties(src/codec/pred_codec.cpp src/codec/unit_codec.cpp
+# Encoder and decoder must round identically wherever the library is built: no FMA contraction
+# (core/bake's encoders are built the same way).
+set_source_files_properties(src/codec/pred_decode.cpp src/codec/unit_codec.cpp
   PROPERTIES COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>")
+# zstd statically: pred uses its experimental API (magicless frames, the block-by-block decoder,
+# compressSequences), which zstd.h offers for static linking only; and the library an engine
+# ships needs no libzstd beside it.
 target_link_libraries(loopfield_runtime PUBLIC glm::glm
-  PRIVATE Threads::Threads zfp::zfp zstd::libzstd_shared ZLIB::ZLIB nlohmann_json::nlohmann_json)
+  PRIVATE Threads::Threads zfp::zfp zstd::libzstd_static ZLIB::ZLIB nlohmann_json::nlohmann_json)
 target_compile_definitions(loopfield_runtime PRIVATE LOOPFIELD_VERSION_STRING="${PROJECT_VERSION}")
 
 # The runtime's private headers (the asset format, unit codecs, parallel loops) for the bake's
-# encoder, which writes what the runtime reads. Not installed.
+# encoders, which write what the runtime reads. Not installed.
 add_library(loopfield_runtime_internal INTERFACE)
 target_include_directories(loopfield_runtime_internal INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)

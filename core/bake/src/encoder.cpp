@@ -3,6 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "codec/unit_encode.hpp"
 #include "field/field_impl.hpp"
 #include "loopfield/encoder.hpp"
 #include "loopfield/error.hpp"

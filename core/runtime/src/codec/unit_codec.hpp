@@ -1,4 +1,5 @@
-// Encoding and decoding of one unit (one brick x one frame group), every codec.
+// Decoding of one unit (one brick x one frame group), every codec, and the unit shapes and modes
+// the encoder (core/bake/src/codec/unit_encode.hpp) shares.
 #pragma once
 
 #include <cstddef>
@@ -41,16 +42,6 @@ struct OutLayout {
     bool in_place = false;
 };
 
-/// Encodes `in` (contiguous float32, order [t][z][y][x][component], the unit's extent)
-/// by `codec`, each component within `abs_bound` (ignored by raw and half). Appends the
-/// payload to `out` and returns its mode. A lossy codec may return `constant` when every
-/// value lies within the bound of one vector. The caller verifies by decoding.
-UnitMode encode_unit(Codec codec, const float* in, const UnitShape& shape, float abs_bound, int zstd_level,
-                     std::vector<std::uint8_t>& out);
-
-/// The exact fallback (and raw) payload of `in`.
-void encode_exact(const float* in, const UnitShape& shape, std::vector<std::uint8_t>& out);
-
 /// Decodes a payload into `out` (see OutLayout). `only_frame` >= 0 asks for that frame
 /// alone (other frames of `out` are left unspecified and may be written); -1 for all.
 /// Throws Error (naming `what`) on a payload inconsistent with the shape.
@@ -60,9 +51,7 @@ void decode_unit(Codec codec, UnitMode mode, const std::uint8_t* payload, std::s
 /// Largest payload any codec can produce for a unit of `shape` (for validating a table).
 std::size_t max_payload_bytes(const UnitShape& shape);
 
-// Codec entry points (one file each).
-void pred_encode(const float* in, const UnitShape& shape, float abs_bound, int zstd_level,
-                 std::vector<std::uint8_t>& out);
+// Codec decoders (one file each).
 /// Units of the frame_streams modes.
 void pred_decode(UnitMode mode, const std::uint8_t* payload, std::size_t size, const UnitShape& shape,
                  float abs_bound, float* out, const OutLayout& layout, int only_frame, const char* what);
@@ -70,8 +59,6 @@ void pred_decode(UnitMode mode, const std::uint8_t* payload, std::size_t size, c
 void pred_decode_single_stream(const std::uint8_t* payload, std::size_t size, const UnitShape& shape,
                                float abs_bound, float* out, const OutLayout& layout, int only_frame,
                                const char* what);
-void zfp_encode(bool four_d, const float* in, const UnitShape& shape, double accuracy,
-                std::vector<std::uint8_t>& out);
 void zfp_decode(bool four_d, const std::uint8_t* payload, std::size_t size, const UnitShape& shape, float* out,
                 const OutLayout& layout, int only_frame, const char* what);
 
