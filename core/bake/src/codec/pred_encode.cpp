@@ -274,8 +274,7 @@ std::size_t count_sequences(const std::uint8_t* p, std::size_t size) {
 /// always fewer sequences, so faster to decode. Kept: the stream of fewest bytes plus sequences,
 /// so each sequence has to save a byte. zstd's decoding time follows its sequences, and on busy
 /// frames its parse finds many short matches (chance repeats of small codes) that save less:
-/// there, literals alone decode 1.6x faster for 11 % more bytes. Against keeping the smallest
-/// stream, at 0.5 %: turbulent field 3.7 % larger, decode_frame 1.05 -> 0.83 ms; plume 1 % larger.
+/// there, literals alone decode much faster for a few more bytes (bench/field measures the trade).
 std::size_t compress_frame_stream(const std::vector<std::uint8_t>& raw, std::size_t coarse, bool split_parse,
                                   std::vector<std::uint8_t>& out) {
     const std::size_t start = out.size();
@@ -349,9 +348,8 @@ void pred_encode(const float* in, const UnitShape& shape, float abs_bound, int z
             const double cost_time = code_frame(v, s.pt.data(), s.recon.data(), s.details_try.data(), shape.nx,
                                                 shape.ny, shape.nz, abs_bound, s.with_time);
             // decode_frame reads every frame on the prediction path: each frame a time-predicted one
-            // adds to it must save a tenth of the frame's bits, or the frame is coded alone. On the
-            // turbulent field this drops frame 2's 16 % saving (it would need frames 0 and 4): 1.2 %
-            // larger, decode_frame 1.28 -> 1.05 ms at 0.5 %. The plume's savings are 30-99 %.
+            // adds to it must save a tenth of the frame's bits, or the frame is coded alone (a
+            // slightly larger asset for a faster one-frame decode).
             const std::uint64_t time_path = (std::uint64_t(1) << t) | path[to.lo[t]] | (to.hi[t] >= 0 ? path[to.hi[t]] : 0);
             const double added = double(std::bitset<64>(time_path).count() - 1);
             use_time = cost_time < cost_plain * (1.0 - time_saving_per_added_frame * added);
