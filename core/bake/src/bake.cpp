@@ -410,13 +410,17 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
     Frame out(voxels);
 
     // A cover group's voxels lie in runs along x: the unit of work, copied whole where the blocks agree.
+    // Runs are cut at max_run voxels, so that threads share a grid that is one group (every voxel
+    // on its own smooth phase) as evenly as one of many small groups.
     struct Run {
         std::size_t begin, end;
         std::uint32_t group;
     };
+    constexpr std::size_t max_run = 4096;
     std::vector<Run> runs;
     for (std::size_t v = 0; v < voxels; ++v) {
-        if (runs.empty() || runs.back().group != voxel_group[v]) runs.push_back({v, v, voxel_group[v]});
+        if (runs.empty() || runs.back().group != voxel_group[v] || runs.back().end - runs.back().begin == max_run)
+            runs.push_back({v, v, voxel_group[v]});
         runs.back().end = v + 1;
     }
     std::pair<float, float> phase_range{0.0f, 0.0f};  // the phase voxels' lowest and highest phase
