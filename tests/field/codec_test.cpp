@@ -1,5 +1,6 @@
 // Codecs: names, option validation, and the error bound met on every voxel and frame.
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include <gtest/gtest.h>
@@ -155,6 +156,26 @@ TEST(Codec, StreamingEncoderMeetsTheBound) {
     const auto field = enc.finish();
     EXPECT_LE(test::max_error(frames, field->decode_all()), 0.01 * test::max_speed(frames));
     EXPECT_EQ(field->frames_in_group(4), 1);
+}
+
+TEST(Codec, GroupsSpilledToAFileGiveTheSameAsset) {
+    // A group larger than max_group_bytes is read back from a temporary file one layer of bricks
+    // at a time: the asset must be byte for byte the one encoded from memory, for a grid whose
+    // last brick layer is partial and a K whose last group is short.
+    const Grid g = test::small_grid(9, 7, 10);
+    const std::vector<Frame> frames = synthetic::turbulent(g, 11);
+    for (const Codec codec : {Codec::pred, Codec::zfp4d, Codec::quant8, Codec::raw}) {
+        EncodeOptions o;
+        o.codec = codec;
+        o.brick = 4;
+        o.frames_per_group = 4;
+        o.threads = 2;
+        const auto in_memory = encode_field(g, 24.0, frames, o);
+        o.max_group_bytes = 1;
+        const auto spilled = encode_field(g, 24.0, frames, o);
+        ASSERT_EQ(in_memory->byte_size(), spilled->byte_size()) << codec_name(codec);
+        EXPECT_EQ(std::memcmp(in_memory->data(), spilled->data(), spilled->byte_size()), 0) << codec_name(codec);
+    }
 }
 
 TEST(Codec, QuietUnitsAreConstant) {

@@ -1,5 +1,10 @@
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
 
 #include <nlohmann/json.hpp>
 
@@ -41,6 +46,55 @@ void measure(const float* original, const float* decoded, std::size_t values, do
     }
 }
 
+/// A frame group too large for memory: its frames appended to a temporary file, read back
+/// a z-slab at a time (a slab of a frame is contiguous: x fastest, then y, then z). The file
+/// has no name once open where the system allows it (POSIX), else it is removed when closed.
+class GroupFile {
+public:
+    explicit GroupFile(std::size_t frame_voxels) : frame_voxels_(frame_voxels) {
+        std::random_device entropy;
+        path_ = std::filesystem::temp_directory_path() /
+                ("loopfield-encoder-" + std::to_string(entropy()) + std::to_string(entropy()) + ".tmp");
+        file_.open(path_, std::ios::in | std::ios::out | std::ios::binary | std::ios::trunc);
+        if (!file_) fail("cannot create");
+        std::error_code ec;
+        if (std::filesystem::remove(path_, ec)) path_.clear();
+    }
+    ~GroupFile() {
+        file_.close();
+        std::error_code ec;
+        if (!path_.empty()) std::filesystem::remove(path_, ec);
+    }
+    GroupFile(const GroupFile&) = delete;
+    GroupFile& operator=(const GroupFile&) = delete;
+
+    /// Frame `t` of the group (frames come in order, from 0 after each rewind()).
+    void write(int t, const Frame& frame) {
+        file_.seekp(std::streamoff(t) * std::streamoff(frame_bytes()));
+        file_.write(reinterpret_cast<const char*>(frame.data()), std::streamsize(frame_bytes()));
+        file_.flush();
+        if (!file_) fail("cannot write a frame to");
+    }
+    /// Voxels [first, first + count) of frame t into out.
+    void read(int t, std::size_t first, std::size_t count, glm::vec3* out) {
+        file_.seekg(std::streamoff(t) * std::streamoff(frame_bytes()) + std::streamoff(first * sizeof(glm::vec3)));
+        file_.read(reinterpret_cast<char*>(out), std::streamsize(count * sizeof(glm::vec3)));
+        if (!file_) fail("cannot read a frame back from");
+    }
+
+private:
+    std::size_t frame_bytes() const { return frame_voxels_ * sizeof(glm::vec3); }
+    [[noreturn]] void fail(const char* what) {
+        const int err = errno;
+        throw FileError("encoder: " + std::string(what) + " the temporary file of a frame group in " +
+                            std::filesystem::temp_directory_path().string() + ": " + std::strerror(err),
+                        err);
+    }
+    std::size_t frame_voxels_;
+    std::filesystem::path path_;
+    std::fstream file_;
+};
+
 }  // namespace
 
 struct FieldEncoder::Impl {
@@ -50,7 +104,9 @@ struct FieldEncoder::Impl {
     EncodeOptions options;
     std::string provenance;
     detail::UnitLayout layout;
-    std::vector<Frame> group;
+    std::vector<Frame> group;            // the group's frames in memory, or:
+    std::unique_ptr<GroupFile> spilled;  // in a file, when the group exceeds options.max_group_bytes
+    int group_frames_added = 0;
     int added = 0;
     double running_max_speed = 0.0;
     double known_max_speed = -1.0;  // >= 0 when the whole loop's maximum is known up front
@@ -59,11 +115,17 @@ struct FieldEncoder::Impl {
     double max_error = 0.0, sum_sq_error = 0.0;
     bool finished = false;
 
+    void add_to_group(const Frame& frame);
     void encode_group();
-    EncodedUnit encode_unit(std::size_t brick, int group_index, double vector_bound) const;
+    /// Encodes bricks [first, last), reading frame t's voxel (x, y, z) at frames[t][index(x, y, z - z0)].
+    void encode_bricks(std::size_t first, std::size_t last, int group_index, double vector_bound,
+                       const std::vector<const glm::vec3*>& frames, int z0, std::vector<EncodedUnit>& encoded) const;
+    EncodedUnit encode_unit(std::size_t brick, int group_index, double vector_bound,
+                            const std::vector<const glm::vec3*>& frames, int z0) const;
 };
 
-EncodedUnit FieldEncoder::Impl::encode_unit(std::size_t brick, int group_index, double vector_bound) const {
+EncodedUnit FieldEncoder::Impl::encode_unit(std::size_t brick, int group_index, double vector_bound,
+                                            const std::vector<const glm::vec3*>& frames, int z0) const {
     const detail::UnitShape shape = layout.shape(brick, group_index);
     const glm::ivec3 origin = layout.brick_coords(brick) * layout.brick;
     thread_local std::vector<float> in, decoded;
@@ -73,7 +135,7 @@ EncodedUnit FieldEncoder::Impl::encode_unit(std::size_t brick, int group_index, 
     for (int t = 0; t < shape.nt; ++t)
         for (int z = 0; z < shape.nz; ++z)
             for (int y = 0; y < shape.ny; ++y) {
-                const glm::vec3* row = &group[std::size_t(t)][grid.index(origin.x, origin.y + y, origin.z + z)];
+                const glm::vec3* row = frames[std::size_t(t)] + grid.index(origin.x, origin.y + y, origin.z + z - z0);
                 std::copy(&row[0].x, &row[0].x + 3 * std::size_t(shape.nx), dst);
                 dst += 3 * std::size_t(shape.nx);
             }
@@ -102,14 +164,52 @@ EncodedUnit FieldEncoder::Impl::encode_unit(std::size_t brick, int group_index, 
     return r;
 }
 
+void FieldEncoder::Impl::add_to_group(const Frame& frame) {
+    const std::size_t group_bytes = std::size_t(options.frames_per_group) * grid.voxel_count() * sizeof(glm::vec3);
+    if (options.max_group_bytes > 0 && group_bytes > options.max_group_bytes) {
+        if (!spilled) spilled = std::make_unique<GroupFile>(grid.voxel_count());
+        spilled->write(group_frames_added, frame);
+    } else {
+        group.push_back(frame);
+    }
+    ++group_frames_added;
+}
+
+void FieldEncoder::Impl::encode_bricks(std::size_t first, std::size_t last, int group_index, double vector_bound,
+                                       const std::vector<const glm::vec3*>& frames, int z0,
+                                       std::vector<EncodedUnit>& encoded) const {
+    detail::parallel_for_each(last - first, detail::resolve_threads(options.threads), [&](std::size_t i) {
+        encoded[first + i] = encode_unit(first + i, group_index, vector_bound, frames, z0);
+    });
+}
+
 void FieldEncoder::Impl::encode_group() {
     const int group_index = int(units.size() / layout.brick_count());
     const double reference = known_max_speed >= 0.0 ? known_max_speed : running_max_speed;
     const double vector_bound = codec_is_lossy(options.codec) ? options.tolerance * reference : 0.0;
     std::vector<EncodedUnit> encoded(layout.brick_count());
-    detail::parallel_for_each(encoded.size(), detail::resolve_threads(options.threads), [&](std::size_t b) {
-        encoded[b] = encode_unit(b, group_index, vector_bound);
-    });
+    if (!spilled) {
+        std::vector<const glm::vec3*> frames;
+        for (const Frame& f : group) frames.push_back(f.data());
+        encode_bricks(0, encoded.size(), group_index, vector_bound, frames, 0, encoded);
+    } else {
+        // One layer of bricks (brick indices are x fastest, then y, then z) at a time, from a slab
+        // of `brick` voxel layers of each frame.
+        const std::size_t layer_bricks = std::size_t(layout.bricks.x) * std::size_t(layout.bricks.y);
+        const std::size_t plane = std::size_t(grid.dims.x) * std::size_t(grid.dims.y);
+        std::vector<Frame> slabs(static_cast<std::size_t>(group_frames_added));
+        std::vector<const glm::vec3*> frames(slabs.size());
+        for (int bz = 0; bz < layout.bricks.z; ++bz) {
+            const int z0 = bz * layout.brick, z1 = std::min(grid.dims.z, z0 + layout.brick);
+            for (std::size_t t = 0; t < slabs.size(); ++t) {
+                slabs[t].resize(plane * std::size_t(z1 - z0));
+                spilled->read(int(t), plane * std::size_t(z0), slabs[t].size(), slabs[t].data());
+                frames[t] = slabs[t].data();
+            }
+            encode_bricks(std::size_t(bz) * layer_bricks, std::size_t(bz + 1) * layer_bricks, group_index,
+                          vector_bound, frames, z0, encoded);
+        }
+    }
     for (const EncodedUnit& e : encoded) {
         if (payload.size() + e.bytes.size() < payload.size()) throw Error("encoder: payload size overflows");
         detail::UnitEntry entry;
@@ -124,6 +224,7 @@ void FieldEncoder::Impl::encode_group() {
         sum_sq_error += e.sum_sq_error;
     }
     group.clear();
+    group_frames_added = 0;
 }
 
 FieldEncoder::FieldEncoder(const Grid& grid, int frame_count, double fps, const EncodeOptions& options,
@@ -156,11 +257,11 @@ void FieldEncoder::add_frame(const Frame& frame) {
     validate_frame(m.grid, frame, "encoder: frame " + std::to_string(m.added));
     for (const glm::vec3& v : frame)
         m.running_max_speed = std::max(m.running_max_speed, std::sqrt(double(v.x) * v.x + double(v.y) * v.y + double(v.z) * v.z));
-    m.group.push_back(frame);
+    m.add_to_group(frame);
     ++m.added;
     const int group_index = int(m.units.size() / m.layout.brick_count());
     const int group_frames = std::min(m.options.frames_per_group, m.frame_count - group_index * m.options.frames_per_group);
-    if (int(m.group.size()) == group_frames) m.encode_group();
+    if (m.group_frames_added == group_frames) m.encode_group();
 }
 
 void FieldEncoder::add_frame(const glm::vec3* voxels, std::size_t voxel_count) {

@@ -61,6 +61,11 @@ struct EncodeOptions {
     int threads = 0;
     /// zstd level of the entropy stage (pred), in [1, 19].
     int zstd_level = 15;
+    /// The encoder holds a frame group's dense frames (frames_per_group x voxels x 12 bytes) in
+    /// memory up to this size; a larger group (8 frames of 256^3 voxels are 1.6 GB) goes to an
+    /// unnamed temporary file and is read back one layer of bricks at a time, so memory stays
+    /// near one layer's frames. The asset is the same either way. 0 = always in memory.
+    std::size_t max_group_bytes = std::size_t(512) << 20;
 
     /// Throws Error naming the bad field and value (tolerance <= 0, NaN or >= 1 for a
     /// lossy codec, a brick or group size out of range, negative threads, ...).
