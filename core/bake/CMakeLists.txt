@@ -5,6 +5,7 @@ loopfield_add_library(bake SOURCES
   src/codec/pred_encode.cpp
   src/codec/unit_encode.cpp
   src/codec/zfp_encode.cpp
+  src/coverage.cpp
   src/encoder.cpp
   src/flowline.cpp
   src/metrics.cpp

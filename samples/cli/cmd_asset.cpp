@@ -141,11 +141,13 @@ void run_decode(const DecodeArgs& a) {
         throw UsageError("decode: --out " + a.out + " must end in .npy (export writes the other formats)");
     const auto f = Field::open(a.path);
     // Frame by frame into the file: memory is one frame, whatever K.
+    Progress progress("decode");
     io::write_npy_frames(a.out, f->grid(), f->frame_count(), [&](const std::function<void(const Frame&)>& add) {
         Frame frame(f->grid().voxel_count());
         for (int k = 0; k < f->frame_count(); ++k) {
             f->decode_frame(k, &frame[0].x, a.threads);
             add(frame);
+            progress.update(k + 1, f->frame_count());
         }
     });
     std::printf("wrote   %s (%d frames, %s)\n", a.out.c_str(), f->frame_count(), describe(f->grid()).c_str());
@@ -157,6 +159,7 @@ void add_decode_command(CLI::App& app) {
     cmd->add_option("LOOP", args->path, "The asset (.lfld)")->required();
     cmd->add_option("--out", args->out, "Output .npy, shape (K, nz, ny, nx, 3) float32")->required();
     cmd->add_option("--threads", args->threads, "Decoding threads (0: all cores)")->capture_default_str();
+    add_quiet_flag(*cmd);
     cmd->callback([args] { run_decode(*args); });
 }
 

@@ -8,6 +8,7 @@
 #include "input.hpp"
 #include "loopfield/bake.hpp"
 #include "loopfield/choose.hpp"
+#include "loopfield/coverage.hpp"
 #include "loopfield/error.hpp"
 #include "loopfield/io/frame_files.hpp"
 #include "loopfield/io/gltf.hpp"
@@ -15,6 +16,8 @@
 #include "loopfield/metrics.hpp"
 #include "loopfield/pipeline.hpp"
 #include "metrics_table.hpp"
+#include "plan_report.hpp"
+#include "points.hpp"
 
 namespace loopfield::cli {
 namespace {
@@ -22,15 +25,7 @@ namespace {
 // "x,y,z x,y,z ..." in world coordinates.
 FlowLine parse_flowline(const std::string& text) {
     FlowLine line;
-    std::istringstream points(text);
-    for (std::string point; points >> point;) {
-        glm::dvec3 p;
-        char c1 = 0, c2 = 0;
-        std::istringstream s(point);
-        if (!(s >> p.x >> c1 >> p.y >> c2 >> p.z) || c1 != ',' || c2 != ',' || !s.eof())
-            throw UsageError("--flowline: point '" + point + "' is not x,y,z");
-        line.points.push_back(p);
-    }
+    line.points = parse_points("--flowline", text);
     return line;
 }
 
@@ -98,6 +93,8 @@ struct BakeArgs {
     std::string flowline_node;
     std::string codec;
     double tolerance = 0.0;
+    bool dry_run = false;
+    bool json = false;
     const CLI::Option* tolerance_option = nullptr;  // tells a given --tolerance from none
     const CLI::Option* block_size_option = nullptr;
     BakeOptions options;
@@ -140,6 +137,8 @@ BakeOptions parse_options(const BakeArgs& a) {
 }
 
 void run_bake(const BakeArgs& a) {
+    if (a.out.empty() && !a.dry_run) throw UsageError("bake: --out is required (or --dry-run to see the plan)");
+    if (a.json && !a.dry_run) throw UsageError("bake: --json applies to --dry-run");
     BakeOptions options = parse_options(a);
     if (options.schedule.kind != ScheduleKind::staggered && (!a.flowline.empty() || !a.flowline_file.empty()))
         throw UsageError("bake: --flowline and --flowline-file apply to the staggered schedule, not --schedule " +
@@ -155,8 +154,8 @@ void run_bake(const BakeArgs& a) {
                                                        : io::read_gltf_flowline(a.flowline_file, a.flowline_node);
     }
     const std::string out_format = io::lower_extension(a.out);
-    const bool to_asset = out_format == "lfld";
-    if (!to_asset && out_format != "npy")
+    const bool to_asset = out_format == "lfld" || (a.out.empty() && (!a.codec.empty() || a.tolerance_given()));
+    if (!a.out.empty() && !to_asset && out_format != "npy")
         throw UsageError("bake: --out " + a.out + " must end in .lfld (compressed asset) or .npy (dense frames)");
     if (!to_asset && (!a.codec.empty() || a.tolerance_given()))
         throw UsageError("bake: --codec and --tolerance apply to .lfld output, not " + a.out);
@@ -167,16 +166,53 @@ void run_bake(const BakeArgs& a) {
         options.auto_flowline = true;
         if (a.block_size_option->count() == 0) options.block_size = 0;  // picked to cover the flow
     }
-    std::printf("input   %s: %d frames, %s\n", a.input.path.c_str(), source->frame_count(),
-                describe(source->grid()).c_str());
+    // With --json, stdout holds the JSON alone.
+    auto say = [&a](const char* tag, const std::string& line) {
+        if (!a.json) std::printf("%-7s %s\n", tag, line.c_str());
+    };
+    say("input", a.input.path + ": " + std::to_string(source->frame_count()) + " frames, " + describe(source->grid()));
     Choice chosen;
     auto analysis = std::make_unique<Progress>("analyse");
     const BakeControl analyse{[&](int done, int total) { analysis->update(done, total); }, nullptr};
     const BakePlan plan = plan_bake(*source, options, analyse, &chosen);
     analysis.reset();
-    std::istringstream choices(chosen.summary());
-    for (std::string line; std::getline(choices, line);) std::printf("chose   %s\n", line.c_str());
-    std::printf("plan    %s\n", plan.summary().c_str());
+    std::vector<std::string> choices;
+    std::istringstream choice_lines(chosen.summary());
+    for (std::string line; std::getline(choice_lines, line);) {
+        say("chose", line);
+        choices.push_back(line);
+    }
+    say("plan", plan.summary());
+    if (source->frame_count() < plan.required_frames()) {
+        if (a.dry_run)
+            throw Error("bake --dry-run: the plan needs " + std::to_string(plan.required_frames()) +
+                        " input frames (start " + std::to_string(plan.schedule().options().start) + " + span " +
+                        std::to_string(plan.schedule().span()) + "), " + a.input.path + " has " +
+                        std::to_string(source->frame_count()));
+    } else {
+        // What the blocks cover, and the warnings every front end gives (bake() then refuses a short input).
+        auto reading = std::make_unique<Progress>("coverage");
+        const BakeControl coverage_control{[&](int done, int total) { reading->update(done, total); }, nullptr};
+        const BakeCoverage coverage = measure_coverage(*source, plan, {}, coverage_control);
+        reading.reset();
+        if (plan.schedule().options().kind == ScheduleKind::staggered && !a.dry_run) say("cover", coverage_line(coverage));
+        for (const std::string& w : coverage.warnings) std::fprintf(stderr, "loopfield: warning: %s\n", w.c_str());
+        if (a.dry_run) {
+            DryRun d;
+            d.input_path = a.input.path;
+            d.input_frames = source->frame_count();
+            d.out_path = a.out;
+            d.encode = to_asset ? &encode : nullptr;
+            d.choices = choices;
+            d.plan = &plan;
+            d.coverage = coverage;
+            d.memory = estimate_bake_memory(plan, to_asset ? encode.frames_per_group : 0);
+            d.time = estimate_bake_time(*source, plan, d.memory, d.encode);
+            if (a.json) std::printf("%s\n", dry_run_json(d).dump(2).c_str());
+            else print_dry_run(d);
+            return;
+        }
+    }
 
     auto progress = std::make_unique<Progress>("bake");
     const BakeControl control{[&](int done, int total) { progress->update(done, total); }, nullptr};
@@ -200,8 +236,18 @@ void run_bake(const BakeArgs& a) {
 void add_bake_command(CLI::App& app) {
     auto args = std::make_shared<BakeArgs>();
     CLI::App* cmd = app.add_subcommand("bake", "Bake a seamlessly looping field from input frames");
+    cmd->footer("Examples:\n"
+                "  loopfield bake cache/ --flowline auto --loop 60 --dry-run\n"
+                "  loopfield bake frames.npy --voxel-size 0.1 --out loop.lfld --loop 60 --blocks 50 --block-size 16 \\\n"
+                "      --flowline \"2.5,2.5,0.5 2.5,2.5,9.5\"\n"
+                "Warns (stderr) when the blocks cover less than 50 % of the flow's kinetic energy or more than a "
+                "quarter of them sit at the grid's edge.");
     add_input_options(*cmd, args->input);
-    cmd->add_option("--out", args->out, "Output: .lfld (compressed asset) or .npy (dense frames)")->required();
+    cmd->add_option("--out", args->out, "Output: .lfld (compressed asset) or .npy (dense frames); required unless --dry-run");
+    cmd->add_flag("--dry-run", args->dry_run,
+                  "Print the plan (frames, blocks and their coverage, memory, a measured time estimate) and write nothing");
+    cmd->add_flag("--json", args->json, "With --dry-run: print the plan as one JSON object (docs/cli.md)");
+    add_quiet_flag(*cmd);
     cmd->add_option("--codec", args->codec, "Asset codec: raw, half, quant8, quant16, zfp3d, zfp4d, pred (default pred)");
     args->tolerance_option = cmd->add_option("--tolerance", args->tolerance,
                     "Largest error, relative to the top speed, of a lossy codec (default 0.005)");

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include <glm/geometric.hpp>
@@ -22,7 +23,7 @@
 #include "loopfield/pipeline.hpp"
 #include "loopfield/plume.hpp"
 #include "metrics_table.hpp"
-#include "plot.hpp"
+#include "preview.hpp"
 
 namespace loopfield::cli {
 namespace {
@@ -39,6 +40,7 @@ struct DemoArgs {
     int blocks = 50;
     int threads = 0;
     bool no_cache = false;
+    int particles = 2000;
 };
 
 // The demo's input window: the quasi-stationary frames a staggered loop reads, with the simulation's
@@ -209,11 +211,13 @@ void run_demo(const DemoArgs& a) {
     std::vector<std::string> written = {(fs::path(a.out) / "input.npy").string()};
     EncodeOptions encode;
     encode.threads = a.threads;
+    std::map<std::string, std::shared_ptr<const Field>> fields;
     for (const Loop& l : loops) {
         const fs::path base = fs::path(a.out) / l.name;
         io::write_npy(base.string() + ".npy", l.looped);
         const auto field = encode_field(grid, l.looped.fps, l.looped.frames, encode, l.provenance);
         field->save(base.string() + ".lfld");
+        fields[l.name] = field;
         std::printf("asset     %-9s %s, %.1fx smaller than float32, max error %.2f%% of the top speed\n", l.name,
                     codec_name(field->codec()), field->compression_ratio(), 100.0 * field->max_rel_error());
         report["loops"][l.name]["asset_ratio"] = field->compression_ratio();
@@ -221,27 +225,22 @@ void run_demo(const DemoArgs& a) {
         written.push_back(base.string() + ".lfld");
     }
 
-    // The picture: per-frame jump RMS over two periods, in units of the input's median step.
-    const double unit = input_metrics.input_step_rms_median;
-    std::vector<PlotSeries> series;
-    for (const Loop& l : loops) {
-        std::vector<double> steps = step_rms(grid, frame_pointers(l.looped), true);
-        PlotSeries s{l.name, {}, l.rgb};
-        for (int t = 0; t < 2 * K; ++t) s.values.push_back(steps[std::size_t(t % K)] / unit);
-        series.push_back(std::move(s));
-    }
-    PlotSeries in{"input", {}, {90, 90, 90}};
-    for (double v : step_rms(grid, window, false)) in.values.push_back(v / unit);
-    in.values.resize(std::min<std::size_t>(in.values.size(), std::size_t(2 * K)));
-    series.insert(series.begin(), std::move(in));
-    PlotOptions po;
-    po.title = "Jump between consecutive frames, two loop periods (K = " + std::to_string(K) + ")";
-    po.x_label = "output frame t (step t -> t+1)";
-    po.y_label = "RMS |out(t+1) - out(t)| / input median";
-    po.x_markers = {double(K - 1), double(2 * K - 1)};
-    const std::string plot = (fs::path(a.out) / "jumps.png").string();
-    write_line_plot(plot, series, po);
-    written.push_back(plot);
+    // The pictures: per-frame jump RMS over two periods, in units of the input's median step; the
+    // staggered loop's slice, loop and particles (and the simple loop's, whose seam shows).
+    std::vector<JumpSeries> jumps;
+    for (const Loop& l : loops) jumps.push_back({l.name, step_rms(grid, frame_pointers(l.looped), true), l.rgb});
+    const JumpSeries input_jumps{"input", step_rms(grid, window, false), {90, 90, 90}};
+    std::vector<PreviewFile> pictures = {write_jump_plot((fs::path(a.out) / "jumps.png").string(), jumps, &input_jumps,
+                                                         K, input_metrics.input_step_rms_median, "input median")};
+    PreviewOptions preview;
+    preview.threads = a.threads;
+    preview.particles = a.particles;
+    for (PreviewFile& f : write_field_previews(fields.at("staggered"), a.out, preview)) pictures.push_back(std::move(f));
+    preview.prefix = "simple-";
+    preview.slice_png = false;
+    preview.particles = 0;
+    for (PreviewFile& f : write_field_previews(fields.at("simple"), a.out, preview)) pictures.push_back(std::move(f));
+    for (const PreviewFile& f : pictures) written.push_back(f.path);
 
     const std::string metrics_path = (fs::path(a.out) / "metrics.json").string();
     write_file_atomically(metrics_path, [&](std::ostream& out) { out << report.dump(2) << "\n"; });
@@ -266,6 +265,9 @@ void add_demo_command(CLI::App& app) {
     cmd->add_option("--blocks", args->blocks, "Blocks n along the flow line")->capture_default_str();
     cmd->add_option("--threads", args->threads, "Worker threads (0: all cores)")->capture_default_str();
     cmd->add_flag("--no-cache", args->no_cache, "Simulate again even if a cached run matches");
+    cmd->add_option("--particles", args->particles, "particles.gif: particles advected through the staggered loop")
+        ->capture_default_str();
+    add_quiet_flag(*cmd);
     cmd->callback([args] { run_demo(*args); });
 }
 

@@ -274,6 +274,7 @@ void add_export_command(CLI::App& app) {
         ->capture_default_str();
     cmd->add_option("--atlas-tiles-x", a->atlas_tiles_x, "EXR atlas tiles per row (default: a near-square atlas)")
         ->check(CLI::PositiveNumber);
+    add_quiet_flag(*cmd);
     cmd->add_flag("--glb", a->binary_gltf, "glTF: write binary .glb instead of .gltf");
     cmd->add_option("--streamlines", a->streamlines, "glTF: streamlines traced from seeds along the flow line")
         ->check(CLI::NonNegativeNumber)

@@ -36,7 +36,8 @@ struct RegisteredCommand {
 };
 std::vector<RegisteredCommand>& registered_commands();
 
-/// Progress on stderr when it is a terminal ("bake  37/60 ..."), silent otherwise.
+/// Progress on stderr: on a terminal a bar redrawn in place ("bake  [====  ] 37/60 4.1/s 6 s left"),
+/// otherwise plain lines, one every 5 seconds and one when done. Silent with --quiet.
 class Progress {
 public:
     explicit Progress(std::string label);
@@ -46,7 +47,16 @@ public:
 private:
     std::string label_;
     bool tty_;
+    bool quiet_;
     bool shown_ = false;
+    bool finished_ = false;
+    double start_ = 0.0;       // seconds, steady clock
+    double last_line_ = 0.0;   // when the last plain line was printed
 };
+
+/// Adds --quiet (no progress lines) to a long-running command.
+void add_quiet_flag(CLI::App& command);
+/// Whether --quiet was given.
+bool quiet();
 
 }  // namespace loopfield::cli

@@ -26,15 +26,18 @@ void print_report(const std::string& report) {
 
 }  // namespace
 
-void add_input_options(CLI::App& cmd, InputOptions& o) {
+void add_input_options(CLI::App& cmd, InputOptions& o, const std::string& path_option) {
     std::vector<std::string> formats = {"npy", "exr", "vf", "fga"};
 #ifdef LOOPFIELD_HAVE_OPENVDB
     formats.push_back("vdb");
 #endif
-    cmd.add_option("INPUT", o.path,
-                   "Input frames: .npy (frames, nz, ny, nx, 3) float32; EXR slice atlases, Unity .vf or Unreal .fga "
-                   "as one file, a pattern (frame.%04d.exr, frame.####.exr) or a directory of numbered files")
-        ->required();
+    const std::string frames =
+        ".npy (frames, nz, ny, nx, 3) float32; EXR slice atlases, Unity .vf or Unreal .fga as one file, a pattern "
+        "(frame.%04d.exr, frame.####.exr) or a directory of numbered files";
+    if (path_option.empty())
+        cmd.add_option("INPUT", o.path, "Input frames: " + frames)->required();
+    else
+        cmd.add_option(path_option, o.path, "Input frames (the options below describe them): " + frames);
     cmd.add_option("--input-format", o.read.format, "Input format, if not given by the extension")
         ->check(CLI::IsMember(formats));
     cmd.add_option("--voxel-size", o.read.placement.voxel_size,

@@ -1,5 +1,7 @@
 // loopfield — the command-line bake tool.
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <unistd.h>
@@ -19,20 +21,64 @@ CommandRegistrar::CommandRegistrar(const char* name, CommandFactory add) {
     registered_commands().push_back({name, add});
 }
 
-Progress::Progress(std::string label) : label_(std::move(label)), tty_(isatty(STDERR_FILENO) != 0) {}
+namespace {
+bool quiet_flag = false;
+
+double now_seconds() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// "12 s", "3 min 5 s".
+std::string duration_text(double seconds) {
+    char buf[48];
+    if (seconds < 60) std::snprintf(buf, sizeof buf, "%.0f s", std::max(0.0, seconds));
+    else std::snprintf(buf, sizeof buf, "%d min %d s", int(seconds / 60), int(std::fmod(seconds, 60.0)));
+    return buf;
+}
+}  // namespace
+
+void add_quiet_flag(CLI::App& command) {
+    command.add_flag("--quiet,-q", quiet_flag, "Print no progress lines (results, warnings and errors still)");
+}
+
+bool quiet() { return quiet_flag; }
+
+Progress::Progress(std::string label)
+    : label_(std::move(label)), tty_(isatty(STDERR_FILENO) != 0), quiet_(quiet_flag), start_(now_seconds()),
+      last_line_(start_) {}
 
 Progress::~Progress() {
-    if (shown_) std::fputc('\n', stderr);
+    if (shown_ && tty_) std::fputc('\n', stderr);
 }
 
 void Progress::update(int done, int total, const std::string& detail) {
-    if (!tty_) return;
-    const int width = 30;
-    const int filled = total > 0 ? std::clamp(done * width / total, 0, width) : 0;
-    std::fprintf(stderr, "\r%-10s [%.*s%*s] %d/%d %s\x1b[K", label_.c_str(), filled, "==============================",
-                 width - filled, "", done, total, detail.c_str());
-    std::fflush(stderr);
-    shown_ = true;
+    if (quiet_) return;
+    const double now = now_seconds(), elapsed = now - start_;
+    const double rate = elapsed > 0 ? done / elapsed : 0.0;
+    const bool last = done >= total;
+    std::string timing;
+    char buf[96];
+    if (last) {
+        std::snprintf(buf, sizeof buf, "in %.1f s", elapsed);
+        timing = buf;
+    } else if (rate > 0) {
+        std::snprintf(buf, sizeof buf, "%.3g/s, %s left", rate, duration_text((total - done) / rate).c_str());
+        timing = buf;
+    }
+    if (tty_) {
+        const int width = 30;
+        const int filled = total > 0 ? std::clamp(done * width / total, 0, width) : 0;
+        std::fprintf(stderr, "\r%-10s [%.*s%*s] %d/%d %s %s\x1b[K", label_.c_str(), filled,
+                     "==============================", width - filled, "", done, total, timing.c_str(), detail.c_str());
+        std::fflush(stderr);
+        shown_ = true;
+    } else if ((last && !finished_) || (!last && now - last_line_ >= 5.0)) {
+        std::fprintf(stderr, "%-10s %d/%d, %s%s%s\n", label_.c_str(), done, total, timing.c_str(),
+                     detail.empty() ? "" : ", ", detail.c_str());
+        last_line_ = now;
+        shown_ = true;
+    }
+    finished_ = last;
 }
 
 }  // namespace loopfield::cli

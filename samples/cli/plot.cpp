@@ -1,68 +1,16 @@
 #include "plot.hpp"
 
+#include "canvas.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 
-#include <stb_easy_font.h>
-#include <stb_image_write.h>
-
-#include "loopfield/atomic_file.hpp"
 #include "loopfield/error.hpp"
 
 namespace loopfield::cli {
 namespace {
-
-using Rgb = std::array<unsigned char, 3>;
-
-class Canvas {
-public:
-    Canvas(int w, int h) : w_(w), h_(h), pixels_(std::size_t(w) * std::size_t(h) * 3, 255) {}
-
-    void blend(int x, int y, const Rgb& c, double alpha) {
-        if (x < 0 || y < 0 || x >= w_ || y >= h_) return;
-        unsigned char* p = &pixels_[(std::size_t(y) * std::size_t(w_) + std::size_t(x)) * 3];
-        for (int k = 0; k < 3; ++k) p[k] = static_cast<unsigned char>(std::lround(p[k] + alpha * (c[std::size_t(k)] - p[k])));
-    }
-    void rect(int x0, int y0, int x1, int y1, const Rgb& c) {
-        for (int y = y0; y < y1; ++y)
-            for (int x = x0; x < x1; ++x) blend(x, y, c, 1.0);
-    }
-    // An anti-aliased line `width` pixels wide: coverage from the distance to the segment.
-    void line(double x0, double y0, double x1, double y1, const Rgb& c, double width) {
-        const int xa = int(std::floor(std::min(x0, x1) - width)), xb = int(std::ceil(std::max(x0, x1) + width));
-        const int ya = int(std::floor(std::min(y0, y1) - width)), yb = int(std::ceil(std::max(y0, y1) + width));
-        const double dx = x1 - x0, dy = y1 - y0, len2 = dx * dx + dy * dy;
-        for (int y = ya; y <= yb; ++y)
-            for (int x = xa; x <= xb; ++x) {
-                const double t = len2 > 0 ? std::clamp(((x - x0) * dx + (y - y0) * dy) / len2, 0.0, 1.0) : 0.0;
-                const double d = std::hypot(x - (x0 + t * dx), y - (y0 + t * dy));
-                const double coverage = std::clamp(width / 2 + 0.5 - d, 0.0, 1.0);
-                if (coverage > 0) blend(x, y, c, coverage);
-            }
-    }
-    // stb_easy_font emits axis-aligned quads; `scale` enlarges its 7-pixel-high glyphs.
-    void text(double x, double y, const std::string& s, const Rgb& c, double scale = 2.0) {
-        std::vector<float> quads(std::max<std::size_t>(s.size(), 1) * 270 * 4);  // 16 bytes a vertex
-        std::string copy = s;
-        const int n = stb_easy_font_print(0, 0, copy.data(), nullptr, quads.data(), int(quads.size() * sizeof(float)));
-        for (int q = 0; q < n; ++q) {
-            const float* v = &quads[std::size_t(q) * 16];  // 4 vertices of (x, y, z, rgba)
-            rect(int(std::lround(x + v[0] * scale)), int(std::lround(y + v[1] * scale)),
-                 int(std::lround(x + v[8] * scale)), int(std::lround(y + v[9] * scale)), c);
-        }
-    }
-    static double text_width(const std::string& s, double scale = 2.0) {
-        std::string copy = s;
-        return stb_easy_font_width(copy.data()) * scale;
-    }
-    const unsigned char* data() const { return pixels_.data(); }
-
-private:
-    int w_, h_;
-    std::vector<unsigned char> pixels_;
-};
 
 // A "nice" tick step near range / 5: 1, 2 or 5 times a power of ten.
 double tick_step(double range) {
@@ -135,13 +83,7 @@ void write_line_plot(const std::string& path, const std::vector<PlotSeries>& ser
         ly += 22;
     }
 
-    int rc = 0;
-    write_file_atomically(path, [&](std::ostream& out) {
-        rc = stbi_write_png_to_func(
-            [](void* ctx, void* data, int size) { static_cast<std::ostream*>(ctx)->write(static_cast<char*>(data), size); },
-            &out, o.width, o.height, 3, c.data(), o.width * 3);
-        if (!rc) throw Error(path + ": PNG encoding failed");
-    });
+    write_png(path, c);
 }
 
 }  // namespace loopfield::cli

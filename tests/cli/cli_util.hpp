@@ -22,3 +22,20 @@ inline int run_cli(const std::string& args, std::string* log = nullptr) {
     }
     return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
+
+inline std::string read_text(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+// Runs `loopfield ARGS` with stdout and stderr apart (for --json output), returns its exit code.
+inline int run_cli_split(const std::string& args, std::string* out, std::string* err) {
+    const std::string base = test_tmp("cli-" + std::to_string(std::hash<std::string>{}(args)));
+    const int rc = std::system(
+        (std::string(LOOPFIELD_CLI) + " " + args + " > " + base + ".out 2> " + base + ".err").c_str());
+    if (out) *out = read_text(base + ".out");
+    if (err) *err = read_text(base + ".err");
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}

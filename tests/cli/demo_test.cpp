@@ -23,7 +23,8 @@ TEST(Demo, SmallPlumeStaggeredLoopIsFarSmootherThanSimple) {
     ASSERT_EQ(0, run_cli(args, &log)) << log;
 
     for (const char* f : {"input.npy", "simple.npy", "crossfade.npy", "staggered.npy", "simple.lfld", "crossfade.lfld",
-                          "staggered.lfld", "jumps.png", "metrics.json"})
+                          "staggered.lfld", "jumps.png", "metrics.json", "slice.png", "loop.gif", "particles.gif",
+                          "simple-loop.gif"})
         EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f << "\n" << log;
     std::ifstream png(dir + "/jumps.png", std::ios::binary);
     char sig[8] = {};

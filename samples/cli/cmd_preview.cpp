@@ -1,0 +1,108 @@
+// `loopfield preview LOOP.lfld --out DIR [--input INPUT]`: the pictures of a baked loop.
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "commands.hpp"
+#include "input.hpp"
+#include "loopfield/error.hpp"
+#include "loopfield/field.hpp"
+#include "loopfield/io/frame_files.hpp"
+#include "loopfield/provenance.hpp"
+#include "preview.hpp"
+
+namespace loopfield::cli {
+namespace {
+
+struct PreviewArgs {
+    std::string asset;
+    std::string out;
+    InputOptions input;  // --input and the options describing it
+    std::string axis = "y";
+    PreviewOptions options;
+};
+
+double median(std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+void run_preview(PreviewArgs a) {
+    if (io::lower_extension(a.asset) != "lfld") throw UsageError("preview: " + a.asset + " is not an .lfld asset");
+    a.options.axis = a.axis == "x" ? 0 : a.axis == "y" ? 1 : 2;
+    const std::shared_ptr<const Field> field = Field::open(a.asset);
+    std::error_code ec;
+    std::filesystem::create_directories(a.out, ec);
+    if (!std::filesystem::is_directory(a.out)) throw Error(a.out + ": cannot create the output directory");
+    const int K = field->frame_count();
+    std::printf("loop    %s: K = %d frames at %g fps, %s\n", a.asset.c_str(), K, field->fps(), describe(field->grid()).c_str());
+
+    // The jump plot: the loop's steps, and the input's over the frames the bake read, when given.
+    std::vector<PreviewFile> files;
+    const std::vector<double> loop_steps = field_steps(*field, a.options.threads);
+    // The plot's legend holds about 14 characters.
+    std::string name = std::filesystem::path(a.asset).filename().string();
+    if (name.size() > 14) name = name.substr(0, 12) + "..";
+    std::vector<JumpSeries> loops = {{name, loop_steps, {31, 119, 180}}};
+    const std::string plot = (std::filesystem::path(a.out) / (a.options.prefix + "jumps.png")).string();
+    if (a.input.path.empty()) {
+        files.push_back(write_jump_plot(plot, loops, nullptr, K, median(loop_steps), "the loop's median"));
+    } else {
+        const std::unique_ptr<FrameSource> input = open_input(a.input);
+        if (input->grid().dims != field->grid().dims)
+            throw Error("preview: " + a.input.path + " (" + describe(input->grid()) + ") has a different grid than " +
+                        a.asset + " (" + describe(field->grid()) + ")");
+        const Provenance p = parse_provenance(field->provenance_json(), a.asset);
+        const int start = p.start, read_end = p.required_frames > p.start ? p.required_frames : p.start + K;
+        const int available = input->frame_count() - start;
+        if (available < 2)
+            throw Error("preview: " + a.asset + " was baked from frame " + std::to_string(start) + " on; " +
+                        a.input.path + " has " + std::to_string(input->frame_count()) + " frames");
+        const int count = std::min(available, std::max(read_end - start, 2 * K + 1));
+        const std::vector<double> steps = source_steps(*input, start, count);
+        // The unit: the input's median step over the frames the bake read, as metrics' seam ratio.
+        const std::vector<double> read(steps.begin(), steps.begin() + std::min<std::ptrdiff_t>(
+                                                                           std::ptrdiff_t(steps.size()), std::max(1, read_end - start - 1)));
+        const JumpSeries in{start ? "input from " + std::to_string(start) : "input", steps, {90, 90, 90}};
+        files.push_back(write_jump_plot(plot, loops, &in, K, median(read), "input median"));
+    }
+    for (PreviewFile& f : write_field_previews(field, a.out, a.options)) files.push_back(std::move(f));
+    std::printf("wrote\n");
+    for (const PreviewFile& f : files) {
+        if (f.frames > 1)
+            std::printf("  %s  %d x %d, %d frames: %s\n", f.path.c_str(), f.width, f.height, f.frames, f.what.c_str());
+        else
+            std::printf("  %s  %d x %d: %s\n", f.path.c_str(), f.width, f.height, f.what.c_str());
+    }
+}
+
+void add_preview_command(CLI::App& app) {
+    auto args = std::make_shared<PreviewArgs>();
+    CLI::App* cmd = app.add_subcommand("preview", "Draw a baked loop: jump plot, slice PNG, loop GIF, particle GIF");
+    cmd->footer("Example:\n  loopfield preview loop.lfld --out previews --input frames.npy --axis y --particles 3000\n"
+                "Writes jumps.png, slice.png, loop.gif (K frames: the slice over one loop, so the wrap shows as the GIF\n"
+                "loops) and particles.gif (2K frames: particles advected through two loops) into --out.");
+    cmd->add_option("ASSET", args->asset, "The baked loop (.lfld)")->required();
+    cmd->add_option("--out", args->out, "Output directory (created if missing)")->required();
+    add_input_options(*cmd, args->input, "--input");
+    cmd->add_option("--axis", args->axis, "The slice's normal, and the axis the particles are seen along: x, y or z")
+        ->check(CLI::IsMember({"x", "y", "z"}))
+        ->capture_default_str();
+    cmd->add_option("--slice", args->options.slice, "The slice's voxel layer along --axis (default: the middle one)");
+    cmd->add_option("--times", args->options.times, "slice.png: panels at t = 0, K/N, 2K/N, ...")->capture_default_str();
+    cmd->add_option("--particles", args->options.particles, "particles.gif: particles advected (0: no particle GIF)")
+        ->capture_default_str();
+    cmd->add_option("--scale", args->options.scale, "Pixels per voxel (default: the long side about 256 pixels)")
+        ->check(CLI::Range(1, 64));
+    cmd->add_option("--seed", args->options.seed, "Particle seeds' random seed")->capture_default_str();
+    cmd->add_option("--threads", args->options.threads, "Decoding threads (0: all cores)")->capture_default_str();
+    add_quiet_flag(*cmd);
+    cmd->callback([args] { run_preview(*args); });
+}
+
+const CommandRegistrar preview_registrar{"preview", add_preview_command};
+
+}  // namespace
+}  // namespace loopfield::cli
