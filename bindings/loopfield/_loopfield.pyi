@@ -9,8 +9,17 @@ __version__: str
 
 class Error(ValueError): ...
 class Cancelled(Error): ...
+class CoverageWarning(UserWarning): ...
 
+# Arrays: a floating dtype; float32 is used as is (copied only when not C-contiguous), float16 and
+# float64 are converted to float32 with a copy; integer, bool and complex arrays raise TypeError.
+# A list or tuple of numbers is read as floats.
 ArrayLike = npt.ArrayLike
+# An input: frames (F, nz, ny, nx, 3), or a path to any input load_frames() reads.
+Input = Union[npt.ArrayLike, str, os.PathLike]
+# progress(done, total): on the calling thread with the GIL held, after each output frame (bake,
+# bake_frames) or input frame read (plan); None or False goes on, a true value cancels
+# (loopfield.Cancelled is raised), an exception stops the work and is raised again.
 Progress = Callable[[int, int], Optional[bool]]
 
 class Metrics:
@@ -70,7 +79,7 @@ class Field:
     def __repr__(self) -> str: ...
 
 def bake(
-    frames: ArrayLike,
+    frames: Input,
     *,
     loop: Union[int, Tuple[int, int]] = ...,
     schedule: str = ...,
@@ -99,8 +108,38 @@ def bake(
     progress: Optional[Progress] = None,
     border: str = ...,
 ) -> Field: ...
+def plan(
+    frames: Input,
+    *,
+    loop: Union[int, Tuple[int, int]] = ...,
+    schedule: str = ...,
+    flowline: Union[ArrayLike, str, None] = None,
+    blocks: int = ...,
+    block_size: int = ...,
+    overlap: str = ...,
+    fill: str = ...,
+    seam_blend: int = ...,
+    keep_variance: bool = ...,
+    project: bool = ...,
+    phase: str = ...,
+    placement: str = ...,
+    start: Union[int, str] = ...,
+    blend: int = ...,
+    step: Optional[float] = None,
+    threads: int = ...,
+    origin: Sequence[float] = ...,
+    voxel_size: float = ...,
+    fps: float = ...,
+    codec: str = ...,
+    tolerance: float = ...,
+    brick: int = ...,
+    frames_per_group: int = ...,
+    zstd_level: int = ...,
+    progress: Optional[Progress] = None,
+    border: str = ...,
+) -> Dict[str, Any]: ...
 def bake_frames(
-    frames: ArrayLike,
+    frames: Input,
     *,
     loop: Union[int, Tuple[int, int]] = ...,
     schedule: str = ...,

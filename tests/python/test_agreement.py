@@ -12,6 +12,10 @@ from test_capi_ctypes import asset_bytes, bake_options, check, encode_options, s
 
 loopfield = pytest.importorskip("loopfield")
 
+# The shared test data's blocks cover about 30 % of its flow's energy: bakes of it warn (test_scripting.py
+# tests the warnings).
+pytestmark = pytest.mark.filterwarnings("ignore::loopfield.CoverageWarning")
+
 
 @pytest.mark.parametrize("codec", ["raw", "half", "quant8", "pred", "zfp4d"])
 @pytest.mark.parametrize("schedule", ["staggered", "crossfade", "simple"])
@@ -28,7 +32,8 @@ def test_bake_and_sampling_agree_to_the_bit(lib, hv, frames, codec, schedule):
         e = encode_options(lib, codec, tolerance=0.004)
         check(lib, lib.lf_bake(s, ct.byref(o), ct.byref(e), ct.byref(f)))
         py = loopfield.bake(frames, schedule=schedule, flowline=FLOWLINE, **BAKE, origin=GRID["origin"],
-                            voxel_size=GRID["voxel_size"], codec=codec, tolerance=0.004, brick=8, frames_per_group=4,
+                            voxel_size=GRID["voxel_size"], codec=codec, brick=8, frames_per_group=4,
+                            **({} if codec in ("raw", "half") else dict(tolerance=0.004)),  # lossless: none
                             threads=1)
         assert py.to_bytes() == asset_bytes(lib, f)
         pts = random_points(3000, seed=11)

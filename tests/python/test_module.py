@@ -15,6 +15,10 @@ from lf_testdata import BAKE, FLOWLINE, GRID, make_frames, random_points
 
 loopfield = pytest.importorskip("loopfield")
 
+# The shared test data's 4 blocks of 6 voxels cover about 30 % of its flow's energy (a small grid, a
+# thin line): bakes of it warn. The warnings themselves are tested in test_scripting.py.
+pytestmark = pytest.mark.filterwarnings("ignore::loopfield.CoverageWarning")
+
 PLACE = dict(origin=GRID["origin"], voxel_size=GRID["voxel_size"])
 
 
@@ -75,7 +79,7 @@ def test_sample_shapes(field):
     assert flat.shape == (60, 3) and flat.dtype == np.float32
     assert np.array_equal(field.sample(1.25, pts.reshape(3, 4, 5, 3)), flat.reshape(3, 4, 5, 3))
     assert np.array_equal(field.sample(1.25, pts[7]), flat[7])
-    # Other dtypes are converted (float64 points round to the float32 the ABI takes).
+    # float64 points are converted (rounded to the float32 the ABI takes), lists read as floats.
     assert np.array_equal(field.sample(1.25, pts.astype(np.float64)), flat)
     assert np.array_equal(field.sample(1.25, pts.tolist()), flat)
     assert field.sample(0.0, np.zeros((0, 3))).shape == (0, 3)
@@ -112,7 +116,7 @@ def test_an_axis_past_int_max_is_refused_before_any_copy(axis, name):
 
 @pytest.mark.parametrize("shape", [(14, 16, 10, 12), (14, 16, 10, 12, 2), (16, 10, 12, 3), (1, 2, 3, 4, 5, 3)])
 def test_bake_refuses_wrong_shapes(shape):
-    with pytest.raises(ValueError, match=r"frames: expected shape \(frames, nz, ny, nx, 3\), got \(" +
+    with pytest.raises(ValueError, match=r"frames: expected shape \(F, nz, ny, nx, 3\), got \(" +
                        ", ".join(map(str, shape))):
         bake(np.zeros(shape, np.float32))
 
@@ -176,10 +180,11 @@ def test_bake_chooses_from_the_frames(frames):
 def test_load_frames_reads_any_input(frames, tmp_path):
     path = tmp_path / "in.npy"
     np.save(path, frames)
-    loaded, placement = loopfield.load_frames(path, voxel_size=0.1, origin=(1, 2, 3), fps=30)
+    loaded, placement = loopfield.load_frames(path, voxel_size=0.1, origin=(0.4, 1.5, 3), fps=30)
     np.testing.assert_array_equal(loaded, frames)
-    assert placement == dict(origin=(1.0, 2.0, 3.0), voxel_size=0.1, fps=30.0)
-    field = loopfield.bake(loaded, **placement, **BAKE, flowline=FLOWLINE + np.array([1, 2, 3]), codec="raw")
+    assert placement == dict(origin=(0.4, 1.5, 3.0), voxel_size=0.1, fps=30.0)
+    shift = np.array([0.4, 1.5, 3]) - GRID["origin"]  # the line moved with the grid
+    field = loopfield.bake(loaded, **placement, **BAKE, flowline=FLOWLINE + shift, codec="raw")
     assert field.fps == 30.0
     field.save(tmp_path / "loop.lfld")  # path-like, as open() takes
     again, _ = loopfield.load_frames(tmp_path / "loop.lfld")  # an asset is an input too: its frames decoded
@@ -209,7 +214,7 @@ def test_progress_and_cancel(frames):
     with pytest.raises(ZeroDivisionError):
         bake(frames, progress=lambda done, total: 1 / 0)
     with pytest.raises(loopfield.Cancelled):
-        loopfield.bake_frames(frames, flowline=FLOWLINE, **BAKE, progress=lambda d, t: True)
+        loopfield.bake_frames(frames, flowline=FLOWLINE, **BAKE, **PLACE, progress=lambda d, t: True)
 
 
 def test_save_and_open(field, tmp_path):
@@ -342,7 +347,7 @@ def test_gil_is_released_for_batch_sampling(field):
 def test_gil_is_released_for_bake():
     frames = make_frames(count=14, dims=(48, 40, 64))
     assert _main_thread_ran_during(
-        lambda: loopfield.bake(frames, flowline=[[2.4, 2.0, 0.1], [2.4, 2.0, 6.3]], loop=8, blocks=4, block_size=20,
+        lambda: loopfield.bake(frames, flowline=[[24.0, 20.0, 1.0], [24.0, 20.0, 63.0]], loop=8, blocks=4, block_size=20,
                                threads=1))
 
 
@@ -363,10 +368,10 @@ def test_type_stubs_match_the_module():
             declared[node.name] = node
         elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
             declared[node.target.id] = node
-    stubbed = {n for n in declared if not n.startswith("_") and n not in ("ArrayLike", "Progress")}
+    stubbed = {n for n in declared if not n.startswith("_") and n not in ("ArrayLike", "Input", "Progress")}
     assert stubbed == public
     for name, node in declared.items():
-        if isinstance(node, ast.ClassDef) and name not in ("Error", "Cancelled"):  # exceptions: inherited members
+        if isinstance(node, ast.ClassDef) and name not in ("Error", "Cancelled", "CoverageWarning"):  # inherited members
             members = {m.name for m in node.body if isinstance(m, ast.FunctionDef) and not m.name.startswith("_")}
             members |= {m.target.id for m in node.body if isinstance(m, ast.AnnAssign)}
             runtime = {m for m in dir(getattr(ext, name)) if not m.startswith("_")}
