@@ -569,20 +569,7 @@ std::vector<std::string> choice_lines(const Choice& c) {
     return lines;
 }
 
-std::string percent_text(double share) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.1f %%", 100.0 * share);
-    return buf;
-}
 
-std::string coverage_line(const BakeCoverage& c) {
-    std::string s = std::to_string(c.blocks) + " blocks cover " + percent_text(c.energy_covered) +
-                    " of the flow's kinetic energy; " + std::to_string(c.covered_voxels) + " of " +
-                    std::to_string(c.voxels) + " voxels in a block, " + std::to_string(c.uncovered_voxels) +
-                    " in none; " + std::to_string(c.edge_blocks) + " blocks at the grid's edge";
-    if (c.empty_blocks) s += " (" + std::to_string(c.empty_blocks) + " wholly outside it)";
-    return s;
-}
 
 /// Chooses and plans (the GIL released; Ctrl-C stops it), then measures the blocks' coverage when
 /// the input has the frames the plan needs (progress: after each frame read for it), logs the plan
@@ -612,18 +599,10 @@ Planned plan_and_warn(FrameSource& source, const BakeOptions& options, const py:
         }
         progress.rethrow("plan cancelled");
     }
-    // The core words its advice for the tool; here it names the keywords.
-    if (p.coverage)
-        for (std::string& w : p.coverage->warnings) {
-            for (const auto& [cli, keyword] : {std::pair<std::string, std::string>{"--flowline auto", "flowline='auto'"},
-                                               {"--block-size", "block_size"}})
-                for (std::size_t at = w.find(cli); at != std::string::npos; at = w.find(cli, at + keyword.size()))
-                    w.replace(at, cli.size(), keyword);
-        }
     for (const std::string& line : choice_lines(p.chosen)) log_info("chose   " + line);
     log_info("plan    " + plan.summary());
     if (p.coverage && plan.schedule().options().kind == ScheduleKind::staggered)
-        log_info("cover   " + coverage_line(*p.coverage));
+        log_info("cover   " + describe(*p.coverage));
     if (p.coverage)
         for (const std::string& w : p.coverage->warnings)
             if (PyErr_WarnEx(coverage_warning, w.c_str(), 1) != 0) throw py::error_already_set();

@@ -195,7 +195,7 @@ void run_bake(const BakeArgs& a) {
         const BakeControl coverage_control{[&](int done, int total) { reading->update(done, total); }, nullptr};
         const BakeCoverage coverage = measure_coverage(*source, plan, {}, coverage_control);
         reading.reset();
-        if (plan.schedule().options().kind == ScheduleKind::staggered && !a.dry_run) say("cover", coverage_line(coverage));
+        if (plan.schedule().options().kind == ScheduleKind::staggered && !a.dry_run) say("cover", describe(coverage));
         for (const std::string& w : coverage.warnings) std::fprintf(stderr, "loopfield: warning: %s\n", w.c_str());
         if (a.dry_run) {
             DryRun d;

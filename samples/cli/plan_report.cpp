@@ -65,14 +65,6 @@ std::string bytes_text(std::size_t bytes) {
     return buf;
 }
 
-std::string coverage_line(const BakeCoverage& c) {
-    std::string s = std::to_string(c.blocks) + " blocks cover " + percent_text(c.energy_covered) +
-                    " of the flow's kinetic energy; " + std::to_string(c.covered_voxels) + " of " +
-                    std::to_string(c.voxels) + " voxels in a block, " + std::to_string(c.uncovered_voxels) +
-                    " in none; " + std::to_string(c.edge_blocks) + " blocks at the grid's edge";
-    if (c.empty_blocks) s += " (" + std::to_string(c.empty_blocks) + " wholly outside it)";
-    return s;
-}
 
 TimeEstimate estimate_bake_time(FrameSource& input, const BakePlan& plan, const BakeMemory& memory,
                                 const EncodeOptions* encode) {

@@ -51,7 +51,4 @@ nlohmann::json dry_run_json(const DryRun& d);
 /// "1.2 GiB", "340 MiB", "12 KiB".
 std::string bytes_text(std::size_t bytes);
 
-/// The one line a bake prints about its blocks: "cover   50 blocks: 93 % of the kinetic energy, ...".
-std::string coverage_line(const BakeCoverage& c);
-
 }  // namespace loopfield::cli

@@ -267,7 +267,7 @@ TEST(CliDryRun, WarnsWhenTheFlowLineSitsInACorner) {
     // A real bake warns the same way, and still bakes.
     ASSERT_EQ(0, run_cli_split(bake + " --out " + test_tmp("dry_corner.npy"), &out, &err)) << err;
     EXPECT_NE(err.find("loopfield: warning: the blocks cover 0 %"), std::string::npos) << err;
-    EXPECT_NE(out.find("cover   5 blocks cover 0.0 % of the flow's kinetic energy"), std::string::npos) << out;
+    EXPECT_NE(out.find("cover   5 blocks cover 0 % of the flow's kinetic energy"), std::string::npos) << out;
     EXPECT_TRUE(std::filesystem::exists(test_tmp("dry_corner.npy")));
 }
 

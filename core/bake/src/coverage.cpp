@@ -100,7 +100,7 @@ BakeCoverage measure_coverage(FrameSource& input, const BakePlan& plan, const Co
                              percent(options.min_energy_share) + "; " + std::to_string(c.uncovered_voxels) + " of " +
                              std::to_string(c.voxels) +
                              " voxels are in no block. Check the flow line's coordinates and the voxel size, or "
-                             "try --flowline auto or a larger --block-size");
+                             "try the automatic flow line or larger blocks");
     }
     if (c.blocks > 0 && double(c.edge_blocks) > options.max_edge_share * double(c.blocks)) {
         std::string w = std::to_string(c.edge_blocks) + " of " + std::to_string(c.blocks) +
@@ -111,6 +111,15 @@ BakeCoverage measure_coverage(FrameSource& input, const BakePlan& plan, const Co
         c.warnings.push_back(w);
     }
     return c;
+}
+
+std::string describe(const BakeCoverage& c) {
+    std::string s = std::to_string(c.blocks) + " blocks cover " + percent(c.energy_covered) +
+                    " of the flow's kinetic energy; " + std::to_string(c.covered_voxels) + " of " +
+                    std::to_string(c.voxels) + " voxels in a block, " + std::to_string(c.uncovered_voxels) +
+                    " in none; " + std::to_string(c.edge_blocks) + " blocks at the grid's edge";
+    if (c.empty_blocks) s += " (" + std::to_string(c.empty_blocks) + " wholly outside it)";
+    return s;
 }
 
 BakeMemory estimate_bake_memory(const BakePlan& plan, int frames_per_group) {

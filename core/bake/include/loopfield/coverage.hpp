@@ -50,6 +50,9 @@ struct BakeCoverage {
 BakeCoverage measure_coverage(FrameSource& input, const BakePlan& plan, const CoverageOptions& options = {},
                               const BakeControl& control = {});
 
+/// One line for the user: blocks, energy share, voxels covered and not, blocks at the edge.
+std::string describe(const BakeCoverage& coverage);
+
 /// What bake() (and bake_field()) will hold, from the plan alone; nothing is read.
 struct BakeMemory {
     std::size_t frame_bytes = 0;     // one dense frame: voxels x 3 x 4 bytes
