@@ -9,7 +9,7 @@ row prints its time over that copy's, its peak RSS over the input's size, and MB
 frames it makes or returns (K frames; the input's bytes for the copy).
 
     .venv/bin/python bench/scale/scale_bench.py [--cli build/samples/cli/loopfield] [--sizes 64,128]
-        [--dir /tmp/loopfield-scale] [--frames 109]
+        [--dir /tmp/loopfield-scale] [--frames 109] [--only NAME]
 """
 import argparse
 import os
@@ -61,6 +61,7 @@ def main():
     ap.add_argument("--sizes", default="64,128")
     ap.add_argument("--frames", type=int, default=109)
     ap.add_argument("--dir", default="/tmp/loopfield-scale")
+    ap.add_argument("--only", default="", help="run only the rows whose name contains this (e.g. '.lfld')")
     a = ap.parse_args()
     os.makedirs(a.dir, exist_ok=True)
     print(f"{'size':>5} {'command':<22} {'wall s':>8} {'CPU s':>8} {'peak RSS':>10} {'MB/s':>9}"
@@ -84,12 +85,14 @@ def main():
                                ("bake -> .npy", bake + ["--out", dense], dense),
                                ("bake --flowline auto", [a.cli, "bake", src, "--flowline", "auto", "--out", lfld], lfld),
                                ("decode .lfld -> .npy", [a.cli, "decode", lfld, "--out", dense], dense)]:
-            rows.append((name, run(cmd), loop_bytes))
+            if a.only in name:
+                rows.append((name, run(cmd), loop_bytes))
         for name, (wall, cpu, rss), frame_bytes in rows:
             print(f"{n:>4}^3 {name:<22} {wall:8.2f} {cpu:8.2f} {rss / 2**20:9.0f}M {frame_bytes / wall / 2**20:9.0f}"
                   f" {wall / copy:7.2f} {rss / in_bytes:11.2f}")
         for f in (lfld, dense):
-            os.remove(f)
+            if os.path.exists(f):
+                os.remove(f)
 
 
 if __name__ == "__main__":
