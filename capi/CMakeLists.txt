@@ -27,6 +27,13 @@ function(loopfield_capi_library name output)
   target_compile_definitions(${target} PRIVATE LOOPFIELD_CAPI_BUILD)
   set_target_properties(${target} PROPERTIES OUTPUT_NAME ${output}
     C_VISIBILITY_PRESET hidden CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  # Installed, the library looks for the libraries it needs beside itself first (a game ships
+  # libzfp beside libloopfield).
+  if(APPLE)
+    set_target_properties(${target} PROPERTIES INSTALL_RPATH "@loader_path")
+  elseif(UNIX)
+    set_target_properties(${target} PROPERTIES INSTALL_RPATH "$ORIGIN")
+  endif()
   if(NOT SKBUILD)  # a wheel holds plain .so files, no version symlinks
     set_target_properties(${target} PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
   endif()
