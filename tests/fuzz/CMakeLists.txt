@@ -48,18 +48,20 @@ set(LOOPFIELD_FUZZ_COMPILE_FLAGS -fsanitize=address,undefined -fno-sanitize-reco
 set(LOOPFIELD_FUZZ_LINK_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined)
 
 # The libraries the readers live in get the same sanitizers plus coverage (fuzzer-no-link),
-# so that libFuzzer sees their branches. The shared C ABI library (loopfield_capi) cannot be
-# linked with a static sanitizer runtime (its --no-undefined): the C ABI target builds the
-# same sources into a static library of its own instead, and the shared one is left out.
+# so that libFuzzer sees their branches. The shared C ABI libraries (loopfield_capi, _bake) cannot be
+# linked with a static sanitizer runtime (their --no-undefined): the C ABI target builds the
+# same sources into a static library of its own instead, and the shared ones are left out.
 foreach(_lf_target loopfield_runtime loopfield_bake loopfield_io loopfield_bridge loopfield_vdb)
   if(TARGET ${_lf_target})
     target_compile_options(${_lf_target} PRIVATE ${LOOPFIELD_FUZZ_COMPILE_FLAGS} -fsanitize=fuzzer-no-link)
     target_link_options(${_lf_target} INTERFACE ${LOOPFIELD_FUZZ_LINK_FLAGS})
   endif()
 endforeach()
-if(TARGET loopfield_capi)
-  set_target_properties(loopfield_capi PROPERTIES EXCLUDE_FROM_ALL ON)
-endif()
+foreach(_lf_target loopfield_capi loopfield_capi_bake)
+  if(TARGET ${_lf_target})
+    set_target_properties(${_lf_target} PROPERTIES EXCLUDE_FROM_ALL ON)
+  endif()
+endforeach()
 
 find_package(ZLIB REQUIRED)  # crc32, for the .lfld mutator that repairs checksums
 
@@ -152,10 +154,10 @@ if(TARGET loopfield_vdb)
     FUZZ_LABEL openvdb)
 endif()
 
-# The C ABI, from a static build of the shared library's own sources (see above).
-if(TARGET loopfield_capi AND TARGET loopfield_bridge)
-  get_target_property(capi_sources loopfield_capi SOURCES)
-  get_target_property(capi_dir loopfield_capi SOURCE_DIR)
+# The C ABI (all of it: libloopfield_bake's sources), from a static build of its own (see above).
+if(TARGET loopfield_capi_bake AND TARGET loopfield_bridge)
+  get_target_property(capi_sources loopfield_capi_bake SOURCES)
+  get_target_property(capi_dir loopfield_capi_bake SOURCE_DIR)
   set(capi_paths "")
   foreach(s IN LISTS capi_sources)
     if(IS_ABSOLUTE "${s}")
