@@ -138,15 +138,31 @@ typedef struct lf_field_options {
     uint32_t size;         /* sizeof(lf_field_options) */
     int32_t border;        /* lf_border; default LF_BORDER_CLAMP */
     uint64_t cache_bytes;  /* decoded-unit cache per sampling thread; default 64 MiB */
+    /* The fields below are read by lf_field_open and lf_field_open_memory (lf_sampler_create
+     * ignores them). A struct of the first release, ending before `verify` (size 16), is still
+     * accepted: it gets the defaults below. */
+    int32_t verify;        /* 0 (default): each unit's checksum is checked at its first decode;
+                              nonzero: every unit is checked and decoded once at open, which then
+                              fails with LF_ERROR_INVALID_ASSET naming the unit (for engines that
+                              load at level start and want no surprise later) */
+    int32_t map;           /* lf_field_open only. 0 (default): the file is read into memory at open;
+                              nonzero: it is memory-mapped (less memory, pages read on first use,
+                              but on Linux and macOS a file truncated while the field is open ends
+                              the process with SIGBUS: docs/errors.md) */
 } lf_field_options;
 
 /* Fills defaults and sets size. Thread-safe. */
 LF_API lf_result LF_CALL lf_field_options_default(lf_field_options* options);
 
-/* Opens an .lfld asset by memory-mapping it; validates every header, table and
- * checksum before trusting it. A file that cannot be opened is LF_ERROR_IO (the message
- * gives the system's reason), one that is no valid asset LF_ERROR_INVALID_ASSET.
- * `options` may be NULL. Thread-safe. */
+/* Opens an .lfld asset. What it checks: at open, the header, the section table, the unit
+ * table and the provenance (sizes, offsets and their checksums), so that every unit lies
+ * inside the file; each unit's own payload checksum when the unit is first decoded (a sample
+ * or decode that meets a corrupt unit fails with LF_ERROR_INVALID_ASSET naming it), or at
+ * open for every unit with options->verify. By default (options->map = 0) the file is read
+ * into memory: a file intact at open stays usable whatever happens to it afterwards (with
+ * options->map it is memory-mapped instead). A file that cannot be opened or read is
+ * LF_ERROR_IO (the message gives the system's reason: missing, a directory, unreadable), one
+ * that is no valid asset LF_ERROR_INVALID_ASSET. `options` may be NULL. Thread-safe. */
 LF_API lf_result LF_CALL lf_field_open(uint32_t header_version, const char* path,
                                        const lf_field_options* options, lf_field* out);
 

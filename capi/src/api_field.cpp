@@ -67,6 +67,12 @@ void check_decode(const Field& f, int32_t k, const void* out, uint64_t count) {
                       "the buffer holds " + std::to_string(count) + " values, a frame needs " + std::to_string(needed));
 }
 
+/// lf_field_options.verify: every unit checked and decoded now, the open failing naming the unit.
+std::shared_ptr<const Field> verified_if_asked(std::shared_ptr<const Field> field, const lf_field_options& o) {
+    if (o.verify) field->verify();
+    return field;
+}
+
 }  // namespace
 
 extern "C" {
@@ -85,8 +91,11 @@ LF_API lf_result LF_CALL lf_field_open(uint32_t header_version, const char* path
     *out = nullptr;
     check_header_version(header_version);
     require(path, "path");
-    const SamplerOptions s = to_sampler_options(read_struct(options, default_field_options(), "lf_field_options"));
-    *out = new_field_handle(Field::open(path), s);
+    const lf_field_options o = read_field_options(options);
+    const SamplerOptions s = to_sampler_options(o);
+    // Read by default: a mapped file truncated under the field would end the process (SIGBUS).
+    std::shared_ptr<const Field> field = Field::open(path, o.map ? FileAccess::map : FileAccess::read);
+    *out = new_field_handle(verified_if_asked(std::move(field), o), s);
     LF_ENTRY_END(LF_ERROR_INVALID_ASSET)
 }
 
@@ -97,11 +106,12 @@ LF_API lf_result LF_CALL lf_field_open_memory(uint32_t header_version, const voi
     *out = nullptr;
     check_header_version(header_version);
     require(data, "data");
-    const SamplerOptions s = to_sampler_options(read_struct(options, default_field_options(), "lf_field_options"));
+    const lf_field_options o = read_field_options(options);
+    const SamplerOptions s = to_sampler_options(o);
     const BufferMode mode = to_buffer_mode(buffer_mode);
     if (mode == BufferMode::borrow && reinterpret_cast<std::uintptr_t>(data) % 8 != 0)
         throw Failure(LF_ERROR_INVALID_ARGUMENT, "a borrowed asset must be 8-byte aligned");
-    *out = new_field_handle(Field::from_memory(data, std::size_t(bytes), mode), s);
+    *out = new_field_handle(verified_if_asked(Field::from_memory(data, std::size_t(bytes), mode), o), s);
     LF_ENTRY_END(LF_ERROR_INVALID_ASSET)
 }
 
@@ -178,8 +188,7 @@ LF_API lf_result LF_CALL lf_sampler_create(lf_field field, const lf_field_option
     *out = nullptr;
     lf_field_t& f = deref(field);
     const SamplerOptions sampler_options =
-        options ? to_sampler_options(read_struct(options, default_field_options(), "lf_field_options"))
-                : f.samplers.options();
+        options ? to_sampler_options(read_field_options(options)) : f.samplers.options();
     *out = new lf_sampler_t{Sampler(f.field, sampler_options)};
     LF_ENTRY_END(LF_ERROR_INVALID_ARGUMENT)
 }

@@ -28,7 +28,19 @@ lf_field_options default_field_options() {
     o.size = sizeof(o);
     o.border = std::int32_t(d.border);
     o.cache_bytes = d.cache_bytes;
+    o.verify = 0;  // each unit's checksum at its first decode
+    o.map = 0;     // read the file: nothing done to it after the open reaches the field
     return o;
+}
+
+lf_field_options read_field_options(const lf_field_options* in) {
+    constexpr std::uint32_t first_size = offsetof(lf_field_options, verify);
+    static_assert(first_size == 16, "the first release's lf_field_options is 16 bytes");
+    if (!in || in->size != first_size) return read_struct(in, default_field_options(), "lf_field_options");
+    lf_field_options out = default_field_options();
+    std::memcpy(&out, in, first_size);
+    out.size = sizeof(out);
+    return out;
 }
 
 // The enum values of the header and of the core are the same numbers; checked here once.

@@ -13,6 +13,9 @@ Grid to_grid(const lf_grid* grid);  // null-checked; validated later by whoever 
 lf_grid from_grid(const Grid& grid);
 
 lf_field_options default_field_options();
+/// The caller's lf_field_options over the defaults (NULL: the defaults). Two sizes have shipped:
+/// sizeof and the first release's, which ends before `verify` (verify and map keep their defaults).
+lf_field_options read_field_options(const lf_field_options* options);
 
 SamplerOptions to_sampler_options(const lf_field_options& options);
 /// LF_BUFFER_COPY or LF_BUFFER_BORROW; throws Failure(LF_ERROR_INVALID_ARGUMENT) on any other value.

@@ -17,6 +17,7 @@ add_executable(loopfield_cli
   cmd_sample.cpp
   gif.cpp
   input.cpp
+  interrupt.cpp
   plan_report.cpp
   plot.cpp
   points.cpp

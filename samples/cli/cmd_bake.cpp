@@ -6,6 +6,7 @@
 
 #include "commands.hpp"
 #include "input.hpp"
+#include "interrupt.hpp"
 #include "loopfield/bake.hpp"
 #include "loopfield/choose.hpp"
 #include "loopfield/coverage.hpp"
@@ -160,6 +161,7 @@ void run_bake(const BakeArgs& a) {
     if (!to_asset && (!a.codec.empty() || a.tolerance_given()))
         throw UsageError("bake: --codec and --tolerance apply to .lfld output, not " + a.out);
     const EncodeOptions encode = to_asset ? encode_options(a) : EncodeOptions{};
+    const InterruptScope interrupt;  // Ctrl-C: the bake stops at its next frame and writes nothing
     // Read on demand: the bake holds only the input frames the current output frame reads.
     const std::unique_ptr<FrameSource> source = open_input(a.input);
     if (options.schedule.kind == ScheduleKind::staggered && a.flowline == "auto") {
@@ -173,7 +175,7 @@ void run_bake(const BakeArgs& a) {
     say("input", a.input.path + ": " + std::to_string(source->frame_count()) + " frames, " + describe(source->grid()));
     Choice chosen;
     auto analysis = std::make_unique<Progress>("analyse");
-    const BakeControl analyse{[&](int done, int total) { analysis->update(done, total); }, nullptr};
+    const BakeControl analyse{[&](int done, int total) { analysis->update(done, total); }, InterruptScope::flag()};
     const BakePlan plan = plan_bake(*source, options, analyse, &chosen);
     analysis.reset();
     std::vector<std::string> choices;
@@ -192,7 +194,7 @@ void run_bake(const BakeArgs& a) {
     } else {
         // What the blocks cover, and the warnings every front end gives (bake() then refuses a short input).
         auto reading = std::make_unique<Progress>("coverage");
-        const BakeControl coverage_control{[&](int done, int total) { reading->update(done, total); }, nullptr};
+        const BakeControl coverage_control{[&](int done, int total) { reading->update(done, total); }, InterruptScope::flag()};
         const BakeCoverage coverage = measure_coverage(*source, plan, {}, coverage_control);
         reading.reset();
         if (plan.schedule().options().kind == ScheduleKind::staggered && !a.dry_run) say("cover", describe(coverage));
@@ -215,7 +217,7 @@ void run_bake(const BakeArgs& a) {
     }
 
     auto progress = std::make_unique<Progress>("bake");
-    const BakeControl control{[&](int done, int total) { progress->update(done, total); }, nullptr};
+    const BakeControl control{[&](int done, int total) { progress->update(done, total); }, InterruptScope::flag()};
     if (to_asset) {
         const std::shared_ptr<const Field> field = bake_field(*source, plan, encode, control, a.input.path);
         progress.reset();

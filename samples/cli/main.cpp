@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include "commands.hpp"
+#include "interrupt.hpp"
 #include "loopfield/error.hpp"
 #include "loopfield/version.hpp"
 
@@ -101,6 +102,8 @@ int main(int argc, char** argv) {
     } catch (const CLI::ParseError& e) {
         app.exit(e);
         return exit_usage_error;
+    } catch (const loopfield::Cancelled& e) {  // Ctrl-C in a command that polls InterruptScope::flag()
+        return report_interrupted(e.what());
     } catch (const UsageError& e) {
         std::cerr << "loopfield: usage error: " << e.what() << "\n";
         return exit_usage_error;

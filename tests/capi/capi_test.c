@@ -295,6 +295,108 @@ static int32_t LF_CALL load_from_input(void* user, int32_t index, float* out, ui
     return 0;
 }
 
+/* What lf_field_open checks, and when (loopfield.h): a byte flipped in a unit's payload opens
+   with verify 0 and fails at that unit's first decode; with verify 1 the open fails, naming the
+   unit. A first-release lf_field_options (16 bytes, ending before verify) is still accepted. And
+   a file read at open (map 0, the default) stays usable when it is emptied afterwards. */
+static void test_verify_at_open(const char* tmp, lf_field f) {
+    const void* image = NULL;
+    uint64_t n = 0;
+    unsigned char* bytes;
+    char flipped[1024], intact[1024];
+    lf_field g = NULL;
+    lf_field_options fo;
+    lf_sampler sampler = NULL;
+    FILE* file;
+    float* frame = (float*)malloc(sizeof(float) * VOXELS * 3);
+    int k, failed_decodes = 0;
+
+    CHECK_OK(lf_field_get_asset(f, &image, &n));
+    bytes = (unsigned char*)malloc((size_t)n);
+    CHECK(bytes != NULL && frame != NULL && n > 64);
+    if (!bytes || !frame || n <= 64) {
+        free(bytes);
+        free(frame);
+        return;
+    }
+    memcpy(bytes, image, (size_t)n);
+    bytes[n / 2] ^= 0x5a; /* mid-file: inside a unit's payload */
+    snprintf(flipped, sizeof flipped, "%s/capi_c_test_flipped.lfld", tmp);
+    snprintf(intact, sizeof intact, "%s/capi_c_test_intact.lfld", tmp);
+    file = fopen(flipped, "wb");
+    CHECK(file != NULL);
+    if (file) {
+        CHECK(fwrite(bytes, 1, (size_t)n, file) == (size_t)n);
+        fclose(file);
+    }
+    CHECK_OK(lf_field_save(f, intact));
+
+    /* Defaults: verify 0, map 0. */
+    CHECK_OK(lf_field_options_default(&fo));
+    CHECK(fo.size == sizeof fo && fo.verify == 0 && fo.map == 0);
+
+    /* verify 0: opens; the corrupt unit fails its first decode, naming the unit. */
+    CHECK_OK(lf_field_open(LF_HEADER_VERSION, flipped, NULL, &g));
+    for (k = 0; g && k < K; ++k) {
+        lf_result r = lf_field_decode_frame(g, k, frame, VOXELS * 3);
+        if (r != LF_OK) {
+            CHECK(r == LF_ERROR_INVALID_ASSET);
+            CHECK(strstr(lf_last_error(), "checksum mismatch") != NULL);
+            CHECK(strstr(lf_last_error(), "unit ") != NULL);
+            ++failed_decodes;
+        }
+    }
+    CHECK(failed_decodes > 0);
+    CHECK_OK(lf_field_release(g));
+    g = NULL;
+
+    /* verify 1: the open fails, naming the file and the unit; mapped or read alike, from memory too. */
+    fo.verify = 1;
+    g = (lf_field)1;
+    CHECK_RESULT(lf_field_open(LF_HEADER_VERSION, flipped, &fo, &g), LF_ERROR_INVALID_ASSET);
+    CHECK(g == NULL);
+    CHECK(strstr(lf_last_error(), "lf_field_open") != NULL);
+    CHECK(strstr(lf_last_error(), flipped) != NULL);
+    CHECK(strstr(lf_last_error(), "unit ") != NULL && strstr(lf_last_error(), "checksum mismatch") != NULL);
+    fo.map = 1;
+    CHECK_RESULT(lf_field_open(LF_HEADER_VERSION, flipped, &fo, &g), LF_ERROR_INVALID_ASSET);
+    CHECK_RESULT(lf_field_open_memory(LF_HEADER_VERSION, bytes, n, LF_BUFFER_COPY, &fo, &g), LF_ERROR_INVALID_ASSET);
+    CHECK(g == NULL);
+    /* An intact asset passes verify, mapped and read. */
+    CHECK_OK(lf_field_open(LF_HEADER_VERSION, intact, &fo, &g));
+    CHECK_OK(lf_field_release(g));
+    fo.map = 0;
+    CHECK_OK(lf_field_open(LF_HEADER_VERSION, intact, &fo, &g));
+    CHECK_OK(lf_field_release(g));
+    g = NULL;
+
+    /* The first release's struct: 16 bytes; verify and map past its end are not read. */
+    fo.size = (uint32_t)offsetof(lf_field_options, verify);
+    CHECK(fo.size == 16);
+    fo.verify = 1;
+    CHECK_OK(lf_field_open(LF_HEADER_VERSION, flipped, &fo, &g));
+    CHECK_OK(lf_sampler_create(g, &fo, &sampler));
+    CHECK_OK(lf_sampler_release(sampler));
+    CHECK_OK(lf_field_release(g));
+    g = NULL;
+    fo.size = (uint32_t)offsetof(lf_field_options, verify) + 4; /* no release had this size */
+    CHECK_RESULT(lf_field_open(LF_HEADER_VERSION, intact, &fo, &g), LF_ERROR_STRUCT_SIZE);
+    CHECK(strstr(lf_last_error(), "lf_field_options.size is 20") != NULL);
+
+    /* Read at open (the default): emptying the file afterwards changes nothing the field reads. */
+    CHECK_OK(lf_field_open(LF_HEADER_VERSION, intact, NULL, &g));
+    file = fopen(intact, "wb"); /* truncated to 0 bytes under the open field */
+    CHECK(file != NULL);
+    if (file) fclose(file);
+    for (k = 0; g && k < K; ++k) CHECK_OK(lf_field_decode_frame(g, k, frame, VOXELS * 3));
+    CHECK_OK(lf_field_release(g));
+
+    remove(flipped);
+    remove(intact);
+    free(bytes);
+    free(frame);
+}
+
 static void test_bake_sample_and_assets(const char* tmp) {
     lf_grid g = test_grid();
     lf_sequence s = NULL, looped = NULL, decoded = NULL, from_callback = NULL;
@@ -440,6 +542,7 @@ static void test_bake_sample_and_assets(const char* tmp) {
     /* Save, open from a path and from memory (copied and borrowed): the same asset bytes. */
     snprintf(path, sizeof path, "%s/capi_c_test.lfld", tmp);
     CHECK_OK(lf_field_save(f, path));
+    test_verify_at_open(tmp, f);
     CHECK_OK(lf_field_open(LF_HEADER_VERSION, path, NULL, &f2));
     {
         const void *a = NULL, *b = NULL;

@@ -247,7 +247,7 @@ def test_struct_sizes_are_checked(lib, hv, handles, frames):
     check(lib, lib.lf_measure_loop(s, s, 0, 0, 1, ct.byref(m)), lf.LF_ERROR_STRUCT_SIZE)
     fo = lf.FieldOptions()
     check(lib, lib.lf_field_options_default(ct.byref(fo)))
-    fo.size -= 8
+    fo.size -= 4
     data = asset_bytes(lib, f)
     check(lib, lib.lf_field_open_memory(hv, data, len(data), 0, ct.byref(fo), ct.byref(lf.Fld())),
           lf.LF_ERROR_STRUCT_SIZE)

@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include <openvdb/io/Stream.h>
 #include <openvdb/openvdb.h>
 
 #include "loopfield/atomic_file.hpp"
@@ -66,15 +67,15 @@ void write_vdb_frame(const std::string& path, const Grid& grid, const Frame& fra
     openvdb::initialize();
     const openvdb::Vec3SGrid::Ptr vdb = make_grid(grid, frame, options);
 
-    // io::File opens the file itself (it seeks back to record grid offsets): the path form of the atomic write.
-    write_file_atomically_to_path(path, [&](const std::string& temp) {
+    // Through io::Stream on the atomic writer's stream, whose failures the writer sees (io::File
+    // writes through an ofstream of its own and ignores them: a full disk left a truncated file).
+    write_file_atomically(path, [&](std::ostream& out) {
         try {
-            openvdb::io::File file(temp);
+            openvdb::io::Stream file(out);
             const uint32_t codec = openvdb::io::Archive::hasBloscCompression() ? openvdb::io::COMPRESS_BLOSC
                                                                                : openvdb::io::COMPRESS_ZIP;
             file.setCompression(codec | openvdb::io::COMPRESS_ACTIVE_MASK);
             file.write(openvdb::GridCPtrVec{vdb});
-            file.close();
         } catch (const Error&) {
             throw;
         } catch (const std::exception& e) {

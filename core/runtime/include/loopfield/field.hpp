@@ -34,13 +34,20 @@ enum class BufferMode {
              ///< for as long as the Field (or any Sampler on it) lives.
 };
 
+/// How Field::open brings an .lfld file into memory.
+enum class FileAccess {
+    map,   ///< memory-mapped, pages read when first touched. On POSIX a file truncated while a Field
+           ///< maps it ends the process (SIGBUS) at the next touch past its new end (docs/errors.md).
+    read,  ///< read whole into memory at open: nothing done to the file afterwards reaches the Field.
+};
+
 class Field {
 public:
     /// Opens an .lfld file by memory-mapping it. Validates the header, the section
     /// table, the unit table and the provenance (checksums, sizes, offsets) before
     /// trusting anything; unit payloads are checked when first decoded (or by
     /// verify()). Opening does not decode. Throws Error naming the file and section.
-    static std::shared_ptr<const Field> open(const std::string& path);
+    static std::shared_ptr<const Field> open(const std::string& path, FileAccess access = FileAccess::map);
     /// The same from an asset image in memory (see BufferMode); no alignment is required.
     static std::shared_ptr<const Field> from_memory(const void* data, std::size_t size,
                                                     BufferMode mode = BufferMode::copy);

@@ -46,10 +46,11 @@ void Field::Impl::decode(std::size_t u, float* out, const detail::OutLayout& out
 Field::Field(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Field::~Field() = default;
 
-std::shared_ptr<const Field> Field::open(const std::string& path) {
+std::shared_ptr<const Field> Field::open(const std::string& path, FileAccess access) {
     auto impl = std::make_unique<Impl>();
     impl->source = path;
-    platform::MappedFile file = platform::MappedFile::open(path);
+    platform::MappedFile file = platform::MappedFile::open(
+        path, access == FileAccess::read ? platform::LoadMode::read : platform::LoadMode::map);
     impl->data = file.data();  // stays valid after release(), also for an empty file
     impl->size = file.size();
     const platform::MappedFile::Released mapping = file.release();

@@ -14,7 +14,11 @@
 
 #include <cerrno>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
+#include <mutex>
+#include <random>
+#include <set>
 
 #include "loopfield/error.hpp"
 
@@ -22,6 +26,7 @@ namespace loopfield::platform {
 namespace {
 
 const std::uint8_t empty_file = 0;  // what an empty file's data() points at
+
 
 /// UTF-8 to UTF-16; false when `s` is not valid UTF-8.
 bool widen(const std::string& s, std::wstring& out) {
@@ -121,7 +126,9 @@ struct Handle {
 
 }  // namespace
 
-MappedFile MappedFile::open(const std::string& path) {
+// LoadMode::read maps as well: Windows refuses to truncate a file that has a mapped view, and the
+// share mode below lets no one open it for writing, so the mapped bytes cannot change.
+MappedFile MappedFile::open(const std::string& path, LoadMode) {
     const std::wstring w = wide_path(path, path + ": cannot open");
     // Others may read the file, and rename or delete it (as a mapped file can be on POSIX), but
     // not write to it: a Field's bytes must not change under it.
@@ -180,6 +187,155 @@ void remove_file(const std::string& path) noexcept {
         if (widen(path, w)) DeleteFileW(w.c_str());
     } catch (...) {  // out of memory for the wide name: the file stays, as after a failed delete
     }
+}
+
+// ---- PendingFile: a named temporary file, locked while its writer lives ----
+
+namespace {
+
+// The byte range a writer locks (LockFileEx) to say it is alive: far past any data, so the lock
+// (mandatory on Windows) never stands in the way of a read or write of the file's bytes.
+constexpr DWORD lock_offset_high = 0x40000000u;
+
+bool lock_alive_range(HANDLE h, bool wait) {
+    OVERLAPPED at{};
+    at.OffsetHigh = lock_offset_high;
+    const DWORD flags = LOCKFILE_EXCLUSIVE_LOCK | (wait ? 0 : LOCKFILE_FAIL_IMMEDIATELY);
+    return LockFileEx(h, flags, 0, 1, 0, &at) != 0;
+}
+
+std::string directory_of(const std::string& path) {
+    const std::size_t slash = path.find_last_of("/\\");
+    if (slash == std::string::npos) return ".";
+    if (slash == 0) return path.substr(0, 1);
+    return path.substr(0, slash);
+}
+
+std::string temp_name_for(const std::string& target) {
+    thread_local std::mt19937_64 bits{(std::uint64_t(std::random_device{}()) << 32) ^ std::random_device{}() ^
+                                      std::uint64_t(GetCurrentProcessId())};
+    static const char digits[] = "0123456789abcdef";
+    std::string name = target + ".tmp-";
+    std::uint64_t r = bits();
+    for (int i = 0; i < 16; ++i, r >>= 4) name.push_back(digits[r & 15]);
+    return name;
+}
+
+void clean_directory_once(const std::string& dir) {
+    static std::mutex mutex;
+    static std::set<std::string> done;
+    {
+        const std::lock_guard<std::mutex> lock(mutex);
+        if (!done.insert(dir).second) return;
+    }
+    remove_stale_temp_files(dir);
+}
+
+}  // namespace
+
+PendingFile PendingFile::create_beside(const std::string& target) {
+    PendingFile p;
+    p.target_ = target;
+    const std::string dir = directory_of(target);
+    try {
+        clean_directory_once(dir);
+    } catch (...) {  // out of memory for the set of cleaned directories: the clean-up is best effort
+    }
+    const std::string context = target + ": cannot create temporary file in " + dir;
+    for (int attempt = 0;; ++attempt) {
+        const std::string name = temp_name_for(target);
+        const std::wstring w = wide_path(name, context);
+        // Shared for reading, writing (a library may open it by name) and deleting (the rename in
+        // commit() while this handle is open).
+        HANDLE h = CreateFileW(w.c_str(), GENERIC_READ | GENERIC_WRITE, FILE_SHARE_READ | FILE_SHARE_WRITE | FILE_SHARE_DELETE,
+                               nullptr, CREATE_NEW, FILE_ATTRIBUTE_NORMAL, nullptr);
+        if (h == INVALID_HANDLE_VALUE) {
+            const DWORD err = GetLastError();
+            if ((err == ERROR_FILE_EXISTS || err == ERROR_ALREADY_EXISTS) && attempt < 8) continue;
+            fail(context, err);
+        }
+        lock_alive_range(h, true);  // best effort: without it a clean-up cannot lock the file either
+        p.handle_ = h;
+        p.path_ = p.temp_name_ = name;
+        return p;
+    }
+}
+
+PendingFile::PendingFile(PendingFile&& o) noexcept
+    : target_(std::move(o.target_)),
+      path_(std::move(o.path_)),
+      temp_name_(std::move(o.temp_name_)),
+      handle_(std::exchange(o.handle_, nullptr)),
+      committed_(o.committed_) {}
+
+PendingFile::~PendingFile() { discard(); }
+
+void PendingFile::discard() noexcept {
+    if (!committed_ && !temp_name_.empty()) remove_file(temp_name_);  // while still locked
+    temp_name_.clear();
+    if (handle_ != nullptr) CloseHandle(static_cast<HANDLE>(handle_));
+    handle_ = nullptr;
+}
+
+void PendingFile::write(const void* data, std::size_t size) {
+    const char* p = static_cast<const char*>(data);
+    while (size > 0) {
+        const DWORD chunk = DWORD(size < (std::size_t(1) << 30) ? size : (std::size_t(1) << 30));
+        DWORD written = 0;
+        if (!WriteFile(static_cast<HANDLE>(handle_), p, chunk, &written, nullptr)) fail(target_ + ": cannot write", GetLastError());
+        if (written == 0) fail(target_ + ": cannot write", ERROR_WRITE_FAULT);
+        p += written;
+        size -= written;
+    }
+}
+
+std::int64_t PendingFile::seek(std::int64_t offset, int whence, int& error) noexcept {
+    LARGE_INTEGER distance{}, at{};
+    distance.QuadPart = offset;
+    const DWORD method = whence == SEEK_SET ? FILE_BEGIN : whence == SEEK_CUR ? FILE_CURRENT : FILE_END;
+    if (!SetFilePointerEx(static_cast<HANDLE>(handle_), distance, &at, method)) {
+        error = errno_from(GetLastError());
+        return -1;
+    }
+    error = 0;
+    return std::int64_t(at.QuadPart);
+}
+
+void PendingFile::commit() {
+    if (!FlushFileBuffers(static_cast<HANDLE>(handle_))) fail(target_ + ": cannot flush to disk", GetLastError());
+    replace_file(temp_name_, target_, target_ + ": cannot rename temporary file into place");
+    committed_ = true;
+    temp_name_.clear();
+    discard();
+}
+
+int remove_stale_temp_files(const std::string& dir) noexcept {
+    int removed = 0;
+    try {
+        std::wstring wdir;
+        if (!widen(dir + "\\*.tmp-*", wdir)) return 0;
+        WIN32_FIND_DATAW found{};
+        HANDLE search = FindFirstFileW(wdir.c_str(), &found);
+        if (search == INVALID_HANDLE_VALUE) return 0;
+        do {
+            if (found.dwFileAttributes & FILE_ATTRIBUTE_DIRECTORY) continue;
+            const std::string name = narrow(found.cFileName, int(wcslen(found.cFileName)));
+            if (!is_temp_file_name(name)) continue;
+            const std::string path = dir + "\\" + name;
+            std::wstring w;
+            if (!widen(path, w)) continue;
+            Handle h{CreateFileW(w.c_str(), GENERIC_READ | DELETE, FILE_SHARE_READ | FILE_SHARE_WRITE | FILE_SHARE_DELETE, nullptr,
+                                 OPEN_EXISTING, FILE_ATTRIBUTE_NORMAL, nullptr)};
+            if (h.h == INVALID_HANDLE_VALUE || !lock_alive_range(h.h, false)) continue;  // a live writer's
+            // Marked for deletion while locked; the name goes when this handle closes.
+            FILE_DISPOSITION_INFO dispose{};
+            dispose.DeleteFile = TRUE;
+            if (SetFileInformationByHandle(h.h, FileDispositionInfo, &dispose, sizeof dispose)) ++removed;
+        } while (FindNextFileW(search, &found));
+        FindClose(search);
+    } catch (...) {  // out of memory for a name: stop, as best effort allows
+    }
+    return removed;
 }
 
 }  // namespace loopfield::platform

@@ -41,7 +41,8 @@ namespace Loopfield
 
         // ------------------------------------------------------------ opening
 
-        /// <summary>Opens an .lfld file (memory-mapped; every header, table and checksum is checked).
+        /// <summary>Opens an .lfld file (read into memory unless FieldOptions.MemoryMap; headers, tables and the
+        /// provenance are checked at open, each unit's checksum at its first decode or at open with FieldOptions.VerifyAtOpen).
         /// A file that cannot be read throws LoopfieldIOException, one that is no valid asset
         /// LoopfieldInvalidAssetException. options: null for the defaults.</summary>
         public static Field Open(string path, FieldOptions options = null)

@@ -50,6 +50,8 @@ namespace Loopfield
             public uint Size;
             public int Border;        // lf_border
             public ulong CacheBytes;  // decoded-unit cache per sampling thread
+            public int Verify;        // nonzero: every unit checked and decoded at open (lf_field_open*)
+            public int Map;           // nonzero: lf_field_open maps the file instead of reading it
         }
 
         /// <summary>lf_field_info: set Size = sizeof before lf_field_get_info.</summary>

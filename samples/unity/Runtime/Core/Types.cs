@@ -139,6 +139,13 @@ namespace Loopfield
         public Border? Border { get; set; }
         /// <summary>The decoded-unit cache per sampling thread, bytes (default 64 MiB).</summary>
         public ulong? CacheBytes { get; set; }
+        /// <summary>Opening: true checks and decodes every unit at open, which then throws
+        /// LoopfieldInvalidAssetException naming a corrupt unit (for loading at level start); false (the
+        /// default) checks each unit at its first decode. Ignored by CreateSampler.</summary>
+        public bool? VerifyAtOpen { get; set; }
+        /// <summary>Field.Open: true memory-maps the file (less memory; on Linux and macOS a file
+        /// truncated while open ends the process); false (the default) reads it into memory.</summary>
+        public bool? MemoryMap { get; set; }
 
         /// <summary>The C struct: the library's defaults with the set properties applied.</summary>
         public unsafe Native.LfFieldOptions ToNative()
@@ -147,6 +154,8 @@ namespace Loopfield
             Native.Check(Native.lf_field_options_default(&o));
             if (Border.HasValue) o.Border = (int)Border.Value;
             if (CacheBytes.HasValue) o.CacheBytes = CacheBytes.Value;
+            if (VerifyAtOpen.HasValue) o.Verify = VerifyAtOpen.Value ? 1 : 0;
+            if (MemoryMap.HasValue) o.Map = MemoryMap.Value ? 1 : 0;
             return o;
         }
 
@@ -154,7 +163,10 @@ namespace Loopfield
         public static FieldOptions Defaults()
         {
             var o = new FieldOptions().ToNative();
-            return new FieldOptions { Border = (Border)o.Border, CacheBytes = o.CacheBytes };
+            return new FieldOptions
+            {
+                Border = (Border)o.Border, CacheBytes = o.CacheBytes, VerifyAtOpen = o.Verify != 0, MemoryMap = o.Map != 0
+            };
         }
     }
 }
