@@ -4,7 +4,8 @@
 #   scripts/sanitize.sh thread     ThreadSanitizer, the sampling, bake and C ABI tests
 # A report stops the test that made it (-fno-sanitize-recover), so any report fails the run.
 # The Python tests are left to the plain build (the interpreter would need the runtime preloaded),
-# and so is the install check (its consumer project links without the sanitizers).
+# with the faults tests that load the C ABI through ctypes, and so is the install check (its
+# consumer project links without the sanitizers).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh --packages-only
@@ -26,4 +27,4 @@ cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLOOPFIEL
 cmake --build "$BUILD_DIR" -j "${LOOPFIELD_JOBS:-$(nproc)}" --target "${TARGETS[@]}"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
-ctest --test-dir "$BUILD_DIR" --output-on-failure -j "${LOOPFIELD_JOBS:-$(nproc)}" -E '^(python\.|Install\.)' -R "$TESTS"
+ctest --test-dir "$BUILD_DIR" --output-on-failure -j "${LOOPFIELD_JOBS:-$(nproc)}" -E '^(python\.|Install\.|faults\.(bad_input|nothing_lost))' -R "$TESTS"

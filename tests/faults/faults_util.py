@@ -24,7 +24,9 @@ import lf_ctypes  # noqa: E402  (the C ABI's ctypes declarations)
 
 
 def cli_path():
-    return os.environ.get("LOOPFIELD_CLI") or os.path.join(REPO, "build", "samples", "cli", "loopfield")
+    # Absolute: the tests run the tool from scratch directories, and LOOPFIELD_CLI may be relative
+    # to where pytest started (scripts/test.sh passes build/samples/cli/loopfield).
+    return os.path.abspath(os.environ.get("LOOPFIELD_CLI") or os.path.join(REPO, "build", "samples", "cli", "loopfield"))
 
 
 def scratch_root():

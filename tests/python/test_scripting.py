@@ -362,7 +362,7 @@ def test_a_flow_line_in_a_corner_warns(frames):
     with pytest.warns(loopfield.CoverageWarning, match=r"the blocks cover .* of the flow's kinetic energy .* less "
                                                        r"than 50 %; \d+ of 1920 voxels are in no block") as caught:
         loopfield.bake(frames, flowline=[[0.5, 0.5, 0.05], [0.5, 0.5, 1.55]], **BAKE)
-    assert "flowline='auto'" in str(caught[0].message) and "--flowline" not in str(caught[0].message)
+    assert "automatic flow line" in str(caught[0].message) and "--flowline" not in str(caught[0].message)
     # A line just outside the grid's corner (by a fifth of a voxel): the blocks pile up at its edge.
     corner = [[-0.62, -0.52, 0.05], [-0.62, -0.52, 1.55]]
     with pytest.warns(loopfield.CoverageWarning) as dense:
@@ -474,7 +474,7 @@ def test_bake_logs_its_plan(frames, caplog):
         loopfield.bake(frames, flowline=FLOWLINE, **COVERING, **PLACE)
     lines = [r.getMessage() for r in caplog.records if r.name == "loopfield"]
     assert any(line.startswith("plan    staggered, K = 8") for line in lines)
-    assert any(line.startswith("cover   4 blocks cover 100.0 % of the flow's kinetic energy") for line in lines)
+    assert any(line.startswith("cover   4 blocks cover 100 % of the flow's kinetic energy") for line in lines)
 
 
 # ---- the progress callback ----
