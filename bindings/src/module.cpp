@@ -808,11 +808,9 @@ std::string repr_field(const PyField& f) {
 
 std::string repr_metrics(const LoopMetrics& m) {
     std::ostringstream s;
-    s << "<loopfield.Metrics seam_ratio=" << m.seam_ratio << " worst_step=" << m.worst_step
-      << " voxel_peak_ratio=" << m.voxel_peak_ratio << " energy_retention=" << m.energy_retention
-      << " fluctuation_retention=" << m.fluctuation_retention << " divergence_ratio=" << m.divergence_ratio
-      << " seam_excess=" << m.seam_excess << " step_prominence=" << m.step_prominence << " detail=" << m.detail
-      << " high_k=" << m.high_k << ">";
+    s << "<loopfield.Metrics";
+    for_each_metric(m, [&](const char* name, auto value, const char*) { s << " " << name << "=" << value; });
+    s << ">";
     return s.str();
 }
 
@@ -919,39 +917,19 @@ PYBIND11_MODULE(_loopfield, m) {
     std::vector<Param> bake_frames_keywords = schedule_params;
     bake_frames_keywords.push_back(progress_param);
 
-    py::class_<LoopMetrics>(m, "Metrics",
-                            "How smooth a loop is, what it kept, and its own artefacts apart from the input's drift "
-                            "(DESIGN.md \"Measuring a loop\"). Read-only attributes; as_dict() gives them all.")
-        .def_readonly("seam_ratio", &LoopMetrics::seam_ratio)
-        .def_readonly("worst_step", &LoopMetrics::worst_step)
-        .def_readonly("voxel_peak_ratio", &LoopMetrics::voxel_peak_ratio)
-        .def_readonly("energy_retention", &LoopMetrics::energy_retention)
-        .def_readonly("fluctuation_retention", &LoopMetrics::fluctuation_retention)
-        .def_readonly("fluctuation_retention_worst", &LoopMetrics::fluctuation_retention_worst)
-        .def_readonly("divergence_ratio", &LoopMetrics::divergence_ratio)
-        .def_readonly("input_step_rms_median", &LoopMetrics::input_step_rms_median)
-        .def_readonly("seam_excess", &LoopMetrics::seam_excess)
-        .def_readonly("step_prominence", &LoopMetrics::step_prominence)
-        .def_readonly("detail", &LoopMetrics::detail)
-        .def_readonly("high_k", &LoopMetrics::high_k)
-        .def_readonly("input_step_rms_max", &LoopMetrics::input_step_rms_max)
+    py::class_<LoopMetrics> metrics_class(
+        m, "Metrics",
+        "How smooth a loop is, what it kept, and its own artefacts apart from the input's drift "
+        "(DESIGN.md \"Measuring a loop\"). Read-only attributes; as_dict() gives them all.");
+#define LOOPFIELD_BIND_METRIC(type, name, what) metrics_class.def_readonly(#name, &LoopMetrics::name, what);
+    LOOPFIELD_LOOP_METRICS(LOOPFIELD_BIND_METRIC)
+#undef LOOPFIELD_BIND_METRIC
+    metrics_class
         .def(
             "as_dict",
             [](const LoopMetrics& x) {
                 py::dict d;
-                d["seam_ratio"] = x.seam_ratio;
-                d["worst_step"] = x.worst_step;
-                d["voxel_peak_ratio"] = x.voxel_peak_ratio;
-                d["energy_retention"] = x.energy_retention;
-                d["fluctuation_retention"] = x.fluctuation_retention;
-                d["fluctuation_retention_worst"] = x.fluctuation_retention_worst;
-                d["divergence_ratio"] = x.divergence_ratio;
-                d["input_step_rms_median"] = x.input_step_rms_median;
-                d["seam_excess"] = x.seam_excess;
-                d["step_prominence"] = x.step_prominence;
-                d["detail"] = x.detail;
-                d["high_k"] = x.high_k;
-                d["input_step_rms_max"] = x.input_step_rms_max;
+                for_each_metric(x, [&](const char* name, auto value, const char*) { d[name] = value; });
                 return d;
             },
             "as_dict() -> dict\n\nEvery metric by name.")

@@ -133,21 +133,13 @@ EncodeOptions to_encode_options(const lf_encode_options& o) {
 }
 
 lf_metrics from_metrics(const LoopMetrics& m) {
+    // lf_metrics declares the list's fields in its order, the last one last.
+    static_assert(sizeof(lf_metrics) == offsetof(lf_metrics, input_step_rms_max) + sizeof(double));
     lf_metrics o{};
     o.size = sizeof(o);
-    o.seam_ratio = m.seam_ratio;
-    o.worst_step = m.worst_step;
-    o.voxel_peak_ratio = m.voxel_peak_ratio;
-    o.energy_retention = m.energy_retention;
-    o.fluctuation_retention = m.fluctuation_retention;
-    o.fluctuation_retention_worst = m.fluctuation_retention_worst;
-    o.divergence_ratio = m.divergence_ratio;
-    o.input_step_rms_median = m.input_step_rms_median;
-    o.seam_excess = m.seam_excess;
-    o.step_prominence = m.step_prominence;
-    o.detail = m.detail;
-    o.high_k = m.high_k;
-    o.input_step_rms_max = m.input_step_rms_max;
+#define LOOPFIELD_COPY_METRIC(type, name, what) o.name = m.name;
+    LOOPFIELD_LOOP_METRICS(LOOPFIELD_COPY_METRIC)
+#undef LOOPFIELD_COPY_METRIC
     return o;
 }
 

@@ -127,17 +127,9 @@ std::string flowline_text(const FlowLine& line) {
 }
 
 json metrics_json(const LoopMetrics& m) {
-    return {{"seam_ratio", m.seam_ratio},
-            {"worst_step", m.worst_step},
-            {"voxel_peak_ratio", m.voxel_peak_ratio},
-            {"energy_retention", m.energy_retention},
-            {"fluctuation_retention", m.fluctuation_retention},
-            {"fluctuation_retention_worst", m.fluctuation_retention_worst},
-            {"divergence_ratio", m.divergence_ratio},
-            {"seam_excess", m.seam_excess},
-            {"step_prominence", m.step_prominence},
-            {"detail", m.detail},
-            {"high_k", m.high_k}};
+    json j;
+    for_each_metric(m, [&](const char* name, auto value, const char*) { j[name] = value; });
+    return j;
 }
 
 void run_demo(const DemoArgs& a) {

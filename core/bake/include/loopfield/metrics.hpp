@@ -7,24 +7,39 @@
 
 namespace loopfield {
 
-/// A loop out(0..K-1), taken periodically, against the input frames the bake used.
-struct LoopMetrics {
-    double seam_ratio = 0;            // max_t RMS_x |out(t+1) - out(t)| / median_f RMS_x |in(f+1) - in(f)|
-    int worst_step = 0;               // the t of that max (the step t -> t+1 mod K)
-    double voxel_peak_ratio = 0;      // p99.9 over voxels of max_t |out(t+1) - out(t)|, over the input's same figure
-    double energy_retention = 0;      // mean |out|^2 / mean |in|^2
-    double fluctuation_retention = 0;        // mean |out - m|^2 / mean |in - m|^2, m the input's temporal mean
-    double fluctuation_retention_worst = 0;  // the lowest frame's mean |out(t) - m|^2 over the same denominator
-    double divergence_ratio = 0;      // RMS central-difference divergence of out, over the input's
-    double input_step_rms_median = 0; // the seam ratio's denominator, in velocity units
+/// Every loop measure, in one list: the struct below, the C ABI's lf_metrics, the CLI's JSON
+/// and the Python Metrics are all made from it. X(type, name, what it measures).
+/// A loop out(0..K-1), taken periodically, against the input frames the bake used; the first
+/// list says how smooth the loop is and what it kept, the second (from seam_excess) the loop's
+/// own artefacts apart from the input's drift, each loop over input (1: as the input).
+#define LOOPFIELD_LOOP_METRICS(X)                                                                               \
+    X(double, seam_ratio, "max_t RMS_x |out(t+1) - out(t)| over the median RMS step of the input")               \
+    X(int, worst_step, "the t of that max (the step t -> t+1 mod K)")                                             \
+    X(double, voxel_peak_ratio, "p99.9 over voxels of max_t |out(t+1) - out(t)|, over the input's same figure")   \
+    X(double, energy_retention, "mean |out|^2 / mean |in|^2")                                                     \
+    X(double, fluctuation_retention, "mean |out - m|^2 / mean |in - m|^2, m the input's temporal mean")           \
+    X(double, fluctuation_retention_worst, "the lowest frame's mean |out(t) - m|^2 over the same denominator")    \
+    X(double, divergence_ratio, "RMS central-difference divergence of out, over the input's")                     \
+    X(double, input_step_rms_median, "the seam ratio's denominator, in velocity units")                           \
+    X(double, seam_excess, "max_t RMS_x |out(t+1) - out(t)| over the input's largest RMS step")                   \
+    X(double, step_prominence, "p99 over moving voxels of (largest step / median step), over the input's")        \
+    X(double, detail, "mean |f(t) - (9-frame sliding mean)(t)|^2, over the input's")                              \
+    X(double, high_k, "mean spatial energy at |k| > 0.25 cycles per voxel, over the input's")                     \
+    X(double, input_step_rms_max, "the seam excess's denominator, in velocity units")
 
-    // The loop's own artefacts, apart from the input's drift; each loop over input (1: as the input).
-    double seam_excess = 0;         // max_t RMS_x |out(t+1) - out(t)| / the input's largest step RMS
-    double step_prominence = 0;     // p99 over moving voxels of (largest step / median step), over the input's
-    double detail = 0;              // mean |f(t) - (9-frame sliding mean)(t)|^2, over the input's
-    double high_k = 0;              // mean spatial energy at |k| > 0.25 cycles per voxel, over the input's
-    double input_step_rms_max = 0;  // the seam excess's denominator, in velocity units
+struct LoopMetrics {
+#define LOOPFIELD_DECLARE_METRIC(type, name, what) type name = 0;
+    LOOPFIELD_LOOP_METRICS(LOOPFIELD_DECLARE_METRIC)
+#undef LOOPFIELD_DECLARE_METRIC
 };
+
+/// Calls f(name, value, what) for each measure, in the list's order.
+template <class F>
+void for_each_metric(const LoopMetrics& m, F&& f) {
+#define LOOPFIELD_VISIT_METRIC(type, name, what) f(#name, m.name, what);
+    LOOPFIELD_LOOP_METRICS(LOOPFIELD_VISIT_METRIC)
+#undef LOOPFIELD_VISIT_METRIC
+}
 
 /// Measures `loop` (K >= 2 frames) against `input` (>= 2 frames: those the bake
 /// read, start .. start + span - 1). Both on `grid`; throws Error naming the frame
