@@ -5,6 +5,7 @@
 #include <cstring>
 #include <limits>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include <glm/geometric.hpp>
@@ -284,6 +285,34 @@ BakePlan::BakePlan(const Grid& grid, const BakeOptions& options, int input_frame
     }
     group_sizes_.assign(group_blocks_.size(), 0);
     for (std::uint32_t g : voxel_group_) ++group_sizes_[g];
+    if (phase_group_ != UINT32_MAX && group_sizes_[phase_group_] > 0) {
+        phase_min_ = std::numeric_limits<float>::infinity();
+        phase_max_ = -std::numeric_limits<float>::infinity();
+        for (std::size_t v = 0; v < voxels; ++v)
+            if (voxel_group_[v] == phase_group_) {
+                phase_min_ = std::min(phase_min_, voxel_phase_[v]);
+                phase_max_ = std::max(phase_max_, voxel_phase_[v]);
+            }
+    }
+}
+
+std::vector<int> BakePlan::frames_read(int t) const {
+    std::set<int> frames;
+    for (std::size_t g = 0; g < group_blocks_.size(); ++g) {
+        if (group_sizes_[g] == 0 || g == phase_group_) continue;  // no voxel reads it
+        for (const FrameWeight& fw : recipe(g, t)) frames.insert(fw.frame);
+    }
+    // A phase voxel (phase p) reads start + t + jK, j = -floor((t - p) / K) >= 0, and within its
+    // seam blend also j + 1; the phases' range bounds the j any voxel needs, and one more on each
+    // side covers rounding (a frame more than needed is harmless).
+    if (phase_group_ != UINT32_MAX && group_sizes_[phase_group_] > 0) {
+        const int K = loop(), first = schedule_.options().start + t;
+        const int j_lo = std::max(0, int(std::floor((double(phase_min_) - t) / K)));
+        const int j_last = std::max(0, int(std::ceil((double(phase_max_) - t) / K))) + 2;
+        for (int j = j_lo; j <= j_last; ++j)
+            if (first + j * K < required_frames()) frames.insert(first + j * K);
+    }
+    return {frames.begin(), frames.end()};
 }
 
 std::vector<FrameWeight> BakePlan::recipe(std::size_t group, long long t) const {
@@ -423,13 +452,6 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
             runs.push_back({v, v, voxel_group[v]});
         runs.back().end = v + 1;
     }
-    std::pair<float, float> phase_range{0.0f, 0.0f};  // the phase voxels' lowest and highest phase
-    if (phase_group < plan.group_count() && plan.group_size(phase_group) > 0) {
-        phase_range = {std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity()};
-        for (std::size_t v = 0; v < voxels; ++v)
-            if (voxel_group[v] == phase_group)
-                phase_range = {std::min(phase_range.first, voxel_phase[v]), std::max(phase_range.second, voxel_phase[v])};
-    }
     auto phase_recipe = [&](std::size_t v, int t, FrameWeight parts[2]) {
         return schedule.phase_recipe(double(voxel_phase[v]), t, parts);
     };
@@ -437,23 +459,14 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
     for (int t = 0; t < K; ++t) {
         if (control.cancel && control.cancel->load()) throw Cancelled("bake cancelled");
         std::vector<std::vector<FrameWeight>> recipes(plan.group_count());
+        for (std::size_t g = 0; g < recipes.size(); ++g)
+            if (plan.group_size(g) > 0 && g != phase_group) recipes[g] = plan.recipe(g, t);
+        const std::vector<int> frames_read = plan.frames_read(t);
         std::map<int, std::uint32_t> slot_of_frame;
-        for (std::size_t g = 0; g < recipes.size(); ++g) {
-            if (plan.group_size(g) == 0 || g == phase_group) continue;  // no voxel reads it: load nothing for it
-            recipes[g] = plan.recipe(g, t);
-            for (const FrameWeight& fw : recipes[g]) slot_of_frame.emplace(fw.frame, 0);
-        }
-        // A phase voxel (phase p) reads start + t + jK, j = -floor((t - p) / K) >= 0, and within its
-        // seam blend also j + 1. The phases' range bounds the j any voxel needs; one more on each
-        // side covers rounding (a frame more than needed is harmless, and none past the plan's).
+        for (int frame : frames_read) slot_of_frame.emplace(frame, 0);
         const int first_frame = schedule.options().start + t;
-        int j_last = -1;  // by_wrap[j] for j in [0, j_last]
-        if (phase_group < plan.group_count() && plan.group_size(phase_group) > 0) {
-            const int j_lo = std::max(0, int(std::floor((double(phase_range.first) - t) / K)));
-            j_last = std::max(0, int(std::ceil((double(phase_range.second) - t) / K))) + 2;
-            for (int j = j_lo; j <= j_last; ++j)
-                if (first_frame + j * K < plan.required_frames()) slot_of_frame.emplace(first_frame + j * K, 0);
-        }
+        // by_wrap[j]: frame first_frame + jK where it is read, for the phase voxels.
+        const int j_last = frames_read.empty() || frames_read.back() < first_frame ? -1 : (frames_read.back() - first_frame) / K;
         // Keep the frames still needed, drop the others, load the new ones.
         for (auto it = loaded.begin(); it != loaded.end();)
             it = slot_of_frame.count(it->first) ? std::next(it) : loaded.erase(it);

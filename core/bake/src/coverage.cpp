@@ -1,10 +1,7 @@
 #include "loopfield/coverage.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
-#include <limits>
-#include <set>
 
 #include <glm/geometric.hpp>
 
@@ -128,38 +125,18 @@ BakeMemory estimate_bake_memory(const BakePlan& plan, int frames_per_group) {
     const Grid& grid = plan.grid();
     const std::size_t voxels = grid.voxel_count();
     const Schedule& schedule = plan.schedule();
-    const int K = plan.loop(), start = schedule.options().start, required = plan.required_frames();
+    const int K = plan.loop();
     BakeMemory m;
     m.frame_bytes = voxels * 3 * sizeof(float);
     m.output_bytes = m.frame_bytes;
 
-    // The phase voxels' lowest and highest loop instants, as bake() bounds the frames they read.
-    const std::uint32_t phase_group = plan.phase_group();
-    const bool phase_voxels = phase_group < plan.group_count() && plan.group_size(phase_group) > 0;
-    float lo = std::numeric_limits<float>::infinity(), hi = -std::numeric_limits<float>::infinity();
-    if (phase_voxels)
-        for (std::size_t v = 0; v < voxels; ++v)
-            if (plan.voxel_groups()[v] == phase_group) {
-                lo = std::min(lo, plan.voxel_phases()[v]);
-                hi = std::max(hi, plan.voxel_phases()[v]);
-            }
-
     const bool keep_variance = plan.options().keep_variance && schedule.options().seam_blend > 0;
     if (keep_variance) m.input_loads += schedule.span();
-    std::set<int> previous;
+    // bake() holds the frames each output frame reads, keeping those the next one reads too.
+    std::vector<int> previous;
     for (int t = 0; t < K; ++t) {
-        std::set<int> held;
-        for (std::size_t g = 0; g < plan.group_count(); ++g) {
-            if (plan.group_size(g) == 0 || g == phase_group) continue;
-            for (const FrameWeight& fw : plan.recipe(g, t)) held.insert(fw.frame);
-        }
-        if (phase_voxels) {
-            const int j_lo = std::max(0, int(std::floor((double(lo) - t) / K)));
-            const int j_last = std::max(0, int(std::ceil((double(hi) - t) / K))) + 2;
-            for (int j = j_lo; j <= j_last; ++j)
-                if (start + t + j * K < required) held.insert(start + t + j * K);
-        }
-        for (int f : held) m.input_loads += previous.count(f) ? 0 : 1;
+        std::vector<int> held = plan.frames_read(t);
+        for (int f : held) m.input_loads += std::binary_search(previous.begin(), previous.end(), f) ? 0 : 1;
         m.peak_input_frames = std::max(m.peak_input_frames, int(held.size()));
         previous = std::move(held);
     }

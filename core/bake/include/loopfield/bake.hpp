@@ -134,6 +134,10 @@ public:
     /// blocks reading the same frame merge into one term, so a voxel whose blocks agree
     /// is an exact copy of its input. Not for phase_group() (see voxel_phases()).
     std::vector<FrameWeight> recipe(std::size_t group, long long t) const;
+    /// The input frames output frame t reads, ascending: the frames of every group's recipe and,
+    /// for the phase voxels, start + t + jK for each wrap j their phases need (one more on either
+    /// side, for rounding; none past required_frames()). What bake() holds in memory for frame t.
+    std::vector<int> frames_read(int t) const;
 
     /// "staggered, K = 60, start 0, 50 blocks of 16 voxels, fill nearest; needs 109 input frames; ..."
     std::string summary() const;
@@ -151,6 +155,7 @@ private:
     std::vector<std::size_t> group_sizes_;
     std::uint32_t phase_group_ = UINT32_MAX;
     std::vector<float> voxel_phase_;
+    float phase_min_ = 0.0f, phase_max_ = 0.0f;  // the phase voxels' lowest and highest phase
     std::size_t uncovered_ = 0;
 };
 
