@@ -1,5 +1,6 @@
 // The platform layer on POSIX systems (Linux, macOS): see file_mapping.hpp.
 #include "file_mapping.hpp"
+#include "temp_name.hpp"
 
 #include <dirent.h>
 #include <fcntl.h>
@@ -12,7 +13,6 @@
 #include <cstdio>
 #include <cstring>
 #include <mutex>
-#include <random>
 #include <set>
 
 #include "loopfield/error.hpp"
@@ -137,17 +137,6 @@ std::string directory_of(const std::string& path) {
     return dir.empty() ? std::string(".") : dir.string();
 }
 
-/// "<target>.tmp-" and 16 random hex digits.
-std::string temp_name_for(const std::string& target) {
-    thread_local std::mt19937_64 bits{(std::uint64_t(std::random_device{}()) << 32) ^ std::random_device{}() ^
-                                      std::uint64_t(::getpid())};
-    static const char digits[] = "0123456789abcdef";
-    std::string name = target + ".tmp-";
-    std::uint64_t r = bits();
-    for (int i = 0; i < 16; ++i, r >>= 4) name.push_back(digits[r & 15]);
-    return name;
-}
-
 [[noreturn]] void fail(const std::string& target, const std::string& what, int err) {
     throw FileError(target + ": " + what + ": " + std::strerror(err), err);
 }
@@ -227,7 +216,7 @@ PendingFile PendingFile::create_beside(const std::string& target) {
     // that the named file below meets again and reports.
 #endif
     for (int attempt = 0;; ++attempt) {
-        const std::string name = temp_name_for(target);
+        const std::string name = temp_name_for(target, ::getpid());
         const int fd = ::open(name.c_str(), O_CREAT | O_EXCL | O_WRONLY | O_CLOEXEC, 0666);
         if (fd < 0) {
             const int err = errno;
@@ -293,7 +282,7 @@ void PendingFile::commit() {
         // Name the unnamed file beside the target, then move that name over the target: Linux has no
         // link that replaces a name, so the file has a name of its own only between these two calls.
         for (int attempt = 0;; ++attempt) {
-            const std::string name = temp_name_for(target_);
+            const std::string name = temp_name_for(target_, ::getpid());
             add_live(name);
             if (::linkat(AT_FDCWD, path_.c_str(), AT_FDCWD, name.c_str(), AT_SYMLINK_FOLLOW) == 0) {
                 temp_name_ = name;

@@ -3,6 +3,7 @@
 // Windows code) and an errno value for FileError (as the C runtime maps them, so Python raises
 // FileNotFoundError for a missing file, PermissionError for a refused one).
 #include "file_mapping.hpp"
+#include "temp_name.hpp"
 
 #ifndef WIN32_LEAN_AND_MEAN
 #define WIN32_LEAN_AND_MEAN
@@ -17,7 +18,6 @@
 #include <cstdio>
 #include <limits>
 #include <mutex>
-#include <random>
 #include <set>
 
 #include "loopfield/error.hpp"
@@ -211,15 +211,6 @@ std::string directory_of(const std::string& path) {
     return path.substr(0, slash);
 }
 
-std::string temp_name_for(const std::string& target) {
-    thread_local std::mt19937_64 bits{(std::uint64_t(std::random_device{}()) << 32) ^ std::random_device{}() ^
-                                      std::uint64_t(GetCurrentProcessId())};
-    static const char digits[] = "0123456789abcdef";
-    std::string name = target + ".tmp-";
-    std::uint64_t r = bits();
-    for (int i = 0; i < 16; ++i, r >>= 4) name.push_back(digits[r & 15]);
-    return name;
-}
 
 void clean_directory_once(const std::string& dir) {
     static std::mutex mutex;
@@ -243,7 +234,7 @@ PendingFile PendingFile::create_beside(const std::string& target) {
     }
     const std::string context = target + ": cannot create temporary file in " + dir;
     for (int attempt = 0;; ++attempt) {
-        const std::string name = temp_name_for(target);
+        const std::string name = temp_name_for(target, GetCurrentProcessId());
         const std::wstring w = wide_path(name, context);
         // Shared for reading, writing (a library may open it by name) and deleting (the rename in
         // commit() while this handle is open).
