@@ -19,9 +19,11 @@
  *  - Objects are opaque handles with a create/open call and lf_*_release. Calls
  *    that create an object from nothing take LF_HEADER_VERSION, so a library of
  *    another major version (or an older minor one) refuses to run.
- *  - Options structs begin with `size`: fill them with lf_*_default() (which sets
- *    size = sizeof), then change fields. Fields past a caller's size keep their
- *    defaults, so a struct can grow without breaking older callers.
+ *  - Options structs begin with `size`: set size = sizeof(the struct), fill it with
+ *    lf_*_default(), then change fields. Fields past a caller's size keep their
+ *    defaults, so a struct can grow without breaking older callers: lf_*_default()
+ *    writes only the caller's size when it is one an earlier header shipped, and
+ *    the whole struct (setting size) when size holds anything else.
  *  - Only fixed-width types; flags are int32_t (0 = false, anything else = true).
  *  - Memory: arrays are caller-owned; sizes are counted in elements, not bytes,
  *    unless named `bytes`. Strings are UTF-8, NUL-terminated.
@@ -149,6 +151,10 @@ typedef struct lf_field_options {
                               nonzero: it is memory-mapped (less memory, pages read on first use,
                               but on Linux and macOS a file truncated while the field is open ends
                               the process with SIGBUS: docs/errors.md) */
+    int32_t decode_threads;  /* threads lf_field_decode_frame and lf_field_decode_frame_half use:
+                                1 (default) the calling thread only, 0 all cores, n > 1 that many
+                                (the call returns when the frame is whole). A struct of the second
+                                release, ending before this field (size 24), is accepted too. */
 } lf_field_options;
 
 /* Fills defaults and sets size. Thread-safe. */
@@ -212,7 +218,8 @@ LF_API lf_result LF_CALL lf_sample(lf_field field, double t, const float* xyz, f
 LF_API lf_result LF_CALL lf_sample_batch(lf_field field, double t, const float* xyz, uint64_t count, float* out);
 
 /* Decodes frame k in [0, K) into `out` (float_count >= 3 * voxels), x fastest, e.g. for
- * upload as an RGB32F 3D texture. Thread-safe. */
+ * upload as an RGB32F 3D texture, on the threads lf_field_options.decode_threads gave the
+ * field at open (fields from lf_bake and lf_encode: the calling thread). Thread-safe. */
 LF_API lf_result LF_CALL lf_field_decode_frame(lf_field field, int32_t k, float* out, uint64_t float_count);
 
 /* The same as IEEE float16 bits (RGB16F 3D texture). Thread-safe. */

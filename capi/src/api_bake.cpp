@@ -50,15 +50,13 @@ extern "C" {
 
 LF_API lf_result LF_CALL lf_bake_options_default(lf_bake_options* options) {
     LF_ENTRY_BEGIN
-    require(options, "options");
-    *options = default_bake_options();
+    write_defaults(options, default_bake_options(), older_bake_options_sizes);
     LF_ENTRY_END(LF_ERROR_INVALID_ARGUMENT)
 }
 
 LF_API lf_result LF_CALL lf_encode_options_default(lf_encode_options* options) {
     LF_ENTRY_BEGIN
-    require(options, "options");
-    *options = default_encode_options();
+    write_defaults(options, default_encode_options());
     LF_ENTRY_END(LF_ERROR_INVALID_ARGUMENT)
 }
 

@@ -67,10 +67,14 @@ void check_decode(const Field& f, int32_t k, const void* out, uint64_t count) {
                       "the buffer holds " + std::to_string(count) + " values, a frame needs " + std::to_string(needed));
 }
 
-/// lf_field_options.verify: every unit checked and decoded now, the open failing naming the unit.
-std::shared_ptr<const Field> verified_if_asked(std::shared_ptr<const Field> field, const lf_field_options& o) {
+/// The handle of a field just opened with options `o` (checked, sampler options first):
+/// with o.verify every unit is checked and decoded now, the open failing naming the unit.
+lf_field opened_field_handle(std::shared_ptr<const Field> field, const lf_field_options& o, const SamplerOptions& s) {
+    if (o.decode_threads < 0)
+        throw Failure(LF_ERROR_INVALID_ARGUMENT, "lf_field_options.decode_threads is " +
+                                                     std::to_string(o.decode_threads) + ", must be 0 (all cores) or more");
     if (o.verify) field->verify();
-    return field;
+    return new_field_handle(std::move(field), s, o.decode_threads);
 }
 
 }  // namespace
@@ -79,8 +83,7 @@ extern "C" {
 
 LF_API lf_result LF_CALL lf_field_options_default(lf_field_options* options) {
     LF_ENTRY_BEGIN
-    require(options, "options");
-    *options = default_field_options();
+    write_defaults(options, default_field_options(), older_field_options_sizes);
     LF_ENTRY_END(LF_ERROR_INVALID_ARGUMENT)
 }
 
@@ -94,8 +97,7 @@ LF_API lf_result LF_CALL lf_field_open(uint32_t header_version, const char* path
     const lf_field_options o = read_field_options(options);
     const SamplerOptions s = to_sampler_options(o);
     // Read by default: a mapped file truncated under the field would end the process (SIGBUS).
-    std::shared_ptr<const Field> field = Field::open(path, o.map ? FileAccess::map : FileAccess::read);
-    *out = new_field_handle(verified_if_asked(std::move(field), o), s);
+    *out = opened_field_handle(Field::open(path, o.map ? FileAccess::map : FileAccess::read), o, s);
     LF_ENTRY_END(LF_ERROR_INVALID_ASSET)
 }
 
@@ -111,7 +113,7 @@ LF_API lf_result LF_CALL lf_field_open_memory(uint32_t header_version, const voi
     const BufferMode mode = to_buffer_mode(buffer_mode);
     if (mode == BufferMode::borrow && reinterpret_cast<std::uintptr_t>(data) % 8 != 0)
         throw Failure(LF_ERROR_INVALID_ARGUMENT, "a borrowed asset must be 8-byte aligned");
-    *out = new_field_handle(verified_if_asked(Field::from_memory(data, std::size_t(bytes), mode), o), s);
+    *out = opened_field_handle(Field::from_memory(data, std::size_t(bytes), mode), o, s);
     LF_ENTRY_END(LF_ERROR_INVALID_ASSET)
 }
 
@@ -220,7 +222,7 @@ LF_API lf_result LF_CALL lf_field_decode_frame(lf_field field, int32_t k, float*
     LF_ENTRY_BEGIN
     lf_field_t& f = deref(field);
     check_decode(*f.field, k, out, float_count);
-    f.field->decode_frame(k, out);
+    f.field->decode_frame(k, out, f.decode_threads);
     LF_ENTRY_END(LF_ERROR_INVALID_ASSET)
 }
 
@@ -228,7 +230,7 @@ LF_API lf_result LF_CALL lf_field_decode_frame_half(lf_field field, int32_t k, u
     LF_ENTRY_BEGIN
     lf_field_t& f = deref(field);
     check_decode(*f.field, k, out, half_count);
-    f.field->decode_frame_half(k, out);
+    f.field->decode_frame_half(k, out, f.decode_threads);
     LF_ENTRY_END(LF_ERROR_INVALID_ASSET)
 }
 

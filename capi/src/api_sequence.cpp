@@ -54,8 +54,7 @@ extern "C" {
 
 LF_API lf_result LF_CALL lf_input_options_default(lf_input_options* options) {
     LF_ENTRY_BEGIN
-    require(options, "options");
-    *options = default_input_options();
+    write_defaults(options, default_input_options());
     LF_ENTRY_END(LF_ERROR_INVALID_ARGUMENT)
 }
 

@@ -73,16 +73,10 @@ lf_encode_options default_encode_options() {
 }
 
 lf_bake_options read_bake_options(const lf_bake_options* in) {
-    // Three sizes have shipped. The first ends before overlap: its callers keep the paper's loop
-    // in the fields added since. The second ends before phase: the defaults follow.
-    constexpr std::uint32_t first_size = offsetof(lf_bake_options, overlap);
-    constexpr std::uint32_t second_size = offsetof(lf_bake_options, phase);
-    if (!in || (in->size != first_size && in->size != second_size))
-        return read_struct(in, default_bake_options(), "lf_bake_options");
-    lf_bake_options out = default_bake_options();
-    std::memcpy(&out, in, in->size);
-    out.size = sizeof(out);
-    if (in->size == first_size) {
+    // The first release's callers keep the paper's loop in the fields added since; the second's
+    // get the defaults.
+    lf_bake_options out = read_struct(in, default_bake_options(), "lf_bake_options", older_bake_options_sizes);
+    if (in && in->size == older_bake_options_sizes[0]) {
         out.overlap = LF_OVERLAP_AVERAGE;
         out.seam_blend = 0;
         out.keep_variance = 0;

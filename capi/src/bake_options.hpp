@@ -2,6 +2,7 @@
 #pragma once
 
 #include <atomic>
+#include <cstddef>
 
 #include "loopfield_bake.h"
 #include "loopfield/bake.hpp"
@@ -13,8 +14,11 @@ namespace loopfield::capi {
 
 lf_input_options default_input_options();
 lf_bake_options default_bake_options();
+/// lf_bake_options of the first release (ending before overlap) and the second (before phase).
+inline constexpr OlderSizes<2> older_bake_options_sizes{offsetof(lf_bake_options, overlap),
+                                                        offsetof(lf_bake_options, phase)};
 /// The caller's bake options over the defaults (null: the defaults); takes this header's size
-/// and the first release's, whose callers get the paper's loop in the fields added since.
+/// and the older ones; the first release's callers get the paper's loop in the fields added since.
 lf_bake_options read_bake_options(const lf_bake_options* options);
 lf_encode_options default_encode_options();
 /// The bake options of a (possibly null) C struct; throws Failure on a bad size or enum,

@@ -1,6 +1,8 @@
 // loopfield C ABI — results, the thread-local message, and the one try/catch of every entry point.
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <cstdint>
 #include <cstring>
 #include <stdexcept>
@@ -43,18 +45,35 @@ inline void require(const void* p, const char* what) {
 /// Refuses a header of another major version, or a newer minor version than this library.
 void check_header_version(std::uint32_t header_version);
 
+/// The sizes an options struct has shipped with before this header's, oldest first.
+template <std::size_t N>
+using OlderSizes = std::array<std::uint32_t, N>;
+
 /// Options structs: the caller's struct over the defaults. Only sizes this library has
-/// shipped are accepted (one so far per struct); a field past the caller's size keeps
-/// its default, so a struct may grow in a later minor version.
-template <class T>
-T read_struct(const T* in, const T& defaults, const char* what) {
+/// shipped are accepted: sizeof(T) and the `older` sizes of earlier releases, whose callers
+/// get the defaults in every field past their size. The result's size is sizeof(T).
+template <class T, std::size_t N = 0>
+T read_struct(const T* in, const T& defaults, const char* what, const OlderSizes<N>& older = {}) {
     if (!in) return defaults;
-    if (in->size != sizeof(T))
+    if (in->size != sizeof(T) && std::find(older.begin(), older.end(), in->size) == older.end())
         throw Failure(LF_ERROR_STRUCT_SIZE, std::string(what) + ".size is " + std::to_string(in->size) + ", expected " +
                                                 std::to_string(sizeof(T)) + " (fill it with its _default() call)");
     T out = defaults;
     std::memcpy(&out, in, in->size);
+    out.size = sizeof(T);
     return out;
+}
+
+/// lf_*_options_default: a caller that set `size` to one of the `older` sizes (built against an
+/// earlier header) gets that many bytes and keeps its size; any other caller the whole struct.
+template <class T, std::size_t N = 0>
+void write_defaults(T* out, const T& defaults, const OlderSizes<N>& older = {}) {
+    require(out, "options");
+    const bool older_caller = std::find(older.begin(), older.end(), out->size) != older.end();
+    const std::uint32_t size = older_caller ? out->size : std::uint32_t(sizeof(T));
+    T value = defaults;
+    value.size = size;
+    std::memcpy(out, &value, size);
 }
 
 /// Output structs: the caller sets `size`; the library fills that many bytes.

@@ -21,18 +21,21 @@ struct lf_sequence_t {
 
 /// A field, reference counted, with the samplers its sampling calls lease.
 struct lf_field_t {
-    lf_field_t(std::shared_ptr<const loopfield::Field> f, const loopfield::SamplerOptions& options)
-        : field(std::move(f)), samplers(field, options) {}
+    lf_field_t(std::shared_ptr<const loopfield::Field> f, const loopfield::SamplerOptions& options, int decode_threads)
+        : field(std::move(f)), samplers(field, options), decode_threads(decode_threads) {}
     std::atomic<std::int32_t> references{1};
     std::shared_ptr<const loopfield::Field> field;
     loopfield::SamplerPool samplers;
+    int decode_threads;  // lf_field_options.decode_threads: 0 all cores
 };
 
 namespace loopfield::capi {
 
-/// A new handle for a field (one reference), sampled with `options`.
-inline lf_field new_field_handle(std::shared_ptr<const Field> field, const SamplerOptions& options) {
-    return new lf_field_t(std::move(field), options);
+/// A new handle for a field (one reference), sampled with `options`, decoding frames on
+/// `decode_threads` threads.
+inline lf_field new_field_handle(std::shared_ptr<const Field> field, const SamplerOptions& options,
+                                 int decode_threads = 1) {
+    return new lf_field_t(std::move(field), options, decode_threads);
 }
 
 }  // namespace loopfield::capi

@@ -30,17 +30,14 @@ lf_field_options default_field_options() {
     o.cache_bytes = d.cache_bytes;
     o.verify = 0;  // each unit's checksum at its first decode
     o.map = 0;     // read the file: nothing done to it after the open reaches the field
+    o.decode_threads = 1;  // the caller's thread only, as an engine's render thread expects
     return o;
 }
 
 lf_field_options read_field_options(const lf_field_options* in) {
-    constexpr std::uint32_t first_size = offsetof(lf_field_options, verify);
-    static_assert(first_size == 16, "the first release's lf_field_options is 16 bytes");
-    if (!in || in->size != first_size) return read_struct(in, default_field_options(), "lf_field_options");
-    lf_field_options out = default_field_options();
-    std::memcpy(&out, in, first_size);
-    out.size = sizeof(out);
-    return out;
+    static_assert(older_field_options_sizes[0] == offsetof(lf_field_options, verify) &&
+                  older_field_options_sizes[1] == offsetof(lf_field_options, decode_threads));
+    return read_struct(in, default_field_options(), "lf_field_options", older_field_options_sizes);
 }
 
 // The enum values of the header and of the core are the same numbers; checked here once.

@@ -1,6 +1,7 @@
 // loopfield C ABI — the runtime's C structs and enums, to and from the core's types.
 #pragma once
 
+#include "errors.hpp"
 #include "loopfield.h"
 #include "loopfield/codec.hpp"
 #include "loopfield/field.hpp"
@@ -13,6 +14,8 @@ Grid to_grid(const lf_grid* grid);  // null-checked; validated later by whoever 
 lf_grid from_grid(const Grid& grid);
 
 lf_field_options default_field_options();
+/// lf_field_options of the first release (ending before verify) and the second (before decode_threads).
+inline constexpr OlderSizes<2> older_field_options_sizes{16, 24};
 /// The caller's lf_field_options over the defaults (NULL: the defaults). Two sizes have shipped:
 /// sizeof and the first release's, which ends before `verify` (verify and map keep their defaults).
 lf_field_options read_field_options(const lf_field_options* options);

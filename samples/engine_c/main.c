@@ -74,12 +74,14 @@ static int bake_synthetic_asset(const char* path) {
                     v[1] = (float)(swirl * px + 0.1 * cos(1.1 * pz - 0.17 * f));
                     v[2] = (float)(0.8 + 0.4 * exp(-(px * px + py * py)) * (1.0 + 0.3 * sin(0.5 * pz - 0.31 * f)));
                 }
+    options.size = sizeof options; /* set first: the defaults then fill this header's struct */
     lf_bake_options_default(&options);
     options.loop = 24;
     options.flowline = line;
     options.flowline_count = 2;
     options.blocks = 12;
     options.block_size = 12;
+    encode.size = sizeof encode;
     lf_encode_options_default(&encode);
     ok = check(lf_sequence_from_memory(LF_HEADER_VERSION, &grid, 24.0, frames, (uint64_t)3 * voxels * FRAMES, FRAMES,
                                        LF_BUFFER_BORROW, &input),

@@ -201,7 +201,7 @@ static class LoopfieldTests
         unsafe
         {
             // The C layout on 64-bit targets; the library refuses a size it does not know.
-            Check(sizeof(Native.LfFieldOptions) == 24, $"sizeof(lf_field_options) {sizeof(Native.LfFieldOptions)}");
+            Check(sizeof(Native.LfFieldOptions) == 32, $"sizeof(lf_field_options) {sizeof(Native.LfFieldOptions)}");
             Check(sizeof(Native.LfFieldInfo) == 168, $"sizeof(lf_field_info) {sizeof(Native.LfFieldInfo)}");
             Check(Marshal.SizeOf(typeof(Native.LfFieldInfo)) == 168, "Marshal.SizeOf(lf_field_info)");
         }

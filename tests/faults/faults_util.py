@@ -107,9 +107,9 @@ def read_bytes(path):
 # ---------------------------------------------------------------- the C ABI through ctypes
 
 class FieldOptions(ctypes.Structure):
-    """lf_field_options of this header (tests/python/lf_ctypes.py declares the first release's 16 bytes)."""
+    """lf_field_options of this header."""
     _fields_ = [("size", ctypes.c_uint32), ("border", ctypes.c_int32), ("cache_bytes", ctypes.c_uint64),
-                ("verify", ctypes.c_int32), ("map", ctypes.c_int32)]
+                ("verify", ctypes.c_int32), ("map", ctypes.c_int32), ("decode_threads", ctypes.c_int32)]
 
 
 _lib = None
@@ -138,7 +138,7 @@ def last_error():
 
 
 def field_options(verify=0, map_file=0):
-    o = FieldOptions()
+    o = FieldOptions(size=ctypes.sizeof(FieldOptions))
     lib = capi()
     assert lib.lf_field_options_default(ctypes.byref(o)) == 0
     o.verify, o.map = verify, map_file

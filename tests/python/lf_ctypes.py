@@ -74,7 +74,8 @@ class Metrics(ctypes.Structure):
 
 
 class FieldOptions(ctypes.Structure):
-    _fields_ = [("size", c_uint32), ("border", c_int32), ("cache_bytes", c_uint64), ("verify", c_int32), ("map", c_int32)]
+    _fields_ = [("size", c_uint32), ("border", c_int32), ("cache_bytes", c_uint64), ("verify", c_int32), ("map", c_int32),
+                ("decode_threads", c_int32)]
 
 
 class FieldInfo(ctypes.Structure):

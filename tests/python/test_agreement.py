@@ -62,7 +62,7 @@ def test_the_module_defaults_are_the_c_abis(lib):
     # Both take their defaults from the core's structs (Grid, Sequence, SamplerOptions, BakeOptions).
     io = lf.InputOptions()
     check(lib, lib.lf_input_options_default(ct.byref(io)))
-    fo = lf.FieldOptions()
+    fo = lf.FieldOptions(size=ct.sizeof(lf.FieldOptions))
     check(lib, lib.lf_field_options_default(ct.byref(fo)))
     bo = lf.BakeOptions()
     check(lib, lib.lf_bake_options_default(ct.byref(bo)))

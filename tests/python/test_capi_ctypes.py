@@ -664,6 +664,47 @@ def test_decode_frames(lib, hv, handles, frames):
     check(lib, lib.lf_field_decode_frame(f, 0, None, a.size), lf.LF_ERROR_NULL_POINTER)
 
 
+def test_decode_threads_give_the_same_frame(lib, hv, handles, frames):
+    _, f = baked(lib, hv, handles, frames, codec="pred")
+    data = asset_bytes(lib, f)
+    one = np.empty(frames[0].size, np.float32)
+    check(lib, lib.lf_field_decode_frame(f, 5, lf.float_ptr(one), one.size))
+    for threads in (0, 2, 7):
+        fo = lf.FieldOptions(size=ct.sizeof(lf.FieldOptions))
+        check(lib, lib.lf_field_options_default(ct.byref(fo)))
+        assert fo.decode_threads == 1
+        fo.decode_threads = threads
+        g = handles.field()
+        check(lib, lib.lf_field_open_memory(hv, data, len(data), 0, ct.byref(fo), ct.byref(g)))
+        many = np.empty_like(one)
+        check(lib, lib.lf_field_decode_frame(g, 5, lf.float_ptr(many), many.size))
+        assert np.array_equal(many, one)
+    fo.decode_threads = -3
+    check(lib, lib.lf_field_open_memory(hv, data, len(data), 0, ct.byref(fo), ct.byref(lf.Fld())),
+          lf.LF_ERROR_INVALID_ARGUMENT)
+    assert "lf_field_options.decode_threads is -3" in last_error(lib)
+
+
+@pytest.mark.parametrize("function, struct, older_size", [
+    ("lf_field_options_default", lf.FieldOptions, 16),
+    ("lf_field_options_default", lf.FieldOptions, 24),
+    ("lf_bake_options_default", lf.BakeOptions, 80),
+    ("lf_bake_options_default", lf.BakeOptions, 96),
+])
+def test_defaults_write_only_an_older_callers_size(lib, function, struct, older_size):
+    # A caller built against an earlier header sets size first and gets that many bytes, no more.
+    buffer = (ct.c_uint8 * (ct.sizeof(struct) + 16))(*([0xAB] * (ct.sizeof(struct) + 16)))
+    o = struct.from_buffer(buffer)
+    o.size = older_size
+    check(lib, getattr(lib, function)(ct.byref(o)))
+    assert o.size == older_size
+    assert bytes(buffer[older_size:]) == b"\xab" * (len(buffer) - older_size)
+    # Any other size (zero, never set): the whole struct.
+    o.size = 0
+    check(lib, getattr(lib, function)(ct.byref(o)))
+    assert o.size == ct.sizeof(struct) and bytes(buffer[ct.sizeof(struct):]) == b"\xab" * 16
+
+
 def test_concurrent_sampling_equals_single_threaded(lib, hv, handles):
     big = make_frames(count=14, dims=(24, 20, 32))
     s = sequence(lib, hv, handles, big)

@@ -52,6 +52,7 @@ namespace Loopfield
             public ulong CacheBytes;  // decoded-unit cache per sampling thread
             public int Verify;        // nonzero: every unit checked and decoded at open (lf_field_open*)
             public int Map;           // nonzero: lf_field_open maps the file instead of reading it
+            public int DecodeThreads; // lf_field_decode_frame*: 1 the calling thread, 0 all cores, n threads
         }
 
         /// <summary>lf_field_info: set Size = sizeof before lf_field_get_info.</summary>

@@ -146,16 +146,20 @@ namespace Loopfield
         /// <summary>Field.Open: true memory-maps the file (less memory; on Linux and macOS a file
         /// truncated while open ends the process); false (the default) reads it into memory.</summary>
         public bool? MemoryMap { get; set; }
+        /// <summary>Threads DecodeFrame and DecodeFrameHalf use: 1 (the default) the calling thread
+        /// only, 0 all cores, n that many. Ignored by CreateSampler.</summary>
+        public int? DecodeThreads { get; set; }
 
         /// <summary>The C struct: the library's defaults with the set properties applied.</summary>
         public unsafe Native.LfFieldOptions ToNative()
         {
-            Native.LfFieldOptions o;
+            var o = new Native.LfFieldOptions { Size = (uint)sizeof(Native.LfFieldOptions) };
             Native.Check(Native.lf_field_options_default(&o));
             if (Border.HasValue) o.Border = (int)Border.Value;
             if (CacheBytes.HasValue) o.CacheBytes = CacheBytes.Value;
             if (VerifyAtOpen.HasValue) o.Verify = VerifyAtOpen.Value ? 1 : 0;
             if (MemoryMap.HasValue) o.Map = MemoryMap.Value ? 1 : 0;
+            if (DecodeThreads.HasValue) o.DecodeThreads = DecodeThreads.Value;
             return o;
         }
 
@@ -165,7 +169,8 @@ namespace Loopfield
             var o = new FieldOptions().ToNative();
             return new FieldOptions
             {
-                Border = (Border)o.Border, CacheBytes = o.CacheBytes, VerifyAtOpen = o.Verify != 0, MemoryMap = o.Map != 0
+                Border = (Border)o.Border, CacheBytes = o.CacheBytes, VerifyAtOpen = o.Verify != 0, MemoryMap = o.Map != 0,
+                DecodeThreads = o.DecodeThreads
             };
         }
     }
