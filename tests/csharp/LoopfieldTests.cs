@@ -208,6 +208,7 @@ static class LoopfieldTests
         FieldOptions defaults = FieldOptions.Defaults();
         Check(defaults.Border == Border.Clamp, "default border is clamp");
         Check(defaults.CacheBytes == 64ul << 20, $"default cache is 64 MiB, not {defaults.CacheBytes}");
+        Check(defaults.DecodeThreads == 1, $"default decode threads 1, not {defaults.DecodeThreads}");
     }
 
     static readonly Grid goldenGrid = new Grid(10, 7, 5, -1.0, 2.0, 0.25, 0.5);
@@ -318,6 +319,9 @@ static class LoopfieldTests
             Check(z.X == 0 && z.Y == 0 && z.Z == 0, $"zero border: {z} outside");
             float[] xyz = Points(clamp.Info, 300, 2);
             Check(Same(clamp.SampleEach(4.2, xyz), smallCache.SampleEach(4.2, xyz)), "a small cache samples the same");
+            using (var allCores = Field.Open(assetPath, new FieldOptions { DecodeThreads = 0 }))
+                for (int k = 0; k < clamp.FrameCount; ++k)
+                    Check(Same(allCores.DecodeFrame(k), clamp.DecodeFrame(k)), $"frame {k} decoded on all cores");
             // Null options are the defaults.
             using (var nullOptions = Field.FromBytes(File.ReadAllBytes(assetPath), null))
                 Check(nullOptions.Info.Border == Border.Clamp, "null options: clamp");
