@@ -100,8 +100,12 @@ DemoInput simulate_or_reuse(const DemoArgs& a, int span) {
         std::printf("simulate  note: quasi-stationary from frame %d, but %d frames are needed; using frames %d-%d\n",
                     d.quasi_stationary, span, d.start, a.frames - 1);
     }
-    std::printf("simulate  %.2f s per frame; quasi-stationary from frame %d (mean speed settles)\n",
-                seconds / a.frames, d.quasi_stationary);
+    // The cost per voxel and frame, to plan other sizes by.
+    const double voxel_frames = double(a.size[0]) * a.size[1] * a.size[2] * a.frames;
+    const double ns_per_voxel_frame = 1e9 * seconds / voxel_frames;
+    std::printf("simulate  %.2f s per frame, %.0f ns per voxel and frame; quasi-stationary from frame %d (mean "
+                "speed settles)\n",
+                seconds / a.frames, ns_per_voxel_frame, d.quasi_stationary);
     d.frames.grid = run.sequence.grid;
     d.frames.fps = run.sequence.fps;
     d.frames.frames.assign(std::make_move_iterator(run.sequence.frames.begin() + d.start),
@@ -113,6 +117,7 @@ DemoInput simulate_or_reuse(const DemoArgs& a, int span) {
                          {"start", d.start},
                          {"quasi_stationary", d.quasi_stationary},
                          {"seconds_per_frame", seconds / a.frames},
+                         {"ns_per_voxel_frame", ns_per_voxel_frame},
                          {"stats", stats}};
     write_file_atomically(cache_json.string(), [&](std::ostream& out) { out << record.dump(1) << "\n"; });
     return d;
@@ -249,6 +254,8 @@ void run_demo(const DemoArgs& a) {
 void add_demo_command(CLI::App& app) {
     auto args = std::make_shared<DemoArgs>();
     CLI::App* cmd = app.add_subcommand("demo", "Simulate a smoke plume, loop it four ways, compare the loops");
+    cmd->footer("Examples:\n  loopfield demo --out loopfield-demo\n"
+                "  loopfield demo --out big-demo --size 96,96,192 --frames 180 --particles 4000");
     cmd->add_option("--out", args->out, "Output directory")->capture_default_str();
     cmd->add_option("--size", args->size, "Plume grid nx,ny,nz")->delimiter(',')->expected(3)->capture_default_str();
     cmd->add_option("--frames", args->frames, "Frames to simulate")->capture_default_str();
