@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 
 #include <glm/geometric.hpp>
@@ -545,6 +546,62 @@ TEST(VdbWrite, RoundTripEqualWithinTheTolerance) {
     EXPECT_NEAR(w342.z(), g.voxel_center(3, 2, 4).z, 1e-12);
     for (const auto& entry : fs::directory_iterator(dir))
         EXPECT_EQ(entry.path().string().find(".tmp"), std::string::npos) << "temporary file left: " << entry.path();
+}
+
+TEST(VdbWrite, RoundTripKeepsTheVoxelSizeAndAnExactOriginExactly) {
+    const std::string dir = scratch("exact_placement");
+    // The transform stores the first voxel's centre, origin + h / 2: an origin of 0 comes back exactly
+    // whatever h, others when that sum is exact too (dyadic h). 0.02 gave an origin of 1.7e-18 and a
+    // voxel size an ulp off, OpenVDB's transform copy turning h into sqrt(h * h).
+    struct Placement {
+        double h;
+        glm::dvec3 origin;
+    };
+    for (const Placement& p : {Placement{0.02, glm::dvec3(0.0)}, Placement{0.1, glm::dvec3(0.0)},
+                               Placement{0.3, glm::dvec3(0.0)}, Placement{0.7, glm::dvec3(0.0)},
+                               Placement{1.0 / 3.0, glm::dvec3(0.0)}, Placement{0.125, glm::dvec3(-2.0, 4.0, 8.5)},
+                               Placement{0.25, glm::dvec3(-0.75, 1e3, 3.0)}}) {
+        Grid g;
+        g.dims = {3, 2, 4};
+        g.origin = p.origin;
+        g.voxel_size = p.h;
+        const std::string path = dir + "/exact.vdb";
+        io::write_vdb_frame(path, g, Frame(g.voxel_count(), glm::vec3(1.0f, 2.0f, 3.0f)));
+        const Grid read = io::VdbFrameSource(path).grid();
+        EXPECT_EQ(read.voxel_size, p.h) << "h " << p.h;
+        for (int a = 0; a < 3; ++a) EXPECT_EQ(read.origin[a], p.origin[a]) << "h " << p.h << ", axis " << a;
+        EXPECT_TRUE(io::read_vdb_sequence(path).sequence.grid.origin == p.origin) << "h " << p.h;
+    }
+}
+
+TEST(VdbRead, ListGridsGivesEachGridsActiveVoxels) {
+    const std::string dir = scratch("list_grids");
+    auto vel = openvdb::Vec3SGrid::create();
+    vel->setName("vel");
+    vel->tree().setValue(openvdb::Coord(1, 2, 3), openvdb::Vec3s(1.0f, 0.0f, 0.0f));
+    vel->tree().setValue(openvdb::Coord(4, 2, 9), openvdb::Vec3s(0.0f, 1.0f, 0.0f));
+    auto density = openvdb::FloatGrid::create();
+    density->setName("density");
+    density->setGridClass(openvdb::GRID_FOG_VOLUME);
+    density->tree().setValue(openvdb::Coord(-1, 0, 0), 0.5f);
+    auto empty = openvdb::FloatGrid::create();
+    empty->setName("temperature");
+    write_raw(dir + "/three.vdb", {density, vel, empty});
+
+    std::map<std::string, io::VdbGridInfo> grids;  // OpenVDB's file order is its own
+    for (const io::VdbGridInfo& g : io::list_vdb_grids(dir + "/three.vdb")) grids[g.name] = g;
+    ASSERT_EQ(grids.size(), 3u);
+    EXPECT_EQ(grids["density"].value_type, "float");
+    EXPECT_EQ(grids["density"].grid_class, "fog volume");
+    EXPECT_EQ(grids["density"].active_voxels, 1);
+    EXPECT_EQ(grids["density"].active.min, glm::ivec3(-1, 0, 0));
+    EXPECT_EQ(grids["density"].active.max, glm::ivec3(-1, 0, 0));
+    EXPECT_EQ(grids["vel"].value_type, "vec3s");
+    EXPECT_EQ(grids["vel"].active_voxels, 2);
+    EXPECT_EQ(grids["vel"].active.min, glm::ivec3(1, 2, 3));
+    EXPECT_EQ(grids["vel"].active.max, glm::ivec3(4, 2, 9));
+    EXPECT_EQ(grids["temperature"].active_voxels, 0);
+    EXPECT_TRUE(grids["temperature"].active.empty());
 }
 
 TEST(VdbWrite, HalfFloatRoundTripWithinHalfPrecision) {

@@ -133,10 +133,24 @@ struct FrameHeader {
     double frame_rate = 0.0;    // 0: none recorded
 };
 
-VoxelBox active_box_of(const openvdb::GridBase& grid) {
-    const openvdb::CoordBBox b = grid.evalActiveVoxelBoundingBox();
+struct ActiveVoxels {
+    std::int64_t count = 0;
+    VoxelBox box;
+};
+
+// The active voxels of a grid whose metadata `grid` is: what OpenVDB's writer records
+// (file_voxel_count, file_bbox_min/max), else counted from the grid's voxels, read from `file`.
+ActiveVoxels active_voxels_of(openvdb::io::File& file, const openvdb::GridBase& grid) {
+    const auto count = grid.getMetadata<openvdb::Int64Metadata>("file_voxel_count");
+    if (count && count->value() == 0) return {};
+    glm::ivec3 lo, hi;
+    if (count && vec3i_meta(grid, "file_bbox_min", lo) && vec3i_meta(grid, "file_bbox_max", hi))
+        return {count->value(), {lo, hi}};
+    const openvdb::GridBase::Ptr voxels = file.readGrid(grid.getName());
+    const openvdb::CoordBBox b = voxels->evalActiveVoxelBoundingBox();
     if (b.empty()) return {};
-    return {{b.min().x(), b.min().y(), b.min().z()}, {b.max().x(), b.max().y(), b.max().z()}};
+    return {std::int64_t(voxels->activeVoxelCount()),
+            {{b.min().x(), b.min().y(), b.min().z()}, {b.max().x(), b.max().y(), b.max().z()}}};
 }
 
 FrameHeader read_header(const FrameFile& nf, const std::string& wanted) {
@@ -154,21 +168,30 @@ FrameHeader read_header(const FrameFile& nf, const std::string& wanted) {
         h.has_base_resolution = vec3i_meta(*grid, "file_base_resolution", h.base_resolution);
         if (auto r = grid->getMetadata<openvdb::DoubleMetadata>("frame_rate")) h.frame_rate = r->value();
         else if (auto rf = grid->getMetadata<openvdb::FloatMetadata>("frame_rate")) h.frame_rate = rf->value();
-        // OpenVDB's writer records the active box as file_bbox_min/max; older writers may not.
-        glm::ivec3 lo, hi;
-        const auto count = grid->getMetadata<openvdb::Int64Metadata>("file_voxel_count");
-        if (count && count->value() == 0)
-            h.active = {};
-        else if (vec3i_meta(*grid, "file_bbox_min", lo) && vec3i_meta(*grid, "file_bbox_max", hi))
-            h.active = {lo, hi};
-        else
-            h.active = active_box_of(*file->readGrid(h.grid_name));
+        h.active = active_voxels_of(*file, *grid).box;
     } catch (const Error&) {
         throw;
     } catch (const std::exception& e) {
         throw Error(vdb_error(nf.path, e));
     }
     return h;
+}
+
+// The placement exactly as the file holds it. A metadata-only read hands back a copy of the grid,
+// and OpenVDB's Transform copy rebuilds the map from its matrix, so the voxel size comes back as
+// sqrt(h * h), an ulp or so off h (and the origin as 1.7e-18 instead of 0). The grid read itself,
+// with delayed loading (its voxels stay on disk), keeps the transform as written.
+Placement placement_as_written(const FrameHeader& h) {
+    openvdb::initialize();
+    openvdb::io::File file(h.path);
+    try {
+        file.open(/*delayLoad=*/true);
+        return placement_of(h.path, *file.readGrid(h.grid_name));
+    } catch (const Error&) {
+        throw;
+    } catch (const std::exception& e) {
+        throw Error(vdb_error(h.path, e));
+    }
 }
 
 void check_consistent(const FrameHeader& first, const FrameHeader& h) {
@@ -327,7 +350,10 @@ std::vector<VdbGridInfo> list_vdb_grids(const std::string& path) {
     std::vector<VdbGridInfo> out;
     try {
         const openvdb::GridPtrVecPtr grids = file->readAllGridMetadata();  // held: the loop must not outlive it
-        for (const auto& g : *grids) out.push_back({g->getName(), g->valueType(), class_name(*g)});
+        for (const auto& g : *grids) {
+            const ActiveVoxels active = active_voxels_of(*file, *g);
+            out.push_back({g->getName(), g->valueType(), class_name(*g), active.count, active.box});
+        }
     } catch (const std::exception& e) {
         throw Error(vdb_error(path, e));
     }
@@ -389,6 +415,8 @@ VdbFrameSource::VdbFrameSource(const std::string& input, const VdbReadOptions& o
         p.headers.push_back(read_header(f, options.grid));
         check_consistent(p.headers.front(), p.headers.back());
     }
+    // The sequence's grid is the first file's; the others agree with it to within check_consistent's tolerance.
+    p.headers.front().placement = placement_as_written(p.headers.front());
     const FrameHeader& first = p.headers.front();
     p.staggered = first.grid_class == openvdb::GridBase::gridClassToString(openvdb::GRID_STAGGERED);
     const DomainChoice domain = choose_domain(p.headers, options, p.staggered);

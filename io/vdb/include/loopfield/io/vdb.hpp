@@ -143,10 +143,13 @@ void add_vdb_input();
 
 struct VdbGridInfo {
     std::string name;
-    std::string value_type;  ///< "vec3s", "float", ...
-    std::string grid_class;  ///< "staggered", "fog volume", ...
+    std::string value_type;          ///< "vec3s", "float", ...
+    std::string grid_class;          ///< "staggered", "fog volume", ...
+    std::int64_t active_voxels = 0;  ///< voxels (tiles counted voxel by voxel) that hold a value
+    VoxelBox active;                 ///< the box of the active voxels; empty when there are none
 };
-/// The grids in one .vdb file, in file order (metadata only; no voxels are read).
+/// The grids in one .vdb file, in file order. Reads the metadata only, when the writer recorded
+/// the active voxels there (OpenVDB's file_voxel_count, file_bbox_min/max); else the grid's voxels.
 std::vector<VdbGridInfo> list_vdb_grids(const std::string& path);
 
 struct VdbWriteOptions {
