@@ -5,6 +5,7 @@ find_package(nlohmann_json REQUIRED)
 
 loopfield_add_library(io SOURCES
   src/npy.cpp
+  src/points.cpp
   src/frame_files.cpp
   src/exr.cpp
   src/box_frame.cpp

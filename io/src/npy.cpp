@@ -14,9 +14,12 @@
 #include "loopfield/error.hpp"
 #include "io_util.hpp"
 #include "loopfield/atomic_file.hpp"
+#include "npy_header.hpp"
 
 namespace loopfield::io {
 using detail::fail;
+using detail::NpyHeader;
+using detail::shape_text;
 namespace {
 
 constexpr char kMagic[] = "\x93NUMPY";
@@ -36,14 +39,12 @@ std::size_t value_of(const std::string& header, const char* key) {
 }
 
 // Parses the header dict, e.g. {'descr': '<f4', 'fortran_order': False, 'shape': (60, 100, 50, 50, 3), }
-std::vector<std::int64_t> parse_header(const std::string& path, const std::string& header) {
+void parse_header(const std::string& path, const std::string& header, NpyHeader& parsed) {
     std::size_t i = value_of(header, "'descr'");
     const std::size_t descr_end = i == std::string::npos || header[i] != '\'' ? i : header.find('\'', i + 1);
     if (i == std::string::npos || descr_end == std::string::npos || header[i] != '\'')
         fail(path, "npy header has no 'descr'");
-    const std::string descr = header.substr(i + 1, descr_end - i - 1);
-    if (descr != "<f4")
-        fail(path, "dtype '" + descr.substr(0, 40) + "' is not supported; expected little-endian float32 ('<f4')");
+    parsed.descr = header.substr(i + 1, descr_end - i - 1);
     i = value_of(header, "'fortran_order'");
     if (i == std::string::npos || (header.compare(i, 4, "True") != 0 && header.compare(i, 5, "False") != 0))
         fail(path, "npy header has no 'fortran_order'");
@@ -51,7 +52,7 @@ std::vector<std::int64_t> parse_header(const std::string& path, const std::strin
     i = value_of(header, "'shape'");
     const std::size_t shape_end = i == std::string::npos || header[i] != '(' ? std::string::npos : header.find(')', i);
     if (shape_end == std::string::npos) fail(path, "npy header has no 'shape'");
-    std::vector<std::int64_t> shape;
+    std::vector<std::int64_t>& shape = parsed.shape;
     std::stringstream items(header.substr(i + 1, shape_end - i - 1));
     for (std::string item; std::getline(items, item, ',');) {
         if (item.find_first_not_of(" \t") == std::string::npos) continue;
@@ -64,14 +65,6 @@ std::vector<std::int64_t> parse_header(const std::string& path, const std::strin
         }
         if (shape.size() > 8) fail(path, "npy shape has more than 8 axes");
     }
-    return shape;
-}
-
-/// "(a, b, c)", for messages about the array's shape.
-std::string shape_text(const std::vector<std::int64_t>& shape) {
-    std::string s = "(";
-    for (std::size_t i = 0; i < shape.size(); ++i) s += (i ? ", " : "") + std::to_string(shape[i]);
-    return s + ")";
 }
 
 /// a * b, or false when it would exceed `limit` (a, b, limit >= 0; no overflow on the way).
@@ -81,20 +74,20 @@ bool multiply_within(std::uint64_t a, std::uint64_t b, std::uint64_t limit, std:
     return true;
 }
 
-// An open .npy of frames: its grid (the placement's origin and voxel size, the file's dims), frame
-// count, and where its data starts. Every size the header claims is checked against the file's
-// length, in overflow-checked arithmetic, before anything is allocated from it.
-struct NpyLayout {
-    Grid grid;
-    int frames = 0;
-    std::streamoff data_begin = 0;
-};
+}  // namespace
 
-NpyLayout read_layout(std::istream& in, const std::string& path, const Grid& placement) {
+std::string detail::shape_text(const std::vector<std::int64_t>& shape) {
+    std::string s = "(";
+    for (std::size_t i = 0; i < shape.size(); ++i) s += (i ? ", " : "") + std::to_string(shape[i]);
+    return s + ")";
+}
+
+NpyHeader detail::read_npy_header(std::istream& in, const std::string& path) {
+    NpyHeader parsed;
     in.seekg(0, std::ios::end);
-    const std::streamoff file_size = in.tellg();
+    parsed.file_size = in.tellg();
     in.seekg(0, std::ios::beg);
-    if (!in || file_size < 0) fail(path, "cannot read (no file length)");
+    if (!in || parsed.file_size < 0) fail(path, "cannot read (no file length)");
     char magic[6] = {};
     unsigned char version[2] = {};
     in.read(magic, 6);
@@ -115,14 +108,34 @@ NpyLayout read_layout(std::istream& in, const std::string& path, const Grid& pla
     }
     if (!in || header_len > (1u << 20)) fail(path, "npy header is truncated or implausibly long");
     const std::streamoff prefix_end = in.tellg();
-    if (prefix_end < 0 || std::streamoff(header_len) > file_size - prefix_end)
+    if (prefix_end < 0 || std::streamoff(header_len) > parsed.file_size - prefix_end)
         fail(path, "npy header is truncated: " + std::to_string(header_len) + " bytes claimed, the file has " +
-                       std::to_string(file_size - std::max<std::streamoff>(prefix_end, 0)) + " after its prefix");
+                       std::to_string(parsed.file_size - std::max<std::streamoff>(prefix_end, 0)) + " after its prefix");
     std::string header(header_len, '\0');
     in.read(header.data(), header_len);
     if (!in) fail(path, "npy header is truncated");
+    parse_header(path, header, parsed);
+    parsed.data_begin = in.tellg();
+    if (parsed.data_begin < 0) fail(path, "npy header is truncated");
+    return parsed;
+}
 
-    const std::vector<std::int64_t> shape = parse_header(path, header);
+namespace {
+
+// An open .npy of frames: its grid (the placement's origin and voxel size, the file's dims), frame
+// count, and where its data starts. Every size the header claims is checked against the file's
+// length, in overflow-checked arithmetic, before anything is allocated from it.
+struct NpyLayout {
+    Grid grid;
+    int frames = 0;
+    std::streamoff data_begin = 0;
+};
+
+NpyLayout read_layout(std::istream& in, const std::string& path, const Grid& placement) {
+    const NpyHeader header = detail::read_npy_header(in, path);
+    if (header.descr != "<f4")
+        fail(path, "dtype '" + header.descr.substr(0, 40) + "' is not supported; expected little-endian float32 ('<f4')");
+    const std::vector<std::int64_t>& shape = header.shape;
     if (shape.size() != 5 || shape[4] != 3) fail(path, "array shape " + shape_text(shape) + " is not (frames, nz, ny, nx, 3)");
     for (int a = 0; a < 4; ++a)
         if (shape[a] < 1 || shape[a] > (1 << 24)) fail(path, "array shape has an axis of " + std::to_string(shape[a]));
@@ -145,10 +158,9 @@ NpyLayout read_layout(std::istream& in, const std::string& path, const Grid& pla
     } catch (const Error& e) {
         fail(path, e.what());
     }
-    layout.data_begin = in.tellg();
-    if (layout.data_begin < 0) fail(path, "npy header is truncated");
-    if (std::uint64_t(file_size - layout.data_begin) != data_bytes)
-        fail(path, "holds " + std::to_string(file_size - layout.data_begin) + " data bytes, shape needs " +
+    layout.data_begin = header.data_begin;
+    if (std::uint64_t(header.file_size - layout.data_begin) != data_bytes)
+        fail(path, "holds " + std::to_string(header.file_size - layout.data_begin) + " data bytes, shape needs " +
                        std::to_string(data_bytes));
     return layout;
 }
@@ -212,13 +224,9 @@ std::shared_ptr<const Frame> NpyFrameSource::load(int index) {
     return frame;
 }
 
-void write_npy_frames(const std::string& path, const Grid& grid, int frame_count, const FrameProducer& produce) {
-    grid.validate();
-    if (frame_count < 0) throw Error(path + ": frame count is negative");
-    std::ostringstream dict;
-    dict << "{'descr': '<f4', 'fortran_order': False, 'shape': (" << frame_count << ", " << grid.dims.z << ", "
-         << grid.dims.y << ", " << grid.dims.x << ", 3), }";
-    std::string header = dict.str();
+void detail::write_npy_float32(const std::string& path, const std::vector<std::int64_t>& shape,
+                               const std::function<void(std::ostream&)>& write_data) {
+    std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': " + shape_text(shape) + ", }";
     // Pad with spaces so that the data starts on a 64-byte boundary, newline-terminated (NPY 1.0).
     const std::size_t unpadded = 6 + 2 + 2 + header.size() + 1;
     header.append((64 - unpadded % 64) % 64, ' ');
@@ -231,6 +239,14 @@ void write_npy_frames(const std::string& path, const Grid& grid, int frame_count
                                       static_cast<unsigned char>(header.size() >> 8)};
         out.write(reinterpret_cast<const char*>(ver), 4);
         out.write(header.data(), std::streamsize(header.size()));
+        write_data(out);
+    });
+}
+
+void write_npy_frames(const std::string& path, const Grid& grid, int frame_count, const FrameProducer& produce) {
+    grid.validate();
+    if (frame_count < 0) throw Error(path + ": frame count is negative");
+    detail::write_npy_float32(path, {frame_count, grid.dims.z, grid.dims.y, grid.dims.x, 3}, [&](std::ostream& out) {
         int written = 0;
         produce([&](const Frame& frame) {
             if (written == frame_count)

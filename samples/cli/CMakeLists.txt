@@ -9,18 +9,21 @@ find_package(GIF REQUIRED)
 add_executable(loopfield_cli
   main.cpp
   canvas.cpp
-  cmd_asset.cpp
   cmd_bake.cpp
+  cmd_decode.cpp
   cmd_demo.cpp
   cmd_export.cpp
+  cmd_info.cpp
+  cmd_metrics.cpp
   cmd_preview.cpp
   cmd_sample.cpp
   gif.cpp
   input.cpp
   interrupt.cpp
+  open_asset.cpp
+  option_checks.cpp
   plan_report.cpp
   plot.cpp
-  points.cpp
   preview.cpp
 )
 set_target_properties(loopfield_cli PROPERTIES OUTPUT_NAME loopfield)

@@ -1,4 +1,4 @@
-// `loopfield bake INPUT --out OUTPUT ...` and `loopfield metrics LOOPED --input INPUT`.
+// `loopfield bake INPUT --out OUTPUT ...`.
 #include <algorithm>
 #include <cstdio>
 #include <memory>
@@ -14,11 +14,9 @@
 #include "loopfield/io/frame_files.hpp"
 #include "loopfield/io/gltf.hpp"
 #include "loopfield/io/npy.hpp"
-#include "loopfield/metrics.hpp"
 #include "loopfield/pipeline.hpp"
-#include "metrics_table.hpp"
+#include "option_checks.hpp"
 #include "plan_report.hpp"
-#include "points.hpp"
 
 namespace loopfield::cli {
 namespace {
@@ -26,7 +24,7 @@ namespace {
 // "x,y,z x,y,z ..." in world coordinates.
 FlowLine parse_flowline(const std::string& text) {
     FlowLine line;
-    line.points = parse_points("--flowline", text);
+    line.points = parse_points_option("--flowline", text);
     return line;
 }
 
@@ -98,6 +96,9 @@ struct BakeArgs {
     bool json = false;
     const CLI::Option* tolerance_option = nullptr;  // tells a given --tolerance from none
     const CLI::Option* block_size_option = nullptr;
+    const CLI::Option* blend_option = nullptr;
+    const CLI::Option* seam_blend_option = nullptr;
+    const CLI::App* command = nullptr;  // tells the options given from the defaults
     BakeOptions options;
 
     bool tolerance_given() const { return tolerance_option && tolerance_option->count() > 0; }
@@ -113,8 +114,42 @@ EncodeOptions encode_options(const BakeArgs& a) {
         throw UsageError("bake: --tolerance applies to lossy codecs, not --codec " + a.codec + " (exact or half)");
     if (a.tolerance_given()) e.tolerance = a.tolerance;
     e.threads = a.options.threads;
-    e.validate();
+    try {  // every field comes from the command line
+        e.validate();
+    } catch (const Error& refused) {
+        throw UsageError(std::string("bake: ") + refused.what());
+    }
     return e;
+}
+
+// A crossfade or seam blend longer than every loop the command line allows (K, or the longest K
+// of auto:MIN:MAX) cannot be baked whatever the input.
+void check_blends_fit_the_loop(const BakeArgs& a, const BakeOptions& o) {
+    const bool searched = o.search.loop_max > 0;
+    const int longest_loop = searched ? o.search.loop_max : o.schedule.loop;
+    auto check = [&](const CLI::Option* option, int frames, ScheduleKind kind) {
+        if (option->count() > 0 && o.schedule.kind == kind && frames > longest_loop)
+            throw UsageError("bake: " + option->get_name() + " " + std::to_string(frames) +
+                             " is longer than the loop (K " + (searched ? "at most " : "= ") +
+                             std::to_string(longest_loop) + ")");
+    };
+    check(a.blend_option, o.schedule.blend, ScheduleKind::crossfade);
+    check(a.seam_blend_option, o.schedule.seam_blend, ScheduleKind::staggered);
+}
+
+// An option of one schedule given with another is the command line's mistake, not silently ignored.
+void check_options_apply_to_the_schedule(const BakeArgs& a, ScheduleKind kind) {
+    static const char* const staggered_only[] = {"--blocks", "--block-size", "--step",  "--seam-blend",
+                                                 "--overlap", "--fill",      "--phase", "--placement",
+                                                 "--keep-variance"};
+    auto refuse = [&](const char* option, const char* schedules) {
+        if (a.command->count(option) > 0)
+            throw UsageError("bake: " + std::string(option) + " applies to " + schedules + ", not --schedule " +
+                             a.schedule);
+    };
+    if (kind != ScheduleKind::staggered)
+        for (const char* option : staggered_only) refuse(option, "the staggered schedule");
+    if (kind != ScheduleKind::crossfade) refuse("--blend", "the crossfade schedule");
 }
 
 // The options' words and numbers; a value that names nothing is the command line's error.
@@ -141,9 +176,13 @@ void run_bake(const BakeArgs& a) {
     if (a.out.empty() && !a.dry_run) throw UsageError("bake: --out is required (or --dry-run to see the plan)");
     if (a.json && !a.dry_run) throw UsageError("bake: --json applies to --dry-run");
     BakeOptions options = parse_options(a);
+    check_options_apply_to_the_schedule(a, options.schedule.kind);
+    check_blends_fit_the_loop(a, options);
     if (options.schedule.kind != ScheduleKind::staggered && (!a.flowline.empty() || !a.flowline_file.empty()))
         throw UsageError("bake: --flowline and --flowline-file apply to the staggered schedule, not --schedule " +
                          a.schedule);
+    if (!a.flowline_node.empty() && a.flowline_file.empty())
+        throw UsageError("bake: --flowline-node applies to --flowline-file");
     if (options.schedule.kind == ScheduleKind::staggered) {
         if (!a.flowline.empty() && !a.flowline_file.empty())
             throw UsageError("bake: give --flowline or --flowline-file, not both");
@@ -238,6 +277,7 @@ void run_bake(const BakeArgs& a) {
 void add_bake_command(CLI::App& app) {
     auto args = std::make_shared<BakeArgs>();
     CLI::App* cmd = app.add_subcommand("bake", "Bake a seamlessly looping field from input frames");
+    args->command = cmd;
     cmd->footer("Examples:\n"
                 "  loopfield bake cache/ --flowline auto --loop 60 --dry-run\n"
                 "  loopfield bake frames.npy --voxel-size 0.1 --out loop.lfld --loop 60 --blocks 50 --block-size 16 \\\n"
@@ -250,9 +290,10 @@ void add_bake_command(CLI::App& app) {
                   "Print the plan (frames, blocks and their coverage, memory, a measured time estimate) and write nothing");
     cmd->add_flag("--json", args->json, "With --dry-run: print the plan as one JSON object (docs/cli.md)");
     add_quiet_flag(*cmd);
-    cmd->add_option("--codec", args->codec, "Asset codec: raw, half, quant8, quant16, zfp3d, zfp4d, pred (default pred)");
+    cmd->add_option("--codec", args->codec, "Asset codec (default pred)")->check(codec_name_check());
     args->tolerance_option = cmd->add_option("--tolerance", args->tolerance,
-                    "Largest error, relative to the top speed, of a lossy codec (default 0.005)");
+                                             "Largest error, relative to the top speed, of a lossy codec (default 0.005)")
+                                 ->check(number_between(0.0, 1.0));
     ScheduleOptions& s = args->options.schedule;
     cmd->add_option("--loop", args->loop,
                     "Loop length K in frames, or auto:MIN:MAX: the K in that range whose blocks' frames match "
@@ -268,22 +309,27 @@ void add_bake_command(CLI::App& app) {
                     "Blocks along the line: uniform | adaptive (denser where the loop's frames differ most)")
         ->capture_default_str();
     cmd->add_option("--schedule", args->schedule, "simple | crossfade | staggered")->capture_default_str();
-    cmd->add_option("--blend", s.blend, "Crossfade length B in frames (default K/2)");
+    args->blend_option =
+        cmd->add_option("--blend", s.blend, "Crossfade length B in frames (default K/2)")->check(whole_number_at_least(1));
     cmd->add_option("--step", args->step,
                     "Staggered phase step per block, or fit: the largest step <= 1 whose frames the input has")
         ->capture_default_str();
-    cmd->add_option("--seam-blend", s.seam_blend,
-                    "Frames over which each voxel passes from frame f to f - K at its own loop instant (0: a jump)")
-        ->capture_default_str();
+    args->seam_blend_option = cmd->add_option("--seam-blend", s.seam_blend,
+                                              "Frames over which each voxel passes from frame f to f - K at its own "
+                                              "loop instant (0: a jump; default 2K/3)")
+                                  ->check(whole_number_at_least(0));
     cmd->add_option("--overlap", args->overlap,
                     "Where blocks overlap: average (the paper) | smooth (each voxel's own smooth phase)")
         ->capture_default_str();
     cmd->add_flag("--keep-variance,!--no-keep-variance", args->options.keep_variance,
                   "Blends keep the fluctuation's energy (scaled about the voxel's temporal mean)")
         ->capture_default_str();
-    cmd->add_option("--blocks", args->options.blocks, "Number of blocks n along the flow line")->capture_default_str();
+    cmd->add_option("--blocks", args->options.blocks, "Number of blocks n along the flow line")
+        ->check(whole_number_at_least(1))
+        ->capture_default_str();
     args->block_size_option = cmd->add_option("--block-size", args->options.block_size,
                                               "Block side b in voxels (with --flowline auto: picked to cover the flow)")
+                                  ->check(whole_number_at_least(1))
                                   ->capture_default_str();
     cmd->add_flag("--project,!--no-project", args->options.project,
                   "Make each looped frame divergence-free (pressure projection, all faces open)")
@@ -294,51 +340,11 @@ void add_bake_command(CLI::App& app) {
                     "energy, layer by layer along z");
     cmd->add_option("--flowline-file", args->flowline_file, "Flow line from a glTF line (.gltf or .glb)");
     cmd->add_option("--flowline-node", args->flowline_node, "The glTF node or mesh to take the line from");
-    cmd->add_option("--threads", args->options.threads, "Worker threads (0: all cores)")->capture_default_str();
+    add_threads_option(*cmd, args->options.threads);
     cmd->callback([args] { run_bake(*args); });
 }
 
-struct MetricsArgs {
-    InputOptions looped;
-    std::string input;
-    int start = 0;
-    int used = 0;
-};
-
-void add_metrics_command(CLI::App& app) {
-    auto args = std::make_shared<MetricsArgs>();
-    CLI::App* cmd = app.add_subcommand("metrics", "Measure how smooth a looped field is against its input");
-    add_input_options(*cmd, args->looped);
-    cmd->add_option("--input", args->input,
-                    "The input the loop was baked from, any input format (read with the same options)")
-        ->required();
-    cmd->add_option("--start", args->start, "The bake's start frame")->capture_default_str();
-    cmd->add_option("--used", args->used, "Input frames the bake read from --start (its plan says; 0: all)");
-    cmd->callback([args] {
-        const Sequence looped = load_input(args->looped);
-        InputOptions in = args->looped;
-        in.path = args->input;
-        const Sequence input = load_input(in);
-        if (input.grid.dims != looped.grid.dims)
-            throw Error("metrics: " + args->input + " has a different grid than " + args->looped.path);
-        const int available = input.frame_count() - args->start;
-        const int count = args->used > 0 ? args->used : available;
-        if (args->start < 0 || count < 2 || count > available)
-            throw UsageError("metrics: --start " + std::to_string(args->start) + " --used " + std::to_string(count) +
-                             " selects input frames [" + std::to_string(args->start) + ", " +
-                             std::to_string(args->start + count) + "); " + args->input + " has frames [0, " +
-                             std::to_string(input.frame_count()) + ") and the loop needs at least 2 (--used counts "
-                             "from --start)");
-        const std::vector<const Frame*> used = frame_pointers(input, args->start, count);
-        MetricsTable table;
-        table.add("input", measure_loop(input.grid, used, used, false));
-        table.add(args->looped.path, measure_loop(looped.grid, frame_pointers(looped), used));
-        table.print();
-    });
-}
-
 const CommandRegistrar bake_registrar{"bake", add_bake_command};
-const CommandRegistrar metrics_registrar{"metrics", add_metrics_command};
 
 }  // namespace
 }  // namespace loopfield::cli

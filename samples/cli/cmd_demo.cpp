@@ -23,6 +23,7 @@
 #include "loopfield/pipeline.hpp"
 #include "loopfield/plume.hpp"
 #include "metrics_table.hpp"
+#include "option_checks.hpp"
 #include "preview.hpp"
 
 namespace loopfield::cli {
@@ -262,7 +263,7 @@ void add_demo_command(CLI::App& app) {
     cmd->add_option("--seed", args->seed, "Simulation seed")->capture_default_str();
     cmd->add_option("--loop", args->loop, "Loop length K")->capture_default_str();
     cmd->add_option("--blocks", args->blocks, "Blocks n along the flow line")->capture_default_str();
-    cmd->add_option("--threads", args->threads, "Worker threads (0: all cores)")->capture_default_str();
+    add_threads_option(*cmd, args->threads);
     cmd->add_flag("--no-cache", args->no_cache, "Simulate again even if a cached run matches");
     cmd->add_option("--particles", args->particles, "particles.gif: particles advected through the staggered loop")
         ->capture_default_str();

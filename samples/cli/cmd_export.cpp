@@ -22,6 +22,7 @@
 #include "loopfield/io/gltf.hpp"
 #include "loopfield/io/npy.hpp"
 #include "loopfield/io/streamline.hpp"
+#include "option_checks.hpp"
 #ifdef LOOPFIELD_HAVE_OPENVDB
 #include "loopfield/io/vdb.hpp"
 #endif
@@ -45,7 +46,13 @@ struct ExportArgs {
     int blocks = 0, block_size = 0;
     float vdb_tolerance = 0.0f;
     bool vdb_half = false;
-    std::vector<std::string> vdb_options_given;  // --vdb-* options on the command line, refused for other formats
+    int threads = 0;
+};
+
+// An option that applies to one --format only (the format is named in its help text too).
+struct FormatOption {
+    const CLI::Option* option;
+    const char* format;
 };
 
 // The frames to export, whether a baked loop or an input sequence.
@@ -69,9 +76,9 @@ ExportSource open_source(const ExportArgs& a) {
         s.fps = field->fps();
         s.count = s.loop_length = field->frame_count();
         s.provenance_json = field->provenance_json();
-        s.frame = [field](int k) {
+        s.frame = [field, threads = a.threads](int k) {
             Frame f(field->grid().voxel_count());
-            field->decode_frame(k, reinterpret_cast<float*>(f.data()), 0);  // glm::vec3 is three packed floats
+            field->decode_frame(k, reinterpret_cast<float*>(f.data()), threads);  // glm::vec3 is three packed floats
             return f;
         };
         auto sampler = std::make_shared<Sampler>(field);
@@ -128,7 +135,6 @@ std::vector<glm::dvec3> streamline_seeds(const FlowLine& line, int n, double rad
 }
 
 void export_gltf(const ExportArgs& a, const ExportSource& s, const std::string& dir) {
-    if (!a.resample.empty()) throw Error("export: --resample does not apply to --format gltf");
     const std::string path = dir + "/" + a.name + (a.binary_gltf ? ".glb" : ".gltf");
     io::DebugScene scene;
     scene.grid = s.grid;
@@ -143,7 +149,7 @@ void export_gltf(const ExportArgs& a, const ExportSource& s, const std::string& 
     } else if (!s.provenance_json.empty()) {
         block_size = scene_from_provenance(s, a.input.path, scene);
     } else {
-        throw Error("export: --format gltf from input frames needs --flowline-file (and --blocks, --block-size)");
+        throw Error(a.input.path + ": the asset records no provenance; give --flowline-file to draw a flow line");
     }
     // Seeds sit half a block (or two voxels) off the line, so the streamlines show the flow around it.
     const double radius = (block_size > 0 ? 0.5 * double(block_size) : 2.0) * s.grid.voxel_size;
@@ -172,11 +178,24 @@ io::ExrWriteOptions exr_options(const ExportArgs& a) {
     return o;
 }
 
-void run_export(const ExportArgs& a_in) {
+// Options given for another format than --format, and combinations the command line alone rules out.
+void check_options_apply(const ExportArgs& a, const std::vector<FormatOption>& format_options) {
+    for (const FormatOption& o : format_options)
+        if (o.option->count() > 0 && a.format != o.format)
+            throw UsageError("export: " + o.option->get_name() + " applies to --format " + o.format +
+                             " only, not --format " + a.format);
+    if (a.format != "gltf") return;
+    if (!a.resample.empty()) throw UsageError("export: --resample does not apply to --format gltf");
+    if (!a.flowline_file.empty()) return;
+    if (!is_asset(a.input.path))
+        throw UsageError("export: --format gltf from input frames needs --flowline-file (and --blocks, --block-size)");
+    if (a.blocks > 0 || a.block_size > 0 || !a.flowline_node.empty())
+        throw UsageError("export: --flowline-node, --blocks and --block-size apply to --flowline-file");
+}
+
+void run_export(const ExportArgs& a_in, const std::vector<FormatOption>& format_options) {
+    check_options_apply(a_in, format_options);
     ExportArgs a = a_in;
-    if (a.format != "vdb" && !a.vdb_options_given.empty())
-        throw Error("export: " + a.vdb_options_given.front() + " applies to --format vdb only, not --format " +
-                    a.format);
     const ExportSource s = open_source(a);
     if (a.name.empty()) a.name = is_asset(a.input.path) ? std::filesystem::path(a.input.path).stem().string() : "frame";
     std::error_code ec;
@@ -251,6 +270,11 @@ void add_export_command(CLI::App& app) {
     CLI::App* cmd = app.add_subcommand(
         "export", "Write a baked loop (.lfld) or input frames as EXR atlases, Unity .vf, Unreal .fga, VDB, .npy, or a "
                   "glTF debug scene of the bake");
+    cmd->footer("Examples:\n"
+                "  loopfield export loop.lfld --format exr --out exr/ --exr-pixel half --exr-compression zip\n"
+                "  loopfield export loop.lfld --format vdb --out vdb/ --vdb-tolerance 0.01 --threads 4\n"
+                "  loopfield export loop.lfld --format gltf --out scene/ --streamlines 16\n"
+                "Options named after a format (--exr-*, --vdb-*, glTF's) apply to that --format only.");
     add_input_options(*cmd, a->input);
     CLI::Option* input = cmd->get_option("INPUT");
     std::string frames = input->get_description();
@@ -265,40 +289,50 @@ void add_export_command(CLI::App& app) {
         ->delimiter(',')
         ->expected(3)
         ->check(CLI::Range(1, 65535));
-    cmd->add_option("--exr-pixel", a->exr_pixel, "EXR pixel type: half | float")
-        ->check(CLI::IsMember({"half", "float"}))
-        ->capture_default_str();
-    cmd->add_option("--exr-compression", a->exr_compression,
-                    "EXR compression, all lossless: none | rle | zips | zip | piz (zip pays off for half pixels)")
-        ->check(CLI::IsMember({"none", "rle", "zips", "zip", "piz"}))
-        ->capture_default_str();
-    cmd->add_option("--atlas-tiles-x", a->atlas_tiles_x, "EXR atlas tiles per row (default: a near-square atlas)")
-        ->check(CLI::PositiveNumber);
+    std::vector<FormatOption> format_options;
+    auto for_format = [&format_options](const char* format, CLI::Option* option) {
+        format_options.push_back({option, format});
+    };
+    for_format("exr", cmd->add_option("--exr-pixel", a->exr_pixel, "EXR pixel type: half | float")
+                          ->check(CLI::IsMember({"half", "float"}))
+                          ->capture_default_str());
+    for_format("exr", cmd->add_option("--exr-compression", a->exr_compression,
+                                      "EXR compression, all lossless: none | rle | zips | zip | piz (zip pays off for "
+                                      "half pixels)")
+                          ->check(CLI::IsMember({"none", "rle", "zips", "zip", "piz"}))
+                          ->capture_default_str());
+    for_format("exr", cmd->add_option("--atlas-tiles-x", a->atlas_tiles_x,
+                                      "EXR atlas tiles per row (default: a near-square atlas)")
+                          ->check(whole_number_at_least(1)));
     add_quiet_flag(*cmd);
-    cmd->add_flag("--glb", a->binary_gltf, "glTF: write binary .glb instead of .gltf");
-    cmd->add_option("--streamlines", a->streamlines, "glTF: streamlines traced from seeds along the flow line")
-        ->check(CLI::NonNegativeNumber)
-        ->capture_default_str();
-    cmd->add_option("--time", a->time, "glTF: the time (frames) whose field the streamlines follow: a baked loop wraps it and blends "
-                    "its two nearest frames; input frames blend frames floor(t) and floor(t) + 1, clamped to the "
-                    "first and last")
-        ->capture_default_str();
-    cmd->add_option("--flowline-file", a->flowline_file, "glTF: the flow line (.gltf/.glb), instead of the bake's");
-    cmd->add_option("--flowline-node", a->flowline_node, "glTF: node or mesh name of the line in --flowline-file");
-    cmd->add_option("--blocks", a->blocks, "glTF with --flowline-file: blocks to draw along the line");
-    cmd->add_option("--block-size", a->block_size, "glTF with --flowline-file: block side in voxels");
-    CLI::Option* vdb_tolerance =
-        cmd->add_option("--vdb-tolerance", a->vdb_tolerance,
-                        "VDB: voxels with |v| <= T stay inactive (background 0); the rest are stored exactly")
-            ->check(CLI::NonNegativeNumber)
-            ->capture_default_str();
-    CLI::Option* vdb_half =
-        cmd->add_flag("--vdb-half", a->vdb_half, "VDB: store 16-bit floats (half the size, ~3 decimal digits)");
-    cmd->callback([a, vdb_tolerance, vdb_half] {
-        for (const CLI::Option* o : {vdb_tolerance, vdb_half})
-            if (o->count() > 0) a->vdb_options_given.push_back(o->get_name());
-        run_export(*a);
-    });
+    add_threads_option(*cmd, a->threads, "Decoding threads, for a baked loop");
+    for_format("gltf", cmd->add_flag("--glb", a->binary_gltf, "glTF: write binary .glb instead of .gltf"));
+    for_format("gltf", cmd->add_option("--streamlines", a->streamlines,
+                                       "glTF: streamlines traced from seeds along the flow line")
+                           ->check(whole_number_at_least(0))
+                           ->capture_default_str());
+    for_format("gltf", cmd->add_option("--time", a->time,
+                                       "glTF: the time (frames) whose field the streamlines follow: a baked loop "
+                                       "wraps it and blends its two nearest frames; input frames blend frames "
+                                       "floor(t) and floor(t) + 1, clamped to the first and last")
+                           ->check(finite_number())
+                           ->capture_default_str());
+    for_format("gltf", cmd->add_option("--flowline-file", a->flowline_file,
+                                       "glTF: the flow line (.gltf/.glb), instead of the bake's"));
+    for_format("gltf", cmd->add_option("--flowline-node", a->flowline_node,
+                                       "glTF: node or mesh name of the line in --flowline-file"));
+    for_format("gltf", cmd->add_option("--blocks", a->blocks, "glTF with --flowline-file: blocks to draw along the line")
+                           ->check(whole_number_at_least(0)));
+    for_format("gltf", cmd->add_option("--block-size", a->block_size, "glTF with --flowline-file: block side in voxels")
+                           ->check(whole_number_at_least(1)));
+    for_format("vdb", cmd->add_option("--vdb-tolerance", a->vdb_tolerance,
+                                      "VDB: voxels with |v| <= T stay inactive (background 0); the rest are stored "
+                                      "exactly")
+                          ->check(number_at_least(0.0))
+                          ->capture_default_str());
+    for_format("vdb", cmd->add_flag("--vdb-half", a->vdb_half,
+                                    "VDB: store 16-bit floats (half the size, ~3 decimal digits)"));
+    cmd->callback([a, format_options] { run_export(*a, format_options); });
 }
 
 const CommandRegistrar export_registrar{"export", add_export_command};

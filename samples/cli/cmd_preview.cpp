@@ -8,8 +8,9 @@
 #include "input.hpp"
 #include "loopfield/error.hpp"
 #include "loopfield/field.hpp"
-#include "loopfield/io/frame_files.hpp"
 #include "loopfield/provenance.hpp"
+#include "open_asset.hpp"
+#include "option_checks.hpp"
 #include "preview.hpp"
 
 namespace loopfield::cli {
@@ -30,9 +31,8 @@ double median(std::vector<double> v) {
 }
 
 void run_preview(PreviewArgs a) {
-    if (io::lower_extension(a.asset) != "lfld") throw UsageError("preview: " + a.asset + " is not an .lfld asset");
     a.options.axis = a.axis == "x" ? 0 : a.axis == "y" ? 1 : 2;
-    const std::shared_ptr<const Field> field = Field::open(a.asset);
+    const std::shared_ptr<const Field> field = open_asset("preview", a.asset);
     std::error_code ec;
     std::filesystem::create_directories(a.out, ec);
     if (!std::filesystem::is_directory(a.out)) throw Error(a.out + ": cannot create the output directory");
@@ -90,14 +90,18 @@ void add_preview_command(CLI::App& app) {
     cmd->add_option("--axis", args->axis, "The slice's normal, and the axis the particles are seen along: x, y or z")
         ->check(CLI::IsMember({"x", "y", "z"}))
         ->capture_default_str();
-    cmd->add_option("--slice", args->options.slice, "The slice's voxel layer along --axis (default: the middle one)");
-    cmd->add_option("--times", args->options.times, "slice.png: panels at t = 0, K/N, 2K/N, ...")->capture_default_str();
+    cmd->add_option("--slice", args->options.slice, "The slice's voxel layer along --axis (default: the middle one)")
+        ->check(whole_number_at_least(0));
+    cmd->add_option("--times", args->options.times, "slice.png: panels at t = 0, K/N, 2K/N, ...")
+        ->check(whole_number_at_least(1))
+        ->capture_default_str();
     cmd->add_option("--particles", args->options.particles, "particles.gif: particles advected (0: no particle GIF)")
+        ->check(whole_number_at_least(0))
         ->capture_default_str();
     cmd->add_option("--scale", args->options.scale, "Pixels per voxel (default: the long side about 256 pixels)")
         ->check(CLI::Range(1, 64));
     cmd->add_option("--seed", args->options.seed, "Particle seeds' random seed")->capture_default_str();
-    cmd->add_option("--threads", args->options.threads, "Decoding threads (0: all cores)")->capture_default_str();
+    add_threads_option(*cmd, args->options.threads, "Decoding threads");
     add_quiet_flag(*cmd);
     cmd->callback([args] { run_preview(*args); });
 }

@@ -7,10 +7,11 @@
 
 #include "commands.hpp"
 #include "loopfield/error.hpp"
-#include "loopfield/field.hpp"
 #include "loopfield/io/frame_files.hpp"
+#include "loopfield/io/points.hpp"
 #include "loopfield/sampler.hpp"
-#include "points.hpp"
+#include "open_asset.hpp"
+#include "option_checks.hpp"
 
 namespace loopfield::cli {
 namespace {
@@ -26,24 +27,23 @@ struct SampleArgs {
 };
 
 void run_sample(const SampleArgs& a) {
-    if (io::lower_extension(a.asset) != "lfld") throw UsageError("sample: " + a.asset + " is not an .lfld asset");
     if (a.points.empty() == a.points_file.empty())
         throw UsageError("sample: give --points \"x,y,z x,y,z ...\" or --points-file POINTS.npy (one of them)");
     if (!a.out.empty() && io::lower_extension(a.out) != "npy")
         throw UsageError("sample: --out " + a.out + " must end in .npy");
     if (!a.out.empty() && a.json) throw UsageError("sample: give --out or --json, not both");
     const std::vector<glm::dvec3> points =
-        a.points_file.empty() ? parse_points("--points", a.points) : read_points_npy(a.points_file);
+        a.points_file.empty() ? parse_points_option("--points", a.points) : io::read_points_npy(a.points_file);
 
     SamplerOptions options;
     options.border = a.border == "zero" ? Border::zero : Border::clamp;
-    Sampler sampler(Field::open(a.asset), options);
+    Sampler sampler(open_asset("sample", a.asset), options);
     std::vector<glm::vec3> velocities;
     velocities.reserve(points.size());
     for (const glm::dvec3& p : points) velocities.push_back(sampler.sample(a.t, p));
 
     if (!a.out.empty()) {
-        write_vectors_npy(a.out, velocities);
+        io::write_vectors_npy(a.out, velocities);
         std::printf("wrote   %s: %zu velocities at t = %g (shape (%zu, 3) float32)\n", a.out.c_str(), velocities.size(),
                     a.t, velocities.size());
         return;
@@ -72,7 +72,8 @@ void add_sample_command(CLI::App& app) {
                 "Prints one line per point: x y z vx vy vz (world units, velocities per second).");
     cmd->add_option("ASSET", args->asset, "The baked loop (.lfld)")->required();
     cmd->add_option("-t,--t,--time", args->t, "Time in frames (any real; the loop wraps it: t and t + K agree)")
-        ->required();
+        ->required()
+        ->check(finite_number());
     cmd->add_option("--points", args->points, "World points \"x,y,z x,y,z ...\"");
     cmd->add_option("--points-file", args->points_file, "World points as an (N, 3) float32 or float64 .npy");
     cmd->add_option("--out", args->out, "Write the velocities as an (N, 3) float32 .npy instead of printing them");

@@ -18,9 +18,10 @@ struct InputOptions {
 };
 
 /// Adds INPUT and the options that describe it (--input-format, --voxel-size, --origin, --fps,
-/// --tiles-x, --slices, and the VDB ones when VDB caches are built). With `path_option` an option name
-/// ("--input"), the path is that optional option instead of the required positional.
-void add_input_options(CLI::App& command, InputOptions& options, const std::string& path_option = {});
+/// --tiles-x, --slices, and the VDB ones when VDB caches are built). The path is the required
+/// positional `path_name`, or with an option name ("--input") that optional option.
+void add_input_options(CLI::App& command, InputOptions& options, const std::string& path_name = "INPUT",
+                       const std::string& path_help = "Input frames");
 
 /// Reads the whole input sequence (what the reader chose goes to stderr); throws Error naming the
 /// file and problem.

@@ -34,12 +34,16 @@ class Row:
         spans = code_spans(cells[5])
         self.result = spans[0] if spans else None
         self.result_fragment = spans[1] if len(spans) > 1 else self.fragment
+        self.python_fragment = self.fragment
         if cells[6] == "—":
             self.python = None
         elif cells[6].startswith("none"):
             self.python = "none"
         else:
-            self.python = code_spans(cells[6])[0]
+            spans = code_spans(cells[6])
+            self.python = spans[0]
+            if len(spans) > 1:
+                self.python_fragment = spans[1]
 
 
 def table_rows():
@@ -127,15 +131,14 @@ def test_row_python(kit, row):
     os.makedirs(work)
     case = bad_inputs.MAKERS[row.id](work)
     where = "docs/errors.md:%d (%s)" % (row.line, row.id)
-    if True:
-        if row.python == "none":
-            case.python(lf)
-            return
-        with pytest.raises(Exception) as raised:
-            case.python(lf)
-        got = raised.value
-        names = {type(got).__name__, type(got).__module__ + "." + type(got).__name__}
-        assert row.python in names or (row.python == "loopfield.Error" and isinstance(got, lf.Error)), \
-            "%s: Python raised %s (%s), the table says %s" % (where, type(got).__name__, got, row.python)
-        if isinstance(got, lf.Error):
-            assert row.fragment in str(got), "%s: %r is not in %s" % (where, row.fragment, got)
+    if row.python == "none":
+        case.python(lf)
+        return
+    with pytest.raises(Exception) as raised:
+        case.python(lf)
+    got = raised.value
+    names = {type(got).__name__, type(got).__module__ + "." + type(got).__name__}
+    assert row.python in names or (row.python == "loopfield.Error" and isinstance(got, lf.Error)), \
+        "%s: Python raised %s (%s), the table says %s" % (where, type(got).__name__, got, row.python)
+    if isinstance(got, lf.Error):
+        assert row.python_fragment in str(got), "%s: %r is not in %s" % (where, row.python_fragment, got)

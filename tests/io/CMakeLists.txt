@@ -3,7 +3,8 @@ find_package(OpenEXR REQUIRED)
 find_package(TinyGLTF REQUIRED)
 
 loopfield_add_gtest(loopfield_io_tests
-  SOURCES frame_files_test.cpp exr_test.cpp engine_formats_test.cpp gltf_test.cpp input_test.cpp streamline_test.cpp
+  SOURCES frame_files_test.cpp exr_test.cpp engine_formats_test.cpp gltf_test.cpp input_test.cpp points_test.cpp
+    streamline_test.cpp
   LIBS loopfield::io OpenEXR::OpenEXR TinyGLTF::TinyGLTF)
 
 # Cross-checks against independent implementations (OpenEXR's Python bindings, pygltflib, numpy):

@@ -204,12 +204,27 @@ TEST(CliExport, GltfSceneOfARealBakeShowsItsBlocks) {
         EXPECT_EQ(io::read_exr_frame(dir + "/exr/loop.000" + std::to_string(k) + ".exr"), decoded[std::size_t(k)]);
 }
 
+TEST(CliExport, ThreadsDecodeTheSameFrames) {
+    const std::string dir = test::scratch_dir("cli_threads");
+    const BakedLoop b = make_loop(dir);
+    std::string log;
+    for (const char* threads : {"1", "3", "0"}) {
+        ASSERT_EQ(0, test::run_cli("export " + b.path + " --format npy --threads " + threads + " --out " + dir + "/t" +
+                                       threads,
+                                   &log))
+            << log;
+        EXPECT_EQ(io::read_npy(dir + "/t" + threads + "/fire.npy").frames, b.frames) << "--threads " << threads;
+    }
+}
+
 TEST(CliExport, RefusalsNameTheFile) {
     const std::string dir = test::scratch_dir("cli_refuse");
     std::string log;
     EXPECT_NE(0, test::run_cli("export " + dir + "/absent.lfld --format exr --out " + dir, &log));
     EXPECT_NE(log.find("absent.lfld"), std::string::npos) << log;
-    EXPECT_NE(0, test::run_cli("export " + dir + "/absent.npy --format gltf --out " + dir, &log));
+    EXPECT_NE(0, test::run_cli("export " + dir + "/absent.npy --format gltf --flowline-file " + dir + "/line.gltf --out " +
+                                   dir,
+                               &log));
     EXPECT_NE(log.find("absent.npy"), std::string::npos) << log;
 }
 

@@ -1,7 +1,8 @@
-// `loopfield info PATH` (an asset or any input) and `loopfield decode LOOP.lfld --out loop.npy`.
+// `loopfield info PATH`: what an asset or any input holds, as text or JSON.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include <nlohmann/json.hpp>
 
@@ -11,7 +12,9 @@
 #include "loopfield/error.hpp"
 #include "loopfield/field.hpp"
 #include "loopfield/io/frame_files.hpp"
-#include "loopfield/io/npy.hpp"
+#ifdef LOOPFIELD_HAVE_OPENVDB
+#include "loopfield/io/vdb.hpp"
+#endif
 
 namespace loopfield::cli {
 namespace {
@@ -21,6 +24,45 @@ struct InfoArgs {
     bool verify = false;
     bool json = false;
 };
+
+#ifdef LOOPFIELD_HAVE_OPENVDB
+// The grids of a VDB cache's first file, and the one the reader takes as the velocity.
+struct VdbGrids {
+    std::string file;
+    std::string velocity;
+    std::vector<io::VdbGridInfo> grids;
+};
+
+VdbGrids list_grids(const io::VdbFrameSource& vdb) {
+    const std::string& file = vdb.report().files.front();
+    return {file, vdb.report().grid_name, io::list_vdb_grids(file)};
+}
+
+nlohmann::json grids_json(const VdbGrids& listing) {
+    nlohmann::json grids = nlohmann::json::array();
+    for (const io::VdbGridInfo& g : listing.grids) {
+        const io::VoxelBox& b = g.active;
+        grids.push_back({{"name", g.name},
+                         {"value_type", g.value_type},
+                         {"class", g.grid_class},
+                         {"active_voxels", g.active_voxels},
+                         {"active_box", b.empty() ? nlohmann::json(nullptr)
+                                                  : nlohmann::json{{"min", {b.min.x, b.min.y, b.min.z}},
+                                                                   {"max", {b.max.x, b.max.y, b.max.z}}}},
+                         {"velocity", g.name == listing.velocity}});
+    }
+    return {{"file", listing.file}, {"grids", grids}};
+}
+
+void print_grids(const VdbGrids& listing) {
+    std::printf("grids       %zu in %s (* the one read as the velocity)\n", listing.grids.size(),
+                std::filesystem::path(listing.file).filename().c_str());
+    for (const io::VdbGridInfo& g : listing.grids)
+        std::printf("          %s %-12s %s, %s, %lld active voxels, box %s\n", g.name == listing.velocity ? "*" : " ",
+                    g.name.c_str(), g.value_type.c_str(), g.grid_class.c_str(), static_cast<long long>(g.active_voxels),
+                    g.active.describe().c_str());
+}
+#endif
 
 // An input sequence: its grid, frames, rate and the speeds it holds (every frame read once).
 void run_input_info(const InfoArgs& a) {
@@ -43,8 +85,12 @@ void run_input_info(const InfoArgs& a) {
     const double count = double(g.voxel_count()) * source->frame_count();
     const double min_speed = std::sqrt(lo), max_speed = std::sqrt(hi), rms_speed = std::sqrt(sum2 / count);
     const std::string format = io::input_format(a.input.path, a.input.read);
+#ifdef LOOPFIELD_HAVE_OPENVDB
+    const auto* vdb = dynamic_cast<const io::VdbFrameSource*>(source.get());
+    const VdbGrids vdb_grids = vdb ? list_grids(*vdb) : VdbGrids{};
+#endif
     if (a.json) {
-        const nlohmann::json j = {{"path", a.input.path},
+        nlohmann::json j = {{"path", a.input.path},
                                   {"format", format},
                                   {"dims", {g.dims.x, g.dims.y, g.dims.z}},
                                   {"origin", {g.origin.x, g.origin.y, g.origin.z}},
@@ -52,6 +98,9 @@ void run_input_info(const InfoArgs& a) {
                                   {"frames", source->frame_count()},
                                   {"fps", source->fps()},
                                   {"speed", {{"min", min_speed}, {"max", max_speed}, {"rms", rms_speed}}}};
+#ifdef LOOPFIELD_HAVE_OPENVDB
+        if (vdb) j["vdb"] = grids_json(vdb_grids);
+#endif
         std::printf("%s\n", j.dump(2).c_str());
         return;
     }
@@ -60,6 +109,9 @@ void run_input_info(const InfoArgs& a) {
     std::printf("frames      %d at %g fps (%.3f s)\n", source->frame_count(), source->fps(),
                 source->frame_count() / source->fps());
     std::printf("speed       %.4g .. %.4g, rms %.4g (world units per second)\n", min_speed, max_speed, rms_speed);
+#ifdef LOOPFIELD_HAVE_OPENVDB
+    if (vdb) print_grids(vdb_grids);
+#endif
 }
 
 void run_info(const InfoArgs& a) {
@@ -124,47 +176,17 @@ void run_info(const InfoArgs& a) {
 void add_info_command(CLI::App& app) {
     auto args = std::make_shared<InfoArgs>();
     CLI::App* cmd = app.add_subcommand("info", "Print what a baked .lfld asset or an input sequence holds");
-    add_input_options(*cmd, args->input);
+    cmd->footer("Examples:\n"
+                "  loopfield info cache/ --json\n"
+                "  loopfield info loop.lfld --verify\n"
+                "A VDB cache also lists the grids of its first file and marks the one read as the velocity.");
+    add_input_options(*cmd, args->input, "PATH", "An .lfld asset, or input frames");
     cmd->add_flag("--verify", args->verify, "An .lfld asset: also check every unit's checksum and decode it");
     cmd->add_flag("--json", args->json, "Print one JSON object");
     cmd->callback([args] { run_info(*args); });
 }
 
-struct DecodeArgs {
-    std::string path;
-    std::string out;
-    int threads = 0;
-};
-
-void run_decode(const DecodeArgs& a) {
-    if (io::lower_extension(a.out) != "npy")
-        throw UsageError("decode: --out " + a.out + " must end in .npy (export writes the other formats)");
-    const auto f = Field::open(a.path);
-    // Frame by frame into the file: memory is one frame, whatever K.
-    Progress progress("decode");
-    io::write_npy_frames(a.out, f->grid(), f->frame_count(), [&](const std::function<void(const Frame&)>& add) {
-        Frame frame(f->grid().voxel_count());
-        for (int k = 0; k < f->frame_count(); ++k) {
-            f->decode_frame(k, &frame[0].x, a.threads);
-            add(frame);
-            progress.update(k + 1, f->frame_count());
-        }
-    });
-    std::printf("wrote   %s (%d frames, %s)\n", a.out.c_str(), f->frame_count(), describe(f->grid()).c_str());
-}
-
-void add_decode_command(CLI::App& app) {
-    auto args = std::make_shared<DecodeArgs>();
-    CLI::App* cmd = app.add_subcommand("decode", "Decode a .lfld asset back to dense frames (.npy)");
-    cmd->add_option("LOOP", args->path, "The asset (.lfld)")->required();
-    cmd->add_option("--out", args->out, "Output .npy, shape (K, nz, ny, nx, 3) float32")->required();
-    cmd->add_option("--threads", args->threads, "Decoding threads (0: all cores)")->capture_default_str();
-    add_quiet_flag(*cmd);
-    cmd->callback([args] { run_decode(*args); });
-}
-
 const CommandRegistrar info_registrar{"info", add_info_command};
-const CommandRegistrar decode_registrar{"decode", add_decode_command};
 
 }  // namespace
 }  // namespace loopfield::cli
