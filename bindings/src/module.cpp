@@ -648,7 +648,7 @@ py::dict plan_dict(const Input& in, const Planned& p, const EncodeOptions& encod
     py::dict pl;
     pl["summary"] = plan.summary();
     pl["schedule"] = to_string(so.kind);
-    pl["loop"] = plan.loop();
+    pl["loop"] = plan.frame_count();
     pl["start"] = so.start;
     pl["step"] = staggered ? py::object(py::float_(so.step)) : py::object(py::none());
     pl["seam_blend"] = staggered ? so.seam_blend_frames() : 0;
@@ -1054,7 +1054,7 @@ PYBIND11_MODULE(_loopfield, m) {
             const BakePlan& plan = *p.plan;
             const Grid& g = in.source->grid();
             const std::size_t floats = 3 * g.voxel_count();
-            py::array_t<float> out(std::vector<py::ssize_t>{plan.loop(), g.dims.z, g.dims.y, g.dims.x, 3});
+            py::array_t<float> out(std::vector<py::ssize_t>{plan.frame_count(), g.dims.z, g.dims.y, g.dims.x, 3});
             float* o_data = out.mutable_data();
             PyProgress control(progress);
             {

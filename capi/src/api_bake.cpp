@@ -76,7 +76,7 @@ LF_API lf_result LF_CALL lf_bake_plan(lf_sequence input, const lf_bake_options* 
     lock.unlock();
     lf_bake_plan_info info{};
     info.size = out->size;
-    info.loop = plan.loop();
+    info.loop = plan.frame_count();
     info.required_frames = plan.required_frames();
     info.block_count = std::int32_t(plan.blocks().size());
     info.uncovered_voxels = plan.uncovered_voxels();

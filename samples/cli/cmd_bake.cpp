@@ -267,11 +267,11 @@ void run_bake(const BakeArgs& a) {
         return;
     }
     // Each output frame straight into the file: memory is the bake's, not K frames.
-    io::write_npy_frames(a.out, source->grid(), plan.loop(), [&](const std::function<void(const Frame&)>& add) {
+    io::write_npy_frames(a.out, source->grid(), plan.frame_count(), [&](const std::function<void(const Frame&)>& add) {
         bake(*source, plan, [&](int, const Frame& frame) { add(frame); }, control);
     });
     progress.reset();
-    std::printf("wrote   %s (%d frames)\n", a.out.c_str(), plan.loop());
+    std::printf("wrote   %s (%d frames)\n", a.out.c_str(), plan.frame_count());
 }
 
 void add_bake_command(CLI::App& app) {

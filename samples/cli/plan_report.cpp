@@ -69,7 +69,7 @@ std::string bytes_text(std::size_t bytes) {
 TimeEstimate estimate_bake_time(FrameSource& input, const BakePlan& plan, const BakeMemory& memory,
                                 const EncodeOptions* encode) {
     TimeEstimate e;
-    const int start = plan.schedule().options().start, K = plan.loop();
+    const int start = plan.schedule().options().start, K = plan.frame_count();
     const int group = encode ? std::min(encode->frames_per_group, K) : 4;
     e.frames_timed = std::max(1, std::min(group, plan.schedule().span()));
     std::vector<std::shared_ptr<const Frame>> frames;
@@ -123,7 +123,7 @@ void print_dry_run(const DryRun& d) {
     const BakeMemory& m = d.memory;
     const TimeEstimate& t = d.time;
     std::printf("frames  needs %d of the %d input frames: reads frames %d..%d (K = %d, span %d)\n",
-                plan.required_frames(), d.input_frames, c.first_frame, c.first_frame + c.frame_count - 1, plan.loop(),
+                plan.required_frames(), d.input_frames, c.first_frame, c.first_frame + c.frame_count - 1, plan.frame_count(),
                 c.frame_count);
     if (plan.schedule().options().kind == ScheduleKind::staggered) {
         std::printf("blocks  %d blocks of %d voxels along the flow line: %zu of %zu voxels covered, %zu uncovered\n", c.blocks,
@@ -181,7 +181,7 @@ json dry_run_json(const DryRun& d) {
     }
     j["plan"] = {{"summary", plan.summary()},
                  {"schedule", to_string(so.kind)},
-                 {"loop", plan.loop()},
+                 {"loop", plan.frame_count()},
                  {"start", so.start},
                  {"step", so.kind == ScheduleKind::staggered ? json(so.step) : json(nullptr)},
                  {"seam_blend", so.kind == ScheduleKind::staggered ? so.seam_blend_frames() : 0},

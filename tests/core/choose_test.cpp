@@ -158,7 +158,7 @@ TEST(Choose, LoopSearchFindsAPlantedLowMismatchStart) {
     Choice c;
     const BakePlan plan = plan_bake(source, o, {}, &c);
     EXPECT_EQ(plan.schedule().options().start, 13);
-    EXPECT_EQ(plan.loop(), 10);
+    EXPECT_EQ(plan.frame_count(), 10);
     EXPECT_EQ(c.candidates, 60 - (5 + 10 + 3) + 1);  // starts 0..42 fit
     EXPECT_LT(c.mismatch_ratio, 1e-6);
     EXPECT_NE(c.summary().find("loop search: start 13, K = 10"), std::string::npos);

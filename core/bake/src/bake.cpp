@@ -306,7 +306,7 @@ std::vector<int> BakePlan::frames_read(int t) const {
     // seam blend also j + 1; the phases' range bounds the j any voxel needs, and one more on each
     // side covers rounding (a frame more than needed is harmless).
     if (phase_group_ != UINT32_MAX && group_sizes_[phase_group_] > 0) {
-        const int K = loop(), first = schedule_.options().start + t;
+        const int K = frame_count(), first = schedule_.options().start + t;
         const int j_lo = std::max(0, int(std::floor((double(phase_min_) - t) / K)));
         const int j_last = std::max(0, int(std::ceil((double(phase_max_) - t) / K))) + 2;
         for (int j = j_lo; j <= j_last; ++j)
@@ -410,7 +410,7 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
                     "), the input has " + std::to_string(input.frame_count()));
     if (!sink) throw Error("bake: no frame sink given");
 
-    const int K = plan.loop();
+    const int K = plan.frame_count();
     const Schedule& schedule = plan.schedule();
     const std::size_t voxels = plan.grid().voxel_count();
     const std::vector<std::uint32_t>& voxel_group = plan.voxel_groups();
@@ -530,7 +530,7 @@ Sequence bake_sequence(FrameSource& input, const BakePlan& plan, const BakeContr
     Sequence out;
     out.grid = input.grid();
     out.fps = input.fps();
-    out.frames.reserve(std::size_t(plan.loop()));
+    out.frames.reserve(std::size_t(plan.frame_count()));
     bake(input, plan, [&](int, const Frame& frame) { out.frames.push_back(frame); }, control);
     return out;
 }

@@ -125,7 +125,7 @@ BakeMemory estimate_bake_memory(const BakePlan& plan, int frames_per_group) {
     const Grid& grid = plan.grid();
     const std::size_t voxels = grid.voxel_count();
     const Schedule& schedule = plan.schedule();
-    const int K = plan.loop();
+    const int K = plan.frame_count();
     BakeMemory m;
     m.frame_bytes = voxels * 3 * sizeof(float);
     m.output_bytes = m.frame_bytes;

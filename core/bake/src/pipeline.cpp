@@ -6,7 +6,7 @@ namespace loopfield {
 
 std::shared_ptr<const Field> bake_field(FrameSource& input, const BakePlan& plan, const EncodeOptions& encode,
                                         const BakeControl& control, const std::string& input_name) {
-    FieldEncoder encoder(input.grid(), plan.loop(), input.fps(), encode, to_json(provenance_of(plan, input, input_name)));
+    FieldEncoder encoder(input.grid(), plan.frame_count(), input.fps(), encode, to_json(provenance_of(plan, input, input_name)));
     bake(input, plan, [&](int, const Frame& frame) { encoder.add_frame(frame); }, control);
     return encoder.finish();
 }

@@ -114,7 +114,8 @@ public:
     const BakeOptions& options() const { return options_; }
     const Schedule& schedule() const { return schedule_; }
     const std::vector<Block>& blocks() const { return blocks_; }
-    int loop() const { return schedule_.loop(); }
+    /// K, the frames the bake makes: the baked field's frame_count() (ScheduleOptions::loop asked for it).
+    int frame_count() const { return schedule_.frame_count(); }
     /// Frames the input sequence must have (start + span).
     int required_frames() const { return schedule_.required_frames(); }
 

@@ -52,7 +52,8 @@ public:
     Schedule(const ScheduleOptions& options, int block_count);
 
     const ScheduleOptions& options() const { return options_; }
-    int loop() const { return options_.loop; }
+    /// K, the output frames of one period (ScheduleOptions::loop).
+    int frame_count() const { return options_.loop; }
     int block_count() const { return int(phases_.size()); }
 
     /// phase_i = round(step * time_i) (time_i = i unless block_times are given), rounding
