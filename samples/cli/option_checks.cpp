@@ -18,25 +18,24 @@ std::string number_text(double value) {
     return s.str();
 }
 
-// The whole text as a number; false for text that is not one (or has more after it).
-bool read_number(const std::string& text, double& value) {
+// Whether `parse` (std::stod, std::stol) reads the whole text, not a prefix of it.
+template <class Parse>
+bool reads_whole_text(const std::string& text, Parse parse) {
     std::size_t used = 0;
     try {
-        value = std::stod(text, &used);
+        parse(text, &used);
     } catch (const std::exception&) {
         return false;
     }
     return used == text.size();
 }
 
+bool read_number(const std::string& text, double& value) {
+    return reads_whole_text(text, [&](const std::string& t, std::size_t* used) { value = std::stod(t, used); });
+}
+
 bool read_whole_number(const std::string& text, long& value) {
-    std::size_t used = 0;
-    try {
-        value = std::stol(text, &used);
-    } catch (const std::exception&) {
-        return false;
-    }
-    return used == text.size();
+    return reads_whole_text(text, [&](const std::string& t, std::size_t* used) { value = std::stol(t, used); });
 }
 
 // A finite number that `accepts`, described as "RULE" ("> 0").
