@@ -83,18 +83,29 @@ DemoInput simulate_or_reuse(const DemoArgs& a, int span) {
 
     std::printf("simulate  plume %d x %d x %d voxels, %d frames, seed %llu\n", a.size[0], a.size[1], a.size[2],
                 a.frames, static_cast<unsigned long long>(a.seed));
+    // The run goes to disk frame by frame (memory: the solver and one frame); the window the loops
+    // read is taken from it once the statistics say where the plume settles.
     const auto t0 = std::chrono::steady_clock::now();
-    Progress progress("simulate");
-    plume::PlumeResult run = plume::simulate(params, [&](int done, int total, const plume::FrameStats& s) {
-        char detail[96];
-        std::snprintf(detail, sizeof detail, "mean speed %.3f, PCG %d it, residual %.1e", s.mean_speed,
-                      s.pcg_iterations, s.pcg_residual);
-        progress.update(done, total, detail);
-    });
+    const fs::path run_npy = fs::path(a.out) / "simulation.npy";
+    plume::Solver solver(params);
+    std::vector<plume::FrameStats> stats;
+    {
+        Progress progress("simulate");
+        io::write_npy_frames(run_npy.string(), solver.grid(), a.frames, [&](const std::function<void(const Frame&)>& add) {
+            for (int f = 0; f < a.frames; ++f) {
+                const plume::FrameStats& s = stats.emplace_back(solver.advance_frame());
+                add(solver.velocity());
+                char detail[96];
+                std::snprintf(detail, sizeof detail, "mean speed %.3f, PCG %d it, residual %.1e", s.mean_speed,
+                              s.pcg_iterations, s.pcg_residual);
+                progress.update(f + 1, a.frames, detail);
+            }
+        });
+    }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     DemoInput d;
-    d.quasi_stationary = plume::quasi_stationary_start(run.stats);
+    d.quasi_stationary = plume::quasi_stationary_start(stats);
     d.start = d.quasi_stationary;
     if (d.start + span > a.frames) {
         d.start = a.frames - span;
@@ -107,19 +118,21 @@ DemoInput simulate_or_reuse(const DemoArgs& a, int span) {
     std::printf("simulate  %.2f s per frame, %.0f ns per voxel and frame; quasi-stationary from frame %d (mean "
                 "speed settles)\n",
                 seconds / a.frames, ns_per_voxel_frame, d.quasi_stationary);
-    d.frames.grid = run.sequence.grid;
-    d.frames.fps = run.sequence.fps;
-    d.frames.frames.assign(std::make_move_iterator(run.sequence.frames.begin() + d.start),
-                           std::make_move_iterator(run.sequence.frames.begin() + d.start + span));
+    {
+        io::NpyFrameSource run(run_npy.string(), solver.grid(), params.fps);
+        d.frames.grid = run.grid();
+        d.frames.fps = run.fps();
+        for (int f = d.start; f < d.start + span; ++f) d.frames.frames.push_back(*run.load(f));
+    }
+    fs::remove(run_npy);
 
     io::write_npy(cache_npy.string(), d.frames);
-    json stats = json::parse(plume::to_json(run.stats));
     const json record = {{"key", key},
                          {"start", d.start},
                          {"quasi_stationary", d.quasi_stationary},
                          {"seconds_per_frame", seconds / a.frames},
                          {"ns_per_voxel_frame", ns_per_voxel_frame},
-                         {"stats", stats}};
+                         {"stats", json::parse(plume::to_json(stats))}};
     write_file_atomically(cache_json.string(), [&](std::ostream& out) { out << record.dump(1) << "\n"; });
     return d;
 }
@@ -161,19 +174,16 @@ void run_demo(const DemoArgs& a) {
         const char* name;
         BakeOptions options;  // schedule kind and loop options; the rest is set below
         std::array<unsigned char, 3> rgb;
-        Sequence looped;
-        LoopMetrics metrics;
-        std::string provenance;
     };
     auto with_kind = [](BakeOptions o, ScheduleKind kind) {
         o.schedule.kind = kind;
         return o;
     };
     // The baselines, the paper's loop exactly, and the default bake.
-    std::vector<Loop> loops = {{"simple", with_kind({}, ScheduleKind::simple), {214, 39, 40}, {}, {}, {}},
-                               {"crossfade", with_kind({}, ScheduleKind::crossfade), {255, 127, 14}, {}, {}, {}},
-                               {"paper", BakeOptions::paper(), {148, 103, 189}, {}, {}, {}},
-                               {"staggered", BakeOptions{}, {31, 119, 180}, {}, {}, {}}};
+    const std::vector<Loop> loops = {{"simple", with_kind({}, ScheduleKind::simple), {214, 39, 40}},
+                                     {"crossfade", with_kind({}, ScheduleKind::crossfade), {255, 127, 14}},
+                                     {"paper", BakeOptions::paper(), {148, 103, 189}},
+                                     {"staggered", BakeOptions{}, {31, 119, 180}}};
     const std::vector<const Frame*> window = frame_pointers(input.frames);
     MetricsTable table;
     const LoopMetrics input_metrics = measure_loop(grid, window, window, false);
@@ -184,7 +194,16 @@ void run_demo(const DemoArgs& a) {
                    {"block_size", auto_line.block_size},
                    {"start", input.start},
                    {"flowline", flowline_text(auto_line.line)}};
-    for (Loop& l : loops) {
+    // Each loop in turn, then let go (memory: the input window and one loop): baked, measured against
+    // the input frames its own bake read, written as dense frames and as the compressed asset an
+    // engine loads (the default codec), and its per-frame jump RMS kept for the plot.
+    std::vector<std::string> written = {(fs::path(a.out) / "input.npy").string()};
+    EncodeOptions encode;
+    encode.threads = a.threads;
+    std::map<std::string, std::shared_ptr<const Field>> fields;
+    std::vector<JumpSeries> jumps;
+    std::vector<std::string> asset_lines;
+    for (const Loop& l : loops) {
         BakeOptions o = l.options;
         o.schedule.loop = K;
         o.blocks = n;
@@ -193,40 +212,39 @@ void run_demo(const DemoArgs& a) {
         o.threads = a.threads;
         const BakePlan plan(grid, o, input.frames.frame_count());
         std::printf("bake      %s\n", plan.summary().c_str());
-        Progress progress(l.name);
-        l.looped = bake_sequence(source, plan, {[&](int done, int total) { progress.update(done, total); }, nullptr});
-        l.provenance = to_json(provenance_of(plan, source, "loopfield demo plume, seed " + std::to_string(a.seed)));
-        // Each loop against the input frames its own bake read.
-        l.metrics = measure_loop(grid, frame_pointers(l.looped), frame_pointers(input.frames, 0, plan.required_frames()));
-        table.add(l.name, l.metrics);
-        report["loops"][l.name] = metrics_json(l.metrics);
-    }
-    std::printf("\n");
-    table.print();
-    std::printf("\n");
+        Sequence looped;
+        {
+            Progress progress(l.name);
+            looped = bake_sequence(source, plan, {[&](int done, int total) { progress.update(done, total); }, nullptr});
+        }
+        const std::string provenance =
+            to_json(provenance_of(plan, source, "loopfield demo plume, seed " + std::to_string(a.seed)));
+        const LoopMetrics metrics =
+            measure_loop(grid, frame_pointers(looped), frame_pointers(input.frames, 0, plan.required_frames()));
+        table.add(l.name, metrics);
+        report["loops"][l.name] = metrics_json(metrics);
+        jumps.push_back({l.name, step_rms(grid, frame_pointers(looped), true), l.rgb});
 
-    // Each loop as dense frames and as the compressed asset an engine loads (the default codec).
-    std::vector<std::string> written = {(fs::path(a.out) / "input.npy").string()};
-    EncodeOptions encode;
-    encode.threads = a.threads;
-    std::map<std::string, std::shared_ptr<const Field>> fields;
-    for (const Loop& l : loops) {
         const fs::path base = fs::path(a.out) / l.name;
-        io::write_npy(base.string() + ".npy", l.looped);
-        const auto field = encode_field(grid, l.looped.fps, l.looped.frames, encode, l.provenance);
+        io::write_npy(base.string() + ".npy", looped);
+        const auto field = encode_field(grid, looped.fps, looped.frames, encode, provenance);
         field->save(base.string() + ".lfld");
         fields[l.name] = field;
-        std::printf("asset     %-9s %s, %.1fx smaller than float32, max error %.2f%% of the top speed\n", l.name,
-                    codec_name(field->codec()), field->compression_ratio(), 100.0 * field->max_rel_error());
+        char line[160];
+        std::snprintf(line, sizeof line, "asset     %-9s %s, %.1fx smaller than float32, max error %.2f%% of the top speed",
+                      l.name, codec_name(field->codec()), field->compression_ratio(), 100.0 * field->max_rel_error());
+        asset_lines.push_back(line);
         report["loops"][l.name]["asset_ratio"] = field->compression_ratio();
         written.push_back(base.string() + ".npy");
         written.push_back(base.string() + ".lfld");
     }
+    std::printf("\n");
+    table.print();
+    std::printf("\n");
+    for (const std::string& line : asset_lines) std::printf("%s\n", line.c_str());
 
     // The pictures: per-frame jump RMS over two periods, in units of the input's median step; the
     // staggered loop's slice, loop and particles (and the simple loop's, whose seam shows).
-    std::vector<JumpSeries> jumps;
-    for (const Loop& l : loops) jumps.push_back({l.name, step_rms(grid, frame_pointers(l.looped), true), l.rgb});
     const JumpSeries input_jumps{"input", step_rms(grid, window, false), {90, 90, 90}};
     std::vector<PreviewFile> pictures = {write_jump_plot((fs::path(a.out) / "jumps.png").string(), jumps, &input_jumps,
                                                          K, input_metrics.input_step_rms_median, "input median")};
