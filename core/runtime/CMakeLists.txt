@@ -8,6 +8,9 @@ loopfield_add_library(runtime SOURCES
   src/atomic_file.cpp
   src/codec/codec.cpp
   src/codec/pred_decode.cpp
+  src/codec/pred_kernels.cpp
+  src/codec/pred_side_values.cpp
+  src/codec/pred_unit_rebuilder.cpp
   src/codec/unit_codec.cpp
   src/codec/zfp_codec.cpp
   src/field/field.cpp
@@ -24,8 +27,8 @@ else()
 endif()
 # Encoder and decoder must round identically wherever the library is built: no FMA contraction
 # (core/bake's encoders are built the same way).
-set_source_files_properties(src/codec/pred_decode.cpp src/codec/unit_codec.cpp
-  PROPERTIES COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>")
+set_source_files_properties(src/codec/pred_decode.cpp src/codec/pred_kernels.cpp src/codec/pred_side_values.cpp
+  src/codec/pred_unit_rebuilder.cpp src/codec/unit_codec.cpp PROPERTIES COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>")
 # zstd statically: pred uses its experimental API (magicless frames, the block-by-block decoder,
 # compressSequences), which zstd.h offers for static linking only; and the library an engine
 # ships needs no libzstd beside it.
