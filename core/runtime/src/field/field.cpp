@@ -128,13 +128,19 @@ void Field::decode_frame(int k, float* out, int threads) const {
     const detail::OutLayout frame_layout{3 * std::size_t(dims.x), 3 * std::size_t(dims.x) * std::size_t(dims.y), 0};
     const detail::OutLayout unit_layout{3 * std::size_t(b), 3 * std::size_t(b) * b, 3 * std::size_t(b) * b * b};
     const std::size_t bricks = m.layout.brick_count();
-    detail::parallel_for_each(bricks, threads == 0 ? detail::resolve_threads(0) : threads, [&](std::size_t brick) {
+    const int workers = threads == 0 ? detail::resolve_threads(0) : threads;
+    // On one thread `out` is this call's alone, so a unit may rebuild its frame right there
+    // rather than in a scratch brick copied over (a copy that took 15 % of a pred decode_frame);
+    // not the last brick, whose rows end where `out` does, leaving no floats to read ahead.
+    detail::OutLayout in_place_layout = frame_layout;
+    in_place_layout.in_place = workers == 1;
+    detail::parallel_for_each(bricks, workers, [&](std::size_t brick) {
         const std::size_t u = std::size_t(group) * bricks + brick;
         const glm::ivec3 origin = m.layout.brick_coords(brick) * b;
         float* base = out + 3 * grid().index(origin.x, origin.y, origin.z);
         const bool whole_unit = m.unit(u).mode == detail::UnitMode::coded && codec() == Codec::zfp4d;
         if (!whole_unit) {
-            m.decode(u, base, frame_layout, j);
+            m.decode(u, base, brick + 1 < bricks ? in_place_layout : frame_layout, j);
             return;
         }
         // zfp-4D decodes every frame of the unit at once: go through a unit buffer.
