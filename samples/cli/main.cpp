@@ -95,6 +95,15 @@ int main(int argc, char** argv) {
     for (const RegisteredCommand& c : commands) c.add(app);
     app.set_version_flag("--version", std::string("loopfield ") + loopfield::version_string());
     app.footer("Exit codes: 0 success, 1 the data or a file was refused, 2 the command line was.");
+    // CLI11 would say "A subcommand is required" for a misspelt one: name it and the commands.
+    if (argc > 1 && argv[1][0] != '-' &&
+        std::none_of(commands.begin(), commands.end(), [&](const RegisteredCommand& c) { return c.name == std::string(argv[1]); })) {
+        std::string names;
+        for (const RegisteredCommand& c : commands) names += (names.empty() ? "" : ", ") + std::string(c.name);
+        std::cerr << "loopfield: usage error: unknown command '" << argv[1] << "' (commands: " << names
+                  << "; loopfield --help)\n";
+        return exit_usage_error;
+    }
     try {
         app.parse(argc, argv);
     } catch (const CLI::Success& e) {  // --help, --version

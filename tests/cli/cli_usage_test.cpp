@@ -117,6 +117,9 @@ TEST(CliUsage, OtherCommandsRefuseTheirValuesAsUsageErrors) {
         {"export " + test_tmp("usage_asset.npy") + " --format gltf --out " + out,
          "export: --format gltf from input frames needs --flowline-file"},
         {"export " + asset + " --format vdb --vdb-tolerance -1 --out " + out, "--vdb-tolerance: -1 is not a number >= 0"},
+        {"metrics " + asset + " --input " + asset + " --threads -1", "--threads: -1 is not a whole number >= 0"},
+        {"demo --threads -3", "--threads: -3 is not a whole number >= 0"},
+        {"baek " + asset, "unknown command 'baek' (commands: bake, decode, demo, export, info, metrics, preview, sample;"},
     });
     EXPECT_FALSE(std::filesystem::exists(out));  // every refusal comes before anything is written
 }
