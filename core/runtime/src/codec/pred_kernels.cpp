@@ -4,7 +4,17 @@
 // per CPU when the program loads (GCC and Clang on x86-64 ELF): float operations are the same
 // in every lane width, without FMA, so both give the same bits. With AVX2 they take well under
 // half the instructions (the time prediction alone was 15 % of a pred decode_frame).
-#if defined(__x86_64__) && defined(__ELF__) && defined(__has_attribute)
+// ThreadSanitizer instruments the resolver that picks the clone, and the resolver runs while the
+// program is being relocated, before TSan's runtime is up (a crash at start): TSan builds keep the
+// baseline loops.
+#if defined(__SANITIZE_THREAD__)
+#define LOOPFIELD_NO_CLONES
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define LOOPFIELD_NO_CLONES
+#endif
+#endif
+#if defined(__x86_64__) && defined(__ELF__) && defined(__has_attribute) && !defined(LOOPFIELD_NO_CLONES)
 #if __has_attribute(target_clones)
 #define LOOPFIELD_AVX2_CLONES __attribute__((target_clones("avx2", "default")))
 #endif
