@@ -145,11 +145,6 @@ std::string flowline_text(const FlowLine& line) {
     return s.str();
 }
 
-json metrics_json(const LoopMetrics& m) {
-    json j;
-    for_each_metric(m, [&](const char* name, auto value, const char*) { j[name] = value; });
-    return j;
-}
 
 void run_demo(const DemoArgs& a) {
     if (a.size.size() != 3) throw Error("demo: --size takes nx,ny,nz");

@@ -23,12 +23,6 @@ struct MetricsArgs {
     bool json = false;
 };
 
-nlohmann::json metrics_json(const LoopMetrics& m) {
-    nlohmann::json j = nlohmann::json::object();
-    for_each_metric(m, [&](const char* name, auto value, const char*) { j[name] = value; });
-    return j;
-}
-
 void run_metrics(const MetricsArgs& a) {
     const Sequence looped = load_input(a.looped);
     InputOptions in = a.looped;

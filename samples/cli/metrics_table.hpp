@@ -1,4 +1,4 @@
-// loopfield CLI — the metrics table printed by `metrics` and `demo`.
+// loopfield CLI — the metrics table and JSON object printed by `metrics` and `demo`.
 #pragma once
 
 #include <cstdio>
@@ -6,9 +6,18 @@
 #include <utility>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "loopfield/metrics.hpp"
 
 namespace loopfield::cli {
+
+/// Every measure by name (the list of loopfield/metrics.hpp).
+inline nlohmann::json metrics_json(const LoopMetrics& m) {
+    nlohmann::json j = nlohmann::json::object();
+    for_each_metric(m, [&](const char* name, auto value, const char*) { j[name] = value; });
+    return j;
+}
 
 class MetricsTable {
 public:
