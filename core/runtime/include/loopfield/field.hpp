@@ -89,8 +89,9 @@ public:
     const std::uint8_t* data() const;  ///< the asset image, byte_size() bytes.
 
     /// Decodes frame k in [0, K) into `out`: 3 floats per voxel, x fastest (vx, vy, vz),
-    /// 3 * voxel_count floats. `threads` > 1 decodes bricks in parallel (0 = hardware).
-    /// Throws Error on a bad k, a null out, or a unit whose checksum fails.
+    /// 3 * voxel_count floats. `threads` > 1 decodes bricks in parallel (0 = hardware), on
+    /// threads the Field keeps for the next call with the same count; a call made while another
+    /// is decoding on them runs on its own thread. Throws Error on a bad k, a null out, or a unit whose checksum fails.
     void decode_frame(int k, float* out, int threads = 1) const;
     /// The same as IEEE float16 bits (round to nearest even), e.g. for an RGB16F 3D texture.
     void decode_frame_half(int k, std::uint16_t* out, int threads = 1) const;

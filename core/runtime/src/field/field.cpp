@@ -134,7 +134,7 @@ void Field::decode_frame(int k, float* out, int threads) const {
     // not the last brick, whose rows end where `out` does, leaving no floats to read ahead.
     detail::OutLayout in_place_layout = frame_layout;
     in_place_layout.in_place = workers == 1;
-    detail::parallel_for_each(bricks, workers, [&](std::size_t brick) {
+    const auto decode_brick = [&](std::size_t brick) {
         const std::size_t u = std::size_t(group) * bricks + brick;
         const glm::ivec3 origin = m.layout.brick_coords(brick) * b;
         float* base = out + 3 * grid().index(origin.x, origin.y, origin.z);
@@ -154,7 +154,18 @@ void Field::decode_frame(int k, float* out, int threads) const {
                             unit.data() + std::size_t(j) * unit_layout.frame + std::size_t(z) * unit_layout.slice +
                                 std::size_t(y) * unit_layout.row,
                             std::size_t(s.nx) * 3 * sizeof(float));
-    });
+    };
+    if (workers == 1) {
+        for (std::size_t brick = 0; brick < bricks; ++brick) decode_brick(brick);
+    } else {
+        m.decode_threads(workers)->for_each(bricks, decode_brick);
+    }
+}
+
+std::shared_ptr<detail::ThreadPool> Field::Impl::decode_threads(int threads) const {
+    std::lock_guard<std::mutex> lock(decode_pool_mutex);
+    if (!decode_pool || decode_pool->threads() != threads) decode_pool = std::make_shared<detail::ThreadPool>(threads);
+    return decode_pool;
 }
 
 void Field::decode_frame_half(int k, std::uint16_t* out, int threads) const {

@@ -4,10 +4,12 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
 #include "../asset/format.hpp"
+#include "../parallel.hpp"
 #include "loopfield/field.hpp"
 
 namespace loopfield {
@@ -28,6 +30,10 @@ struct Field::Impl {
     // Units whose checksum has passed: checked on first decode only, since the image never
     // changes under a Field (immutable, mapped read-only or borrowed unchanged by contract).
     std::unique_ptr<std::atomic<bool>[]> checked;
+    // The threads decode_frame last asked for, kept for the next call (made on first use).
+    mutable std::mutex decode_pool_mutex;
+    mutable std::shared_ptr<detail::ThreadPool> decode_pool;
+    std::shared_ptr<detail::ThreadPool> decode_threads(int threads) const;
 
     ~Impl();
     /// Parses and validates `data`/`size` (already set) and fills the rest.
