@@ -114,6 +114,7 @@ struct FieldEncoder::Impl {
     std::vector<std::uint8_t> payload;
     double max_error = 0.0, sum_sq_error = 0.0;
     bool finished = false;
+    std::unique_ptr<detail::ThreadPool> pool;  // options.threads, kept for every group
 
     void add_to_group(const Frame& frame);
     void encode_group();
@@ -178,7 +179,7 @@ void FieldEncoder::Impl::add_to_group(const Frame& frame) {
 void FieldEncoder::Impl::encode_bricks(std::size_t first, std::size_t last, int group_index, double vector_bound,
                                        const std::vector<const glm::vec3*>& frames, int z0,
                                        std::vector<EncodedUnit>& encoded) const {
-    detail::parallel_for_each(last - first, detail::resolve_threads(options.threads), [&](std::size_t i) {
+    pool->for_each(last - first, [&](std::size_t i) {
         encoded[first + i] = encode_unit(first + i, group_index, vector_bound, frames, z0);
     });
 }
@@ -245,6 +246,7 @@ FieldEncoder::FieldEncoder(const Grid& grid, int frame_count, double fps, const 
     m.options = options;
     m.provenance = j.dump();
     m.layout = detail::make_layout(grid, frame_count, options.brick, options.frames_per_group);
+    m.pool = std::make_unique<detail::ThreadPool>(options.threads);
 }
 
 FieldEncoder::~FieldEncoder() = default;
@@ -255,8 +257,9 @@ void FieldEncoder::add_frame(const Frame& frame) {
     if (m.added >= m.frame_count)
         throw Error("encoder: frame " + std::to_string(m.added) + " is one more than K = " + std::to_string(m.frame_count));
     validate_frame(m.grid, frame, "encoder: frame " + std::to_string(m.added));
-    for (const glm::vec3& v : frame)
-        m.running_max_speed = std::max(m.running_max_speed, std::sqrt(double(v.x) * v.x + double(v.y) * v.y + double(v.z) * v.z));
+    double max_speed2 = 0.0;
+    for (const glm::vec3& v : frame) max_speed2 = std::max(max_speed2, double(v.x) * v.x + double(v.y) * v.y + double(v.z) * v.z);
+    m.running_max_speed = std::max(m.running_max_speed, std::sqrt(max_speed2));
     m.add_to_group(frame);
     ++m.added;
     const int group_index = int(m.units.size() / m.layout.brick_count());
