@@ -296,11 +296,14 @@ BakePlan::BakePlan(const Grid& grid, const BakeOptions& options, int input_frame
     }
 }
 
-std::vector<int> BakePlan::frames_read(int t) const {
+BakePlan::FrameRecipes BakePlan::recipes(int t) const {
+    FrameRecipes r;
+    r.groups.resize(group_blocks_.size());
     std::set<int> frames;
     for (std::size_t g = 0; g < group_blocks_.size(); ++g) {
         if (group_sizes_[g] == 0 || g == phase_group_) continue;  // no voxel reads it
-        for (const FrameWeight& fw : recipe(g, t)) frames.insert(fw.frame);
+        r.groups[g] = recipe(g, t);
+        for (const FrameWeight& fw : r.groups[g]) frames.insert(fw.frame);
     }
     // A phase voxel (phase p) reads start + t + jK, j = -floor((t - p) / K) >= 0, and within its
     // seam blend also j + 1; the phases' range bounds the j any voxel needs, and one more on each
@@ -312,7 +315,8 @@ std::vector<int> BakePlan::frames_read(int t) const {
         for (int j = j_lo; j <= j_last; ++j)
             if (first + j * K < required_frames()) frames.insert(first + j * K);
     }
-    return {frames.begin(), frames.end()};
+    r.frames_read.assign(frames.begin(), frames.end());
+    return r;
 }
 
 std::vector<FrameWeight> BakePlan::recipe(std::size_t group, long long t) const {
@@ -360,7 +364,7 @@ namespace {
 // Per voxel, the mean over the input frames the plan reads: the centre about which
 // keep_variance scales blended fluctuations.
 std::vector<glm::vec3> temporal_mean(FrameSource& input, const BakePlan& plan, const BakeControl& control,
-                                     const std::function<void(int, const Frame&)>& validate) {
+                                     const std::function<void(int, const Frame&)>& validate, detail::ThreadPool& pool) {
     const std::size_t voxels = plan.grid().voxel_count();
     const int first = plan.schedule().options().start, count = plan.schedule().span();
     std::vector<glm::dvec3> sum(voxels, glm::dvec3(0.0));
@@ -368,7 +372,7 @@ std::vector<glm::vec3> temporal_mean(FrameSource& input, const BakePlan& plan, c
         if (control.cancel && control.cancel->load()) throw Cancelled("bake cancelled");
         const std::shared_ptr<const Frame> frame = input.load(f);
         validate(f, *frame);
-        detail::parallel_for(voxels, plan.options().threads, [&](std::size_t v0, std::size_t v1) {
+        pool.for_chunks(voxels, [&](std::size_t v0, std::size_t v1) {
             for (std::size_t v = v0; v < v1; ++v) sum[v] += glm::dvec3((*frame)[v]);
         });
     }
@@ -424,9 +428,10 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
         validate_frame(plan.grid(), frame, "input frame " + std::to_string(index));
         validated[std::size_t(index)] = true;
     };
+    detail::ThreadPool pool(plan.options().threads);  // one set of threads for every output frame
     const bool keep_variance = plan.options().keep_variance && schedule.options().seam_blend > 0;
     const std::vector<glm::vec3> mean =
-        keep_variance ? temporal_mean(input, plan, control, validate) : std::vector<glm::vec3>();
+        keep_variance ? temporal_mean(input, plan, control, validate, pool) : std::vector<glm::vec3>();
     const Blender blend{mean.empty() ? nullptr : mean.data()};
 
     // Per group, the recipe terms as (slot in `frames`, weight).
@@ -438,14 +443,14 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
     std::map<int, std::shared_ptr<const Frame>> loaded;  // input frames the current output frame reads
     Frame out(voxels);
 
-    // A cover group's voxels lie in runs along x: the unit of work, copied whole where the blocks agree.
-    // Runs are cut at max_run voxels, so that threads share a grid that is one group (every voxel
-    // on its own smooth phase) as evenly as one of many small groups.
+    // A cover group's voxels lie in runs along x, copied whole where the blocks agree. Runs are cut
+    // at max_run voxels, so that threads share a grid that is one group (every voxel on its own
+    // smooth phase) as evenly as one of many small groups; a thread takes runs_per_task at a time.
     struct Run {
         std::size_t begin, end;
         std::uint32_t group;
     };
-    constexpr std::size_t max_run = 4096;
+    constexpr std::size_t max_run = 4096, runs_per_task = 16;
     std::vector<Run> runs;
     for (std::size_t v = 0; v < voxels; ++v) {
         if (runs.empty() || runs.back().group != voxel_group[v] || runs.back().end - runs.back().begin == max_run)
@@ -458,10 +463,8 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
 
     for (int t = 0; t < K; ++t) {
         if (control.cancel && control.cancel->load()) throw Cancelled("bake cancelled");
-        std::vector<std::vector<FrameWeight>> recipes(plan.group_count());
-        for (std::size_t g = 0; g < recipes.size(); ++g)
-            if (plan.group_size(g) > 0 && g != phase_group) recipes[g] = plan.recipe(g, t);
-        const std::vector<int> frames_read = plan.frames_read(t);
+        const BakePlan::FrameRecipes recipes = plan.recipes(t);
+        const std::vector<int>& frames_read = recipes.frames_read;
         std::map<int, std::uint32_t> slot_of_frame;
         for (int frame : frames_read) slot_of_frame.emplace(frame, 0);
         const int first_frame = schedule.options().start + t;
@@ -481,9 +484,9 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
             slot = std::uint32_t(frames.size());
             frames.push_back(it->second->data());
         }
-        for (std::size_t g = 0; g < recipes.size(); ++g) {
+        for (std::size_t g = 0; g < terms.size(); ++g) {
             terms[g].clear();
-            for (const FrameWeight& fw : recipes[g]) terms[g].push_back({slot_of_frame[fw.frame], fw.weight});
+            for (const FrameWeight& fw : recipes.groups[g]) terms[g].push_back({slot_of_frame[fw.frame], fw.weight});
         }
         const auto slot_value = [&](const Term& term, std::size_t v) { return frames[term.slot][v]; };
         std::vector<const glm::vec3*> by_wrap(std::size_t(j_last + 1), nullptr);
@@ -495,8 +498,8 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
             return by_wrap[std::size_t((fw.frame - first_frame) / K)][v];
         };
 
-        detail::parallel_for(runs.size(), plan.options().threads, [&](std::size_t first, std::size_t last) {
-            for (std::size_t r = first; r < last; ++r) {
+        pool.for_each((runs.size() + runs_per_task - 1) / runs_per_task, [&](std::size_t task) {
+            for (std::size_t r = task * runs_per_task; r < std::min(runs.size(), (task + 1) * runs_per_task); ++r) {
                 const Run& run = runs[r];
                 if (run.group == phase_group) {
                     for (std::size_t v = run.begin; v < run.end; ++v) {

@@ -135,7 +135,7 @@ BakeMemory estimate_bake_memory(const BakePlan& plan, int frames_per_group) {
     // bake() holds the frames each output frame reads, keeping those the next one reads too.
     std::vector<int> previous;
     for (int t = 0; t < K; ++t) {
-        std::vector<int> held = plan.frames_read(t);
+        std::vector<int> held = plan.recipes(t).frames_read;
         for (int f : held) m.input_loads += std::binary_search(previous.begin(), previous.end(), f) ? 0 : 1;
         m.peak_input_frames = std::max(m.peak_input_frames, int(held.size()));
         previous = std::move(held);

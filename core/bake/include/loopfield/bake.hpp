@@ -135,10 +135,16 @@ public:
     /// blocks reading the same frame merge into one term, so a voxel whose blocks agree
     /// is an exact copy of its input. Not for phase_group() (see voxel_phases()).
     std::vector<FrameWeight> recipe(std::size_t group, long long t) const;
-    /// The input frames output frame t reads, ascending: the frames of every group's recipe and,
-    /// for the phase voxels, start + t + jK for each wrap j their phases need (one more on either
-    /// side, for rounding; none past required_frames()). What bake() holds in memory for frame t.
-    std::vector<int> frames_read(int t) const;
+    /// What output frame t reads.
+    struct FrameRecipes {
+        /// Per group, recipe(g, t); empty for groups holding no voxel and for phase_group().
+        std::vector<std::vector<FrameWeight>> groups;
+        /// The input frames read, ascending: the frames of every group's recipe and, for the phase
+        /// voxels, start + t + jK for each wrap j their phases need (one more on either side, for
+        /// rounding; none past required_frames()). What bake() holds in memory for frame t.
+        std::vector<int> frames_read;
+    };
+    FrameRecipes recipes(int t) const;
 
     /// "staggered, K = 60, start 0, 50 blocks of 16 voxels, fill nearest; needs 109 input frames; ..."
     std::string summary() const;
