@@ -1,6 +1,9 @@
 #include "loopfield/grid.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <sstream>
 
@@ -50,7 +53,21 @@ void validate_frame(const Grid& grid, const Frame& frame, const std::string& wha
     if (frame.size() != grid.voxel_count())
         throw Error(what + ": has " + std::to_string(frame.size()) + " voxels, the grid has " +
                     std::to_string(grid.voxel_count()) + " (" + describe(grid) + ")");
-    for (std::size_t i = 0; i < frame.size(); ++i) {
+    // A float is finite unless its exponent bits are all ones: tested a chunk at a time without
+    // branches (the compiler vectorizes it), and the first bad voxel looked for only in a bad chunk.
+    const float* values = frame.empty() ? nullptr : &frame[0].x;
+    const std::size_t count = 3 * frame.size(), chunk = 3 * 1024;
+    std::size_t bad_chunk = count;
+    for (std::size_t c = 0; c < count && bad_chunk == count; c += chunk) {
+        std::uint32_t bad = 0;
+        for (std::size_t i = c; i < std::min(count, c + chunk); ++i) {
+            std::uint32_t bits;
+            std::memcpy(&bits, values + i, sizeof bits);
+            bad |= std::uint32_t((bits & 0x7f800000u) == 0x7f800000u);
+        }
+        if (bad) bad_chunk = c;
+    }
+    for (std::size_t i = bad_chunk / 3; i < frame.size(); ++i) {
         const glm::vec3& v = frame[i];
         if (std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z)) continue;
         const std::size_t nx = std::size_t(grid.dims.x), ny = std::size_t(grid.dims.y);
