@@ -403,6 +403,23 @@ struct Blender {
     }
 };
 
+// Blender's plain weighted sum over voxels [begin, end) of one cover group, term by term over the
+// run's floats: the same operations in the same order per value (0 + w0 a + w1 b ...), in loops the
+// compiler vectorizes.
+template <class Term>
+void weighted_sum(const Term* terms, std::size_t count, const glm::vec3* const* frames, std::size_t begin,
+                  std::size_t end, float* out) {
+    const std::size_t n = 3 * (end - begin);
+    const float* first = &frames[terms[0].slot][begin].x;
+    const float w0 = terms[0].weight;
+    for (std::size_t i = 0; i < n; ++i) out[i] = 0.0f + w0 * first[i];
+    for (std::size_t k = 1; k < count; ++k) {
+        const float* in = &frames[terms[k].slot][begin].x;
+        const float w = terms[k].weight;
+        for (std::size_t i = 0; i < n; ++i) out[i] += w * in[i];
+    }
+}
+
 }  // namespace
 
 void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const BakeControl& control) {
@@ -468,8 +485,6 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
         std::map<int, std::uint32_t> slot_of_frame;
         for (int frame : frames_read) slot_of_frame.emplace(frame, 0);
         const int first_frame = schedule.options().start + t;
-        // by_wrap[j]: frame first_frame + jK where it is read, for the phase voxels.
-        const int j_last = frames_read.empty() || frames_read.back() < first_frame ? -1 : (frames_read.back() - first_frame) / K;
         // Keep the frames still needed, drop the others, load the new ones.
         for (auto it = loaded.begin(); it != loaded.end();)
             it = slot_of_frame.count(it->first) ? std::next(it) : loaded.erase(it);
@@ -489,13 +504,16 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
             for (const FrameWeight& fw : recipes.groups[g]) terms[g].push_back({slot_of_frame[fw.frame], fw.weight});
         }
         const auto slot_value = [&](const Term& term, std::size_t v) { return frames[term.slot][v]; };
-        std::vector<const glm::vec3*> by_wrap(std::size_t(j_last + 1), nullptr);
-        for (int j = 0; j <= j_last; ++j) {
-            const auto it = slot_of_frame.find(first_frame + j * K);
-            if (it != slot_of_frame.end()) by_wrap[std::size_t(j)] = frames[it->second];
-        }
+        // by_offset[f - first_frame]: input frame f, for the phase voxels, which read first_frame + jK
+        // (a table, so a voxel's frame costs no division by K).
+        std::vector<const glm::vec3*> by_offset;
+        for (const auto& [frame, slot] : slot_of_frame)
+            if (frame >= first_frame) {
+                by_offset.resize(std::size_t(frame - first_frame) + 1, nullptr);
+                by_offset.back() = frames[slot];
+            }
         const auto frame_value = [&](const FrameWeight& fw, std::size_t v) {
-            return by_wrap[std::size_t((fw.frame - first_frame) / K)][v];
+            return by_offset[std::size_t(fw.frame - first_frame)][v];
         };
 
         pool.for_each((runs.size() + runs_per_task - 1) / runs_per_task, [&](std::size_t task) {
@@ -512,6 +530,10 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
                 const std::vector<Term>& ts = terms[run.group];
                 if (ts.size() == 1 && ts[0].weight == 1.0f) {  // the blocks agree: an exact copy
                     std::memcpy(&out[run.begin], frames[ts[0].slot] + run.begin, (run.end - run.begin) * sizeof(glm::vec3));
+                    continue;
+                }
+                if (mean.empty() && !ts.empty()) {
+                    weighted_sum(ts.data(), ts.size(), frames.data(), run.begin, run.end, &out[run.begin].x);
                     continue;
                 }
                 for (std::size_t v = run.begin; v < run.end; ++v) out[v] = blend(ts.data(), int(ts.size()), v, slot_value);

@@ -83,26 +83,6 @@ int Schedule::block_frame(int block, long long t) const {
     return options_.start + p + int(positive_mod(t - p, options_.loop));
 }
 
-int Schedule::phase_recipe(double phase, long long t, FrameWeight out[2]) const {
-    const int K = options_.loop;
-    const double wraps = std::floor((double(t) - phase) / double(K));
-    const double local = double(t) - phase - wraps * double(K);  // time since the voxel's last loop instant, [0, K)
-    const int frame = options_.start + int(t - (long long)(wraps) * K);
-    const int B = options_.kind == ScheduleKind::staggered ? options_.seam_blend : 0;
-    const float w = local >= double(B) ? 1.0f : float(local / double(B));
-    if (w == 1.0f) {
-        out[0] = {frame, 1.0f};
-        return 1;
-    }
-    if (w == 0.0f) {
-        out[0] = {frame + K, 1.0f};
-        return 1;
-    }
-    out[0] = {frame, w};
-    out[1] = {frame + K, 1.0f - w};
-    return 2;
-}
-
 std::vector<FrameWeight> Schedule::global_recipe(long long t) const {
     const int K = options_.loop;
     const int tk = int(positive_mod(t, K));

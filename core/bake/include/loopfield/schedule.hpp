@@ -1,6 +1,7 @@
 // loopfield — which input frame each block reads at each output frame (DESIGN.md steps 5-6).
 #pragma once
 
+#include <cmath>
 #include <limits>
 #include <string>
 #include <vector>
@@ -90,6 +91,27 @@ private:
 inline long long positive_mod(long long a, long long k) {
     const long long r = a % k;
     return r < 0 ? r + k : r;
+}
+
+// Inline: the bake calls it for every voxel of every output frame.
+inline int Schedule::phase_recipe(double phase, long long t, FrameWeight out[2]) const {
+    const int K = options_.loop;
+    const double wraps = std::floor((double(t) - phase) / double(K));
+    const double local = double(t) - phase - wraps * double(K);  // time since the voxel's last loop instant, [0, K)
+    const int frame = options_.start + int(t - (long long)(wraps) * K);
+    const int B = options_.kind == ScheduleKind::staggered ? options_.seam_blend : 0;
+    const float w = local >= double(B) ? 1.0f : float(local / double(B));
+    if (w == 1.0f) {
+        out[0] = {frame, 1.0f};
+        return 1;
+    }
+    if (w == 0.0f) {
+        out[0] = {frame + K, 1.0f};
+        return 1;
+    }
+    out[0] = {frame, w};
+    out[1] = {frame + K, 1.0f - w};
+    return 2;
 }
 
 }  // namespace loopfield
