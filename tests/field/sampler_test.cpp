@@ -254,5 +254,37 @@ TEST(Sampler, ManyThreadsOneField) {
     for (const auto& r : results) EXPECT_EQ(r, expected);
 }
 
+// decode_frame on the threads a Field keeps between calls: the same bytes as one thread, frame after
+// frame, when the count changes, and with several callers sharing the Field (and its threads) at once.
+TEST(FieldDecode, KeptThreadsGiveTheBytesOfOneThread) {
+    const Grid g = test::small_grid(40, 36, 20);
+    EncodeOptions o;
+    o.brick = 8;
+    o.frames_per_group = 4;
+    const auto field = encode_field(g, 24.0, synthetic::turbulent(g, 10), o);
+    const std::size_t floats = 3 * g.voxel_count();
+    std::vector<std::vector<float>> expected(10, std::vector<float>(floats));
+    for (int k = 0; k < 10; ++k) field->decode_frame(k, expected[std::size_t(k)].data(), 1);
+    std::vector<float> frame(floats);
+    for (int threads : {2, 2, 3, 0})
+        for (int k = 0; k < 10; ++k) {
+            field->decode_frame(k, frame.data(), threads);
+            ASSERT_EQ(frame, expected[std::size_t(k)]) << "frame " << k << ", " << threads << " threads";
+        }
+    std::vector<int> mismatches(3, 0);
+    std::vector<std::thread> callers;
+    for (int c = 0; c < 3; ++c)
+        callers.emplace_back([&, c] {
+            std::vector<float> mine(floats);
+            for (int rep = 0; rep < 3; ++rep)
+                for (int k = 0; k < 10; ++k) {
+                    field->decode_frame(k, mine.data(), 2);
+                    mismatches[std::size_t(c)] += mine != expected[std::size_t(k)];
+                }
+        });
+    for (std::thread& t : callers) t.join();
+    EXPECT_EQ(mismatches, std::vector<int>(3, 0));
+}
+
 }  // namespace
 }  // namespace loopfield
