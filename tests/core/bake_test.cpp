@@ -185,6 +185,12 @@ TEST(Bake, RefusesShortInputsNaNAndMismatchedGrids) {
     in.frames[6][in.grid.index(1, 2, 3)].x = std::nanf("");
     EXPECT_ERROR_WITH(bake_sequence(in, o), "input frame 6: voxel (1, 2, 3) has vx = nan");
     in.frames[6][in.grid.index(1, 2, 3)].x = 0.0f;
+    // Tested on the bake's threads, named the same.
+    o.threads = 3;
+    in.frames[6][in.grid.index(3, 3, 7)].y = std::numeric_limits<float>::infinity();
+    EXPECT_ERROR_WITH(bake_sequence(in, o), "input frame 6: voxel (3, 3, 7) has vy = inf");
+    in.frames[6][in.grid.index(3, 3, 7)].y = 0.0f;
+    o.threads = 0;
     const BakePlan plan(in.grid, o);
     Sequence other = tagged_sequence({4, 4, 9}, 10);
     SequenceSource src(other);

@@ -62,6 +62,23 @@ TEST(Grid, RefusesBadGrids) {
     EXPECT_ERROR_WITH(g.validate(), "the domain along x runs from -1e+39");
 }
 
+TEST(Sequence, NamesTheFirstBadVoxelFarIntoALargeFrame) {
+    // validate_frame tests whole chunks of voxels first: the message must still name the first
+    // bad one, wherever it falls in its chunk.
+    const Grid g{{50, 40, 3}, {0, 0, 0}, 1.0};
+    Frame f(g.voxel_count(), glm::vec3(1.0f));
+    EXPECT_NO_THROW(validate_frame(g, f, "frame"));
+    f[g.index(49, 39, 2)].x = -std::numeric_limits<float>::infinity();
+    EXPECT_ERROR_WITH(validate_frame(g, f, "frame"), "frame: voxel (49, 39, 2) has vx = -inf");
+    f[g.index(7, 25, 1)].z = std::nanf("");
+    f[g.index(8, 25, 1)].y = std::nanf("");
+    EXPECT_ERROR_WITH(validate_frame(g, f, "frame"), "frame: voxel (7, 25, 1) has vz = nan");
+    // The largest finite float is finite.
+    Frame edge(g.voxel_count(), glm::vec3(std::numeric_limits<float>::max(), -std::numeric_limits<float>::max(),
+                                          std::numeric_limits<float>::denorm_min()));
+    EXPECT_NO_THROW(validate_frame(g, edge, "frame"));
+}
+
 TEST(Sequence, RefusesNaNInfAndWrongSizesNamingFrameAndVoxel) {
     Sequence s;
     s.grid.dims = {3, 2, 2};

@@ -1,6 +1,7 @@
 #include "loopfield/bake.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -12,6 +13,7 @@
 
 #include "loopfield/choose.hpp"
 #include "loopfield/error.hpp"
+#include "finite.hpp"
 #include "parallel.hpp"
 
 namespace loopfield {
@@ -439,13 +441,19 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
     const std::uint32_t phase_group = plan.phase_group();
     // Each input frame is validated the first time it is read (a frame is read again when an output
     // frame needs it after others did not).
+    // The finiteness test runs on the pool's threads; validate_frame names a bad voxel.
+    detail::ThreadPool pool(plan.options().threads);  // one set of threads for every output frame
     std::vector<bool> validated(std::size_t(plan.required_frames()), false);
     const auto validate = [&](int index, const Frame& frame) {
         if (validated[std::size_t(index)]) return;
-        validate_frame(plan.grid(), frame, "input frame " + std::to_string(index));
+        std::atomic<bool> finite{frame.size() == plan.grid().voxel_count()};
+        if (finite)
+            pool.for_chunks(frame.size(), [&](std::size_t v0, std::size_t v1) {
+                if (!detail::all_finite(&frame[v0].x, 3 * (v1 - v0))) finite = false;
+            });
+        if (!finite) validate_frame(plan.grid(), frame, "input frame " + std::to_string(index));
         validated[std::size_t(index)] = true;
     };
-    detail::ThreadPool pool(plan.options().threads);  // one set of threads for every output frame
     const bool keep_variance = plan.options().keep_variance && schedule.options().seam_blend > 0;
     const std::vector<glm::vec3> mean =
         keep_variance ? temporal_mean(input, plan, control, validate, pool) : std::vector<glm::vec3>();

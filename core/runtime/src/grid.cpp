@@ -2,11 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
-#include <cstring>
 #include <limits>
 #include <sstream>
 
+#include "finite.hpp"
 #include "loopfield/error.hpp"
 
 namespace loopfield {
@@ -53,20 +52,11 @@ void validate_frame(const Grid& grid, const Frame& frame, const std::string& wha
     if (frame.size() != grid.voxel_count())
         throw Error(what + ": has " + std::to_string(frame.size()) + " voxels, the grid has " +
                     std::to_string(grid.voxel_count()) + " (" + describe(grid) + ")");
-    // A float is finite unless its exponent bits are all ones: tested a chunk at a time without
-    // branches (the compiler vectorizes it), and the first bad voxel looked for only in a bad chunk.
+    // Tested a chunk at a time; the first bad voxel is looked for only in the first bad chunk.
     const float* values = frame.empty() ? nullptr : &frame[0].x;
     const std::size_t count = 3 * frame.size(), chunk = 3 * 1024;
-    std::size_t bad_chunk = count;
-    for (std::size_t c = 0; c < count && bad_chunk == count; c += chunk) {
-        std::uint32_t bad = 0;
-        for (std::size_t i = c; i < std::min(count, c + chunk); ++i) {
-            std::uint32_t bits;
-            std::memcpy(&bits, values + i, sizeof bits);
-            bad |= std::uint32_t((bits & 0x7f800000u) == 0x7f800000u);
-        }
-        if (bad) bad_chunk = c;
-    }
+    std::size_t bad_chunk = 0;
+    while (bad_chunk < count && detail::all_finite(values + bad_chunk, std::min(chunk, count - bad_chunk))) bad_chunk += chunk;
     for (std::size_t i = bad_chunk / 3; i < frame.size(); ++i) {
         const glm::vec3& v = frame[i];
         if (std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z)) continue;
