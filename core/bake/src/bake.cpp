@@ -439,10 +439,9 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
     const std::vector<std::uint32_t>& voxel_group = plan.voxel_groups();
     const std::vector<float>& voxel_phase = plan.voxel_phases();
     const std::uint32_t phase_group = plan.phase_group();
-    // Each input frame is validated the first time it is read (a frame is read again when an output
-    // frame needs it after others did not).
-    // The finiteness test runs on the pool's threads; validate_frame names a bad voxel.
     detail::ThreadPool pool(plan.options().threads);  // one set of threads for every output frame
+    // Each input frame is validated the first time it is read (a frame is read again when an output
+    // frame needs it after others did not): tested on the pool's threads, then named by validate_frame.
     std::vector<bool> validated(std::size_t(plan.required_frames()), false);
     const auto validate = [&](int index, const Frame& frame) {
         if (validated[std::size_t(index)]) return;
