@@ -50,7 +50,7 @@ def small(root):
 
 @pytest.fixture(scope="module")
 def slow(root):
-    """A 24^3 input of 48 frames: its staggered, projected bake runs about a second."""
+    """A 24^3 input of 48 frames: its staggered, projected bake runs a few tenths of a second."""
     return u.write_flow_npy(os.path.join(root, "slow.npy"), frames=48, n=24)
 
 
@@ -221,6 +221,12 @@ def test_sigint_interrupts_the_bake(root, slow):
     """Ctrl-C (SIGINT) while the bake runs: exit 130, 'interrupted', nothing written, no temporary file."""
     work = os.path.join(root, "interrupted")
     os.makedirs(work)
+    timings = {}
+    for kind in ("lfld", "npy"):  # how long an uninterrupted bake runs here, so the signals land inside it
+        start = time.monotonic()
+        r = subprocess.run(slow_bake(slow, os.path.join(work, "reference." + kind)), capture_output=True, timeout=120)
+        assert r.returncode == 0, r.stderr
+        timings[kind] = time.monotonic() - start
     rng = random.Random(2)
     interrupted = 0
     for i, kind in enumerate(["lfld", "npy", "lfld", "npy", "lfld", "lfld"]):
@@ -231,11 +237,17 @@ def test_sigint_interrupts_the_bake(root, slow):
         # The handler is in place once the bake reads its input: wait for its first line.
         first = p.stdout.readline().decode()
         assert first.startswith("input"), first
-        time.sleep(rng.uniform(0.05, 0.35))
+        time.sleep(rng.uniform(0.1, 0.6) * timings[kind])
         p.send_signal(signal.SIGINT)
         out, err = p.communicate(timeout=60)
         err = err.decode()
         if p.returncode == 0:  # finished before the signal came
+            continue
+        if p.returncode == -signal.SIGINT:
+            # The signal came as the process ended, after the bake had put its handler away: what
+            # it wrote must be the whole new file, as an uninterrupted bake writes it.
+            assert u.read_bytes(target) == u.read_bytes(os.path.join(work, "reference." + kind)), (
+                "died of SIGINT with %s not the finished bake's\n%s" % (target, err))
             continue
         interrupted += 1
         assert p.returncode == 130, "exit %d (a CLI without the Ctrl-C handler dies of SIGINT: -2)\n%s" % (
