@@ -146,15 +146,4 @@ void parallel_for(std::size_t count, int threads, const Body& body) {
     ThreadPool(workers).for_chunks(count, body);
 }
 
-/// A loop run once, as ThreadPool::for_each on `threads` (at least 1) threads started for it.
-template <class Body>
-void parallel_for_each(std::size_t count, int threads, const Body& body) {
-    threads = int(std::min<std::size_t>(std::size_t(std::max(threads, 1)), count));
-    if (threads <= 1) {
-        for (std::size_t i = 0; i < count; ++i) body(i);
-        return;
-    }
-    ThreadPool(threads).for_each(count, body);
-}
-
 }  // namespace loopfield::detail
