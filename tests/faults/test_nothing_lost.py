@@ -233,7 +233,10 @@ def test_sigint_interrupts_the_bake(root, slow):
         target = os.path.join(work, "out%d.%s" % (i, kind))
         if i % 2 == 0:
             u.write(target, PREVIOUS)
-        p = subprocess.Popen(slow_bake(slow, target), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        # With SIGINT at its default: a shell's background job (a CI script's `&`) inherits it ignored,
+        # and the tool rightly keeps an ignored Ctrl-C ignored.
+        p = subprocess.Popen(slow_bake(slow, target), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
         # The handler is in place once the bake reads its input: wait for its first line.
         first = p.stdout.readline().decode()
         assert first.startswith("input"), first
