@@ -1,7 +1,6 @@
 #include "loopfield/bake.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -441,16 +440,11 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
     const std::uint32_t phase_group = plan.phase_group();
     detail::ThreadPool pool(plan.options().threads);  // one set of threads for every output frame
     // Each input frame is validated the first time it is read (a frame is read again when an output
-    // frame needs it after others did not): tested on the pool's threads, then named by validate_frame.
+    // frame needs it after others did not), on the pool's threads.
     std::vector<bool> validated(std::size_t(plan.required_frames()), false);
     const auto validate = [&](int index, const Frame& frame) {
         if (validated[std::size_t(index)]) return;
-        std::atomic<bool> finite{frame.size() == plan.grid().voxel_count()};
-        if (finite)
-            pool.for_chunks(frame.size(), [&](std::size_t v0, std::size_t v1) {
-                if (!detail::all_finite(&frame[v0].x, 3 * (v1 - v0))) finite = false;
-            });
-        if (!finite) validate_frame(plan.grid(), frame, "input frame " + std::to_string(index));
+        detail::validate_frame(pool, plan.grid(), frame, "input frame " + std::to_string(index));
         validated[std::size_t(index)] = true;
     };
     const bool keep_variance = plan.options().keep_variance && schedule.options().seam_blend > 0;

@@ -12,6 +12,7 @@
 #include "field/field_impl.hpp"
 #include "loopfield/encoder.hpp"
 #include "loopfield/error.hpp"
+#include "finite.hpp"
 #include "parallel.hpp"
 
 namespace loopfield {
@@ -94,6 +95,13 @@ private:
     std::filesystem::path path_;
     std::fstream file_;
 };
+
+// The largest |v| of a frame: one sqrt per frame, since the squared speeds order as the speeds.
+double max_speed(const Frame& frame) {
+    double largest2 = 0.0;
+    for (const glm::vec3& v : frame) largest2 = std::max(largest2, double(v.x) * v.x + double(v.y) * v.y + double(v.z) * v.z);
+    return std::sqrt(largest2);
+}
 
 }  // namespace
 
@@ -256,10 +264,8 @@ void FieldEncoder::add_frame(const Frame& frame) {
     if (m.finished) throw Error("encoder: add_frame after finish");
     if (m.added >= m.frame_count)
         throw Error("encoder: frame " + std::to_string(m.added) + " is one more than K = " + std::to_string(m.frame_count));
-    validate_frame(m.grid, frame, "encoder: frame " + std::to_string(m.added));
-    double max_speed2 = 0.0;
-    for (const glm::vec3& v : frame) max_speed2 = std::max(max_speed2, double(v.x) * v.x + double(v.y) * v.y + double(v.z) * v.z);
-    m.running_max_speed = std::max(m.running_max_speed, std::sqrt(max_speed2));
+    detail::validate_frame(*m.pool, m.grid, frame, "encoder: frame " + std::to_string(m.added));
+    m.running_max_speed = std::max(m.running_max_speed, max_speed(frame));
     m.add_to_group(frame);
     ++m.added;
     const int group_index = int(m.units.size() / m.layout.brick_count());
@@ -309,13 +315,12 @@ std::shared_ptr<const Field> encode_field(const Grid& grid, double fps, const st
     grid.validate();
     if (frames.empty()) throw Error("encode_field: no frames (K must be >= 1)");
     FieldEncoder encoder(grid, int(frames.size()), fps, options, provenance_json);
-    double max_speed = 0.0;
+    double top_speed = 0.0;
     for (std::size_t k = 0; k < frames.size(); ++k) {
         validate_frame(grid, frames[k], "encode_field: frame " + std::to_string(k));
-        for (const glm::vec3& v : frames[k])
-            max_speed = std::max(max_speed, std::sqrt(double(v.x) * v.x + double(v.y) * v.y + double(v.z) * v.z));
+        top_speed = std::max(top_speed, max_speed(frames[k]));
     }
-    encoder.impl_->known_max_speed = max_speed;
+    encoder.impl_->known_max_speed = top_speed;
     for (const Frame& f : frames) encoder.add_frame(f);
     return encoder.finish();
 }
