@@ -16,8 +16,8 @@ lf_grid from_grid(const Grid& grid);
 lf_field_options default_field_options();
 /// lf_field_options of the first release (ending before verify) and the second (before decode_threads).
 inline constexpr OlderSizes<2> older_field_options_sizes{16, 24};
-/// The caller's lf_field_options over the defaults (NULL: the defaults). Two sizes have shipped:
-/// sizeof and the first release's, which ends before `verify` (verify and map keep their defaults).
+/// The caller's lf_field_options over the defaults (NULL: the defaults): sizeof, or one of the
+/// older sizes, whose fields past the caller's end keep their defaults.
 lf_field_options read_field_options(const lf_field_options* options);
 
 SamplerOptions to_sampler_options(const lf_field_options& options);
