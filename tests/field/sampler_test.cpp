@@ -231,12 +231,17 @@ TEST(Sampler, DecodeFrameEqualsTheField) {
     }
 }
 
-TEST(Sampler, ManyThreadsOneField) {
-    const Grid g = test::small_grid(24, 20, 18);
+/// Ten frames of turbulence in bricks of 8 and groups of 4 frames, the default codec.
+std::shared_ptr<const Field> turbulent_field(const Grid& g) {
     EncodeOptions o;
     o.brick = 8;
     o.frames_per_group = 4;
-    const auto field = encode_field(g, 24.0, synthetic::turbulent(g, 10), o);
+    return encode_field(g, 24.0, synthetic::turbulent(g, 10), o);
+}
+
+TEST(Sampler, ManyThreadsOneField) {
+    const Grid g = test::small_grid(24, 20, 18);
+    const auto field = turbulent_field(g);
     std::vector<float> xyz(3 * 5000);
     std::mt19937 rng(3);
     std::uniform_real_distribution<float> u(-1.0f, 12.0f);
@@ -258,10 +263,7 @@ TEST(Sampler, ManyThreadsOneField) {
 // frame, when the count changes, and with several callers sharing the Field (and its threads) at once.
 TEST(FieldDecode, KeptThreadsGiveTheBytesOfOneThread) {
     const Grid g = test::small_grid(40, 36, 20);
-    EncodeOptions o;
-    o.brick = 8;
-    o.frames_per_group = 4;
-    const auto field = encode_field(g, 24.0, synthetic::turbulent(g, 10), o);
+    const auto field = turbulent_field(g);
     const std::size_t floats = 3 * g.voxel_count();
     std::vector<std::vector<float>> expected(10, std::vector<float>(floats));
     for (int k = 0; k < 10; ++k) field->decode_frame(k, expected[std::size_t(k)].data(), 1);
