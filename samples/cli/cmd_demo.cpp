@@ -152,11 +152,27 @@ void run_demo(const DemoArgs& a) {
     const int K = a.loop, n = a.blocks;
     if (K < 2) throw Error("demo: --loop is " + std::to_string(K) + ", must be at least 2");
     if (n < 1) throw Error("demo: --blocks is " + std::to_string(n) + ", must be at least 1");
-    // The paper's staircase of one frame per block; the default loop fits its staircase and seam blend
-    // into the same frames, simple and crossfade read fewer.
-    BakeOptions paper = BakeOptions::paper();
-    paper.schedule.loop = K;
-    const int span = Schedule(paper.schedule, n).span();
+    struct Loop {
+        const char* name;
+        BakeOptions options;
+        std::array<unsigned char, 3> rgb;
+    };
+    auto with = [&](BakeOptions o, ScheduleKind kind) {
+        o.schedule.kind = kind;
+        o.schedule.loop = K;
+        o.blocks = n;
+        o.threads = a.threads;
+        return o;
+    };
+    // The baselines, the paper's loop exactly, and the default bake.
+    const std::vector<Loop> loops = {{"simple", with({}, ScheduleKind::simple), {214, 39, 40}},
+                                     {"crossfade", with({}, ScheduleKind::crossfade), {255, 127, 14}},
+                                     {"paper", with(BakeOptions::paper(), ScheduleKind::staggered), {148, 103, 189}},
+                                     {"staggered", with({}, ScheduleKind::staggered), {31, 119, 180}}};
+    // The input window holds what the hungriest loop reads: the paper's staircase of one frame per
+    // block, or the default loop's K + seam blend (its staircase then fits into the same frames).
+    int span = 0;
+    for (const Loop& l : loops) span = std::max(span, minimum_input_frames(l.options));
     const DemoInput input = simulate_or_reuse(a, span);
     const Grid& grid = input.frames.grid;
 
@@ -165,20 +181,6 @@ void run_demo(const DemoArgs& a) {
     std::printf("flowline  %s (plume centre per layer; blocks of %d voxels cover %.0f%% of its kinetic energy)\n",
                 flowline_text(auto_line.line).c_str(), auto_line.block_size, 100.0 * auto_line.energy_covered);
 
-    struct Loop {
-        const char* name;
-        BakeOptions options;  // schedule kind and loop options; the rest is set below
-        std::array<unsigned char, 3> rgb;
-    };
-    auto with_kind = [](BakeOptions o, ScheduleKind kind) {
-        o.schedule.kind = kind;
-        return o;
-    };
-    // The baselines, the paper's loop exactly, and the default bake.
-    const std::vector<Loop> loops = {{"simple", with_kind({}, ScheduleKind::simple), {214, 39, 40}},
-                                     {"crossfade", with_kind({}, ScheduleKind::crossfade), {255, 127, 14}},
-                                     {"paper", BakeOptions::paper(), {148, 103, 189}},
-                                     {"staggered", BakeOptions{}, {31, 119, 180}}};
     const std::vector<const Frame*> window = frame_pointers(input.frames);
     MetricsTable table;
     const LoopMetrics input_metrics = measure_loop(grid, window, window, false);
@@ -200,11 +202,8 @@ void run_demo(const DemoArgs& a) {
     std::vector<std::string> asset_lines;
     for (const Loop& l : loops) {
         BakeOptions o = l.options;
-        o.schedule.loop = K;
-        o.blocks = n;
         o.block_size = auto_line.block_size;
         o.flowline = auto_line.line;
-        o.threads = a.threads;
         const BakePlan plan(grid, o, input.frames.frame_count());
         std::printf("bake      %s\n", plan.summary().c_str());
         Sequence looped;

@@ -368,6 +368,25 @@ TEST(Bake, FitStepSpreadsTheStaircaseOverTheFramesTheInputHas) {
     EXPECT_EQ(BakePlan(g, o, 80).required_frames(), 80);  // the fitted plan uses every frame
 }
 
+TEST(Bake, MinimumInputFramesIsWhatTheHungriestScheduleReads) {
+    BakeOptions fitted;  // the default: K = 24 and a seam blend of 16, fitted to what the input has
+    fitted.schedule.loop = 24;
+    fitted.blocks = 16;
+    EXPECT_EQ(minimum_input_frames(fitted), 24 + 16);
+    EXPECT_NO_THROW(fit_to_input(fitted, 40));
+    EXPECT_ERROR_WITH(fit_to_input(fitted, 39), "needs at least 40");
+    BakeOptions paper = BakeOptions::paper();
+    paper.schedule.loop = 24;
+    paper.blocks = 16;
+    paper.schedule.start = 3;
+    EXPECT_EQ(minimum_input_frames(paper), 3 + 24 + 16 - 1);  // one frame of phase per block
+    BakeOptions crossfade;
+    crossfade.schedule.kind = ScheduleKind::crossfade;
+    crossfade.schedule.loop = 24;
+    crossfade.schedule.blend = 6;
+    EXPECT_EQ(minimum_input_frames(crossfade), 30);
+}
+
 // Phases past K (many blocks, a short loop): a smooth-phase voxel may read K, 2K, ... frames on;
 // every voxel is its own recipe's weighted sum, exactly.
 TEST(Bake, SmoothPhasesBeyondTheLoopLengthReadTheirOwnFrames) {

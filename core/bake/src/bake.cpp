@@ -159,15 +159,21 @@ BakeOptions fit_to_input(BakeOptions o, int input_frames) {
         return o;
     }
     if (input_frames <= 0) throw Error("bake plan: the step that fits the input needs the input's frame count");
-    const int blend = s.seam_blend_frames();
-    const int spare = input_frames - s.start - s.loop - blend;
+    const int spare = input_frames - minimum_input_frames(o);
     if (spare < 0)
         throw Error("bake plan: the input has " + std::to_string(input_frames) + " frames; from start " +
                     std::to_string(s.start) + " a loop of K = " + std::to_string(s.loop) + " with a seam blend of " +
-                    std::to_string(blend) + " needs at least " + std::to_string(s.start + s.loop + blend));
+                    std::to_string(s.seam_blend_frames()) + " needs at least " +
+                    std::to_string(minimum_input_frames(o)));
     const double last_time = s.block_times.empty() ? double(o.blocks - 1) : s.block_times.back();
     s.step = last_time > 0.0 ? std::min(1.0, double(spare) / last_time) : 1.0;
     return o;
+}
+
+int minimum_input_frames(const BakeOptions& o) {
+    const ScheduleOptions& s = o.schedule;
+    if (is_staggered(o) && s.step == ScheduleOptions::fit_step) return s.start + s.loop + s.seam_blend_frames();
+    return Schedule(fit_to_input(o, 0).schedule, validated_block_count(o)).required_frames();
 }
 
 BakePlan::BakePlan(const Grid& grid, const BakeOptions& options, int input_frames)

@@ -99,6 +99,10 @@ struct BakeOptions {
 /// not fit.
 BakeOptions fit_to_input(BakeOptions options, int input_frames);
 
+/// The fewest input frames the options bake from: start + K + seam blend when the step is
+/// fit_step (the phases then spread over whatever is left), else the schedule's start + span.
+int minimum_input_frames(const BakeOptions& options);
+
 /// Everything the bake decides before reading a frame. Blocks overlap, so each voxel
 /// belongs to a cover group — the voxels covered by exactly the same set of blocks —
 /// and a group's recipe at frame t is the average over its blocks' input frames.
