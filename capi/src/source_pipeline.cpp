@@ -11,21 +11,12 @@ std::shared_ptr<const Field> encode_source(FrameSource& frames, const EncodeOpti
     return encoder.finish();
 }
 
-namespace {
-std::vector<const Frame*> pointers(const std::vector<std::shared_ptr<const Frame>>& frames) {
-    std::vector<const Frame*> p;
-    for (const auto& f : frames) p.push_back(f.get());
-    return p;
-}
-}  // namespace
-
 LoopMetrics measure_sources(FrameSource& loop, FrameSource& input, int start, int count, bool periodic) {
     if (loop.grid() != input.grid())
         throw Error("metrics: the loop's grid (" + describe(loop.grid()) + ") differs from the input's (" +
                     describe(input.grid()) + ")");
-    const auto loop_frames = load_frames(loop);
-    const auto input_frames = load_frames(input, start, count > 0 ? count : -1);
-    return measure_loop(loop.grid(), pointers(loop_frames), pointers(input_frames), periodic);
+    FrameRange used(input, start, count > 0 ? count : input.frame_count() - start);
+    return measure_loop(loop, used, periodic);
 }
 
 }  // namespace loopfield::bridge

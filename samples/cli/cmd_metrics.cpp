@@ -24,29 +24,30 @@ struct MetricsArgs {
 };
 
 void run_metrics(const MetricsArgs& a) {
-    const Sequence looped = load_input(a.looped);
+    // Both streamed, a few frames at a time: a loop and its input may be far larger than memory.
+    const std::unique_ptr<FrameSource> looped = open_input(a.looped);
     InputOptions in = a.looped;
     in.path = a.input;
-    const Sequence input = load_input(in);
-    if (input.grid.dims != looped.grid.dims)
-        throw Error("metrics: " + a.input + " has a different grid (" + describe(input.grid) + ") than " +
-                    a.looped.path + " (" + describe(looped.grid) + ")");
-    const int available = input.frame_count() - a.start;
+    const std::unique_ptr<FrameSource> input = open_input(in);
+    if (input->grid().dims != looped->grid().dims)
+        throw Error("metrics: " + a.input + " has a different grid (" + describe(input->grid()) + ") than " +
+                    a.looped.path + " (" + describe(looped->grid()) + ")");
+    const int available = input->frame_count() - a.start;
     const int count = a.used > 0 ? a.used : available;
     if (a.start < 0 || count < 2 || count > available)
         throw UsageError("metrics: --start " + std::to_string(a.start) + " --used " + std::to_string(count) +
                          " selects input frames [" + std::to_string(a.start) + ", " + std::to_string(a.start + count) +
-                         "); " + a.input + " has frames [0, " + std::to_string(input.frame_count()) +
+                         "); " + a.input + " has frames [0, " + std::to_string(input->frame_count()) +
                          ") and the loop needs at least 2 (--used counts from --start)");
-    const std::vector<const Frame*> used = frame_pointers(input, a.start, count);
-    const LoopMetrics own = measure_loop(input.grid, used, used, false, a.threads);
-    const LoopMetrics loop = measure_loop(looped.grid, frame_pointers(looped), used, true, a.threads);
+    FrameRange used(*input, a.start, count);
+    const LoopMetrics own = measure_loop(used, used, false, a.threads);
+    const LoopMetrics loop = measure_loop(*looped, used, true, a.threads);
     if (a.json) {
         const nlohmann::json j = {{"loop", a.looped.path},
                                   {"input", a.input},
                                   {"start", a.start},
                                   {"used", count},
-                                  {"frames", looped.frame_count()},
+                                  {"frames", looped->frame_count()},
                                   {"metrics", metrics_json(loop)},
                                   {"input_metrics", metrics_json(own)}};
         std::printf("%s\n", j.dump(2).c_str());

@@ -270,3 +270,73 @@ TEST(Metrics, RefusesBadInput) {
     EXPECT_ERROR_WITH(measure_loop(in.grid, frame_pointers(in), frame_pointers(nan)),
                       "metrics: input frame 1: voxel (1, 1, 0) has vy = nan");
 }
+
+namespace {
+// Noise frames made on demand, counting how many are alive at once.
+class CountingSource final : public FrameSource {
+public:
+    CountingSource(const Sequence& frames) : frames_(frames) {}
+    const Grid& grid() const override { return frames_.grid; }
+    double fps() const override { return 24.0; }
+    int frame_count() const override { return frames_.frame_count(); }
+    std::shared_ptr<const Frame> load(int index) override {
+        ++loads;
+        peak_alive = std::max(peak_alive, ++*alive_);
+        return std::shared_ptr<const Frame>(new Frame(frames_.frames.at(std::size_t(index))),
+                                            [alive = alive_](const Frame* f) {
+                                                --*alive;
+                                                delete f;
+                                            });
+    }
+    int loads = 0, peak_alive = 0;
+
+private:
+    const Sequence& frames_;
+    std::shared_ptr<int> alive_ = std::make_shared<int>(0);
+};
+
+void expect_same_metrics(const LoopMetrics& a, const LoopMetrics& b) {
+    for_each_metric(a, [&, i = 0](const char* name, auto value, const char*) mutable {
+        int j = 0;
+        for_each_metric(b, [&](const char*, auto other, const char*) {
+            if (j++ == i) EXPECT_EQ(double(value), double(other)) << name;
+        });
+        ++i;
+    });
+}
+}  // namespace
+
+TEST(Metrics, StreamedFromSourcesGiveTheSameFiguresHoldingAFewFrames) {
+    // 30 x 20 x 17 voxels, 12 input and 7 loop frames, as above; the loop is measured against
+    // input frames 2 .. 10 through a FrameRange.
+    const Sequence in = noise_sequence({30, 20, 17}, 12, 5), loop = noise_sequence({30, 20, 17}, 7, 6);
+    for (int threads : {1, 3}) {
+        for (bool periodic : {true, false}) {
+            const LoopMetrics held = measure_loop(in.grid, frame_pointers(loop), frame_pointers(in, 2, 9), periodic, threads);
+            CountingSource loop_source(loop), input_source(in);
+            FrameRange used(input_source, 2, 9);
+            expect_same_metrics(measure_loop(loop_source, used, periodic, threads), held);
+            // One frame per step, a sliding window's in, out and current frame, or an FFT batch of two per thread.
+            EXPECT_LE(loop_source.peak_alive, std::max(3, 2 * threads)) << threads;
+            EXPECT_LE(input_source.peak_alive, std::max(3, 2 * threads)) << threads;
+            EXPECT_GT(loop_source.loads, 7);  // streamed: the frames are read again by each measure
+        }
+    }
+    SequenceSource loop_source(loop);
+    EXPECT_EQ(step_rms(loop_source, true), step_rms(loop.grid, frame_pointers(loop), true));
+}
+
+TEST(Metrics, StreamedSourcesAreChecked) {
+    const Sequence in = noise_sequence({4, 3, 2}, 5, 1), other = noise_sequence({4, 3, 3}, 5, 2);
+    SequenceSource in_source(in), other_source(other);
+    EXPECT_ERROR_WITH(measure_loop(in_source, other_source), "the input's grid (4 x 3 x 3");
+    EXPECT_ERROR_WITH(FrameRange(in_source, 2, 4), "frames [2, 6) are outside the 5 frames");
+    FrameRange one(in_source, 4, 1);
+    EXPECT_ERROR_WITH(measure_loop(one, in_source), "metrics: loop has 1 frames, needs at least 2");
+    EXPECT_ERROR_WITH(one.load(1), "frame 1 requested, the range has 1 frames");
+    Sequence nan = in;
+    nan.frames[3][5].z = INFINITY;
+    SequenceSource nan_source(nan);
+    FrameRange late(nan_source, 1, 4);
+    EXPECT_ERROR_WITH(measure_loop(in_source, late), "metrics: input frame 2: voxel (1, 1, 0) has vz = inf");
+}

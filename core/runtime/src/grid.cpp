@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <sstream>
 
@@ -87,6 +88,18 @@ std::shared_ptr<const Frame> SequenceSource::load(int index) {
         throw Error("input frame " + std::to_string(index) + " requested, the sequence has " +
                     std::to_string(frame_count()) + " frames");
     return std::shared_ptr<const Frame>(sequence_, &sequence_->frames[std::size_t(index)]);
+}
+
+FrameRange::FrameRange(FrameSource& source, int first, int count) : source_(&source), first_(first), count_(count) {
+    if (first < 0 || count < 1 || count > source.frame_count() - first)
+        throw Error("frames [" + std::to_string(first) + ", " + std::to_string(std::int64_t(first) + count) +
+                    ") are outside the " + std::to_string(source.frame_count()) + " frames");
+}
+
+std::shared_ptr<const Frame> FrameRange::load(int index) {
+    if (index < 0 || index >= count_)
+        throw Error("frame " + std::to_string(index) + " requested, the range has " + std::to_string(count_) + " frames");
+    return source_->load(first_ + index);
 }
 
 }  // namespace loopfield

@@ -53,8 +53,16 @@ void for_each_metric(const LoopMetrics& m, F&& f) {
 LoopMetrics measure_loop(const Grid& grid, const std::vector<const Frame*>& loop,
                          const std::vector<const Frame*>& input, bool periodic = true, int threads = 0);
 
+/// The same figures, streamed from sources, on the loop's grid (throws Error naming both grids if
+/// their dimensions differ): each measure loads the frames it needs as it goes, some several times over, so memory
+/// is a few frames, about 60 bytes per voxel and at most 256 MB of steps for the step prominence,
+/// however many frames there are. Frames are checked (size, NaN, Inf) as they are first loaded.
+LoopMetrics measure_loop(FrameSource& loop, FrameSource& input, bool periodic = true, int threads = 0);
+
 /// RMS_x |f(t+1) - f(t)| for each t: K values if periodic (the last is K-1 -> 0), else K-1.
 std::vector<double> step_rms(const Grid& grid, const std::vector<const Frame*>& frames, bool periodic);
+/// The same over a source, one frame loaded at a time.
+std::vector<double> step_rms(FrameSource& frames, bool periodic);
 
 /// Pointers to frames [first, first + count) of a sequence, for the calls above.
 std::vector<const Frame*> frame_pointers(const Sequence& sequence, int first = 0, int count = -1);

@@ -98,4 +98,20 @@ private:
     std::shared_ptr<const Sequence> sequence_;
 };
 
+/// Frames [first, first + count) of another source, viewed: frame i is the source's frame
+/// first + i. The source must outlive the range.
+class FrameRange final : public FrameSource {
+public:
+    /// Throws Error unless count >= 1 and the range lies inside the source.
+    FrameRange(FrameSource& source, int first, int count);
+    const Grid& grid() const override { return source_->grid(); }
+    double fps() const override { return source_->fps(); }
+    int frame_count() const override { return count_; }
+    std::shared_ptr<const Frame> load(int index) override;
+
+private:
+    FrameSource* source_;
+    int first_, count_;
+};
+
 }  // namespace loopfield
