@@ -1,14 +1,12 @@
 // `loopfield demo`: simulate a plume, loop it four ways, show which loop is seamless.
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
 
-#include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
@@ -20,8 +18,8 @@
 #include "loopfield/field.hpp"
 #include "loopfield/encoder.hpp"
 #include "loopfield/metrics.hpp"
-#include "loopfield/pipeline.hpp"
 #include "loopfield/plume.hpp"
+#include "loopfield/provenance.hpp"
 #include "metrics_table.hpp"
 #include "option_checks.hpp"
 #include "preview.hpp"
@@ -45,10 +43,11 @@ struct DemoArgs {
 };
 
 // The demo's input window: the quasi-stationary frames a staggered loop reads, with the simulation's
-// parameters. Cached in the output directory, keyed by the parameters and the loop's span.
+// parameters. Cached in the output directory as input.npy, keyed by the parameters and the loop's
+// span, and read from there a frame at a time.
 struct DemoInput {
-    Sequence frames;   // the window, frames [start, start + span) of the run
-    int start = 0;     // its first frame in the run
+    std::unique_ptr<io::NpyFrameSource> frames;  // the window, frames [start, start + span) of the run
+    int start = 0;                               // its first frame in the run
     int quasi_stationary = 0;
 };
 
@@ -64,16 +63,19 @@ DemoInput simulate_or_reuse(const DemoArgs& a, int span) {
                     "; raise --frames");
     const json key = {{"plume", json::parse(plume::to_json(params))}, {"span", span}};
     const fs::path cache_json = fs::path(a.out) / "input.json", cache_npy = fs::path(a.out) / "input.npy";
+    Grid placement;  // the plume's: origin 0, its voxel size
+    placement.voxel_size = params.voxel_size;
+    auto open_window = [&] { return std::make_unique<io::NpyFrameSource>(cache_npy.string(), placement, params.fps); };
 
     if (!a.no_cache && fs::exists(cache_json) && fs::exists(cache_npy)) {
         std::ifstream in(cache_json);
         const json cached = json::parse(in, nullptr, false);
         if (!cached.is_discarded() && cached.value("key", json()) == key) {
             DemoInput d;
-            d.frames = io::read_npy(cache_npy.string(), Grid{{1, 1, 1}, {0, 0, 0}, params.voxel_size}, params.fps);
+            d.frames = open_window();
             d.start = cached.at("start").get<int>();
             d.quasi_stationary = cached.at("quasi_stationary").get<int>();
-            if (d.frames.frame_count() == span) {
+            if (d.frames->frame_count() == span) {
                 std::printf("simulate  reusing the cached run in %s (same parameters and seed %llu)\n",
                             cache_npy.string().c_str(), static_cast<unsigned long long>(a.seed));
                 return d;
@@ -84,7 +86,7 @@ DemoInput simulate_or_reuse(const DemoArgs& a, int span) {
     std::printf("simulate  plume %d x %d x %d voxels, %d frames, seed %llu\n", a.size[0], a.size[1], a.size[2],
                 a.frames, static_cast<unsigned long long>(a.seed));
     // The run goes to disk frame by frame (memory: the solver and one frame); the window the loops
-    // read is taken from it once the statistics say where the plume settles.
+    // read is copied from it once the statistics say where the plume settles.
     const auto t0 = std::chrono::steady_clock::now();
     const fs::path run_npy = fs::path(a.out) / "simulation.npy";
     plume::Solver solver(params);
@@ -119,14 +121,14 @@ DemoInput simulate_or_reuse(const DemoArgs& a, int span) {
                 "speed settles)\n",
                 seconds / a.frames, ns_per_voxel_frame, d.quasi_stationary);
     {
-        io::NpyFrameSource run(run_npy.string(), solver.grid(), params.fps);
-        d.frames.grid = run.grid();
-        d.frames.fps = run.fps();
-        for (int f = d.start; f < d.start + span; ++f) d.frames.frames.push_back(*run.load(f));
+        io::NpyFrameSource run(run_npy.string(), placement, params.fps);
+        io::write_npy_frames(cache_npy.string(), run.grid(), span, [&](const std::function<void(const Frame&)>& add) {
+            for (int f = d.start; f < d.start + span; ++f) add(*run.load(f));
+        });
     }
     fs::remove(run_npy);
+    d.frames = open_window();
 
-    io::write_npy(cache_npy.string(), d.frames);
     const json record = {{"key", key},
                          {"start", d.start},
                          {"quasi_stationary", d.quasi_stationary},
@@ -174,16 +176,21 @@ void run_demo(const DemoArgs& a) {
     int span = 0;
     for (const Loop& l : loops) span = std::max(span, minimum_input_frames(l.options));
     const DemoInput input = simulate_or_reuse(a, span);
-    const Grid& grid = input.frames.grid;
+    FrameSource& source = *input.frames;
+    const Grid& grid = source.grid();
 
-    SequenceSource source(input.frames);
-    const AutoFlowLine auto_line = pick_flowline(source, 0, input.frames.frame_count(), n);
+    const AutoFlowLine auto_line = pick_flowline(source, 0, source.frame_count(), n);
     std::printf("flowline  %s (plume centre per layer; blocks of %d voxels cover %.0f%% of its kinetic energy)\n",
                 flowline_text(auto_line.line).c_str(), auto_line.block_size, 100.0 * auto_line.energy_covered);
 
-    const std::vector<const Frame*> window = frame_pointers(input.frames);
     MetricsTable table;
-    const LoopMetrics input_metrics = measure_loop(grid, window, window, false);
+    // The measures stream their frames again and again; at hero sizes they take a while.
+    auto measure = [&](const std::string& label, FrameSource& loop, FrameSource& against, bool periodic) {
+        Progress progress(label);
+        return measure_loop(loop, against, periodic, a.threads,
+                            [&](int done, int total) { progress.update(done, total); });
+    };
+    const LoopMetrics input_metrics = measure("measure input", source, source, false);
     table.add("input", input_metrics);
     json report = {{"grid", {grid.dims.x, grid.dims.y, grid.dims.z}},
                    {"loop", K},
@@ -191,9 +198,10 @@ void run_demo(const DemoArgs& a) {
                    {"block_size", auto_line.block_size},
                    {"start", input.start},
                    {"flowline", flowline_text(auto_line.line)}};
-    // Each loop in turn, then let go (memory: the input window and one loop): baked, measured against
-    // the input frames its own bake read, written as dense frames and as the compressed asset an
-    // engine loads (the default codec), and its per-frame jump RMS kept for the plot.
+    // Each loop in turn (memory: the bake's input frames, the encoder, and what the measures hold):
+    // baked once, each frame written to the dense .npy and encoded into the compressed asset an engine
+    // loads (the default codec) as it is made, then measured from the .npy against the input frames
+    // its own bake read, and its per-frame jump RMS kept for the plot.
     std::vector<std::string> written = {(fs::path(a.out) / "input.npy").string()};
     EncodeOptions encode;
     encode.threads = a.threads;
@@ -204,25 +212,34 @@ void run_demo(const DemoArgs& a) {
         BakeOptions o = l.options;
         o.block_size = auto_line.block_size;
         o.flowline = auto_line.line;
-        const BakePlan plan(grid, o, input.frames.frame_count());
+        const BakePlan plan(grid, o, source.frame_count());
         std::printf("bake      %s\n", plan.summary().c_str());
-        Sequence looped;
+        const fs::path base = fs::path(a.out) / l.name;
+        std::shared_ptr<const Field> field;
         {
+            FieldEncoder encoder(grid, plan.frame_count(), source.fps(), encode,
+                                 to_json(provenance_of(plan, source, "loopfield demo plume, seed " + std::to_string(a.seed))));
             Progress progress(l.name);
-            looped = bake_sequence(source, plan, {[&](int done, int total) { progress.update(done, total); }, nullptr});
+            io::write_npy_frames(base.string() + ".npy", grid, plan.frame_count(),
+                                 [&](const std::function<void(const Frame&)>& add) {
+                                     bake(source, plan,
+                                          [&](int, const Frame& frame) {
+                                              add(frame);
+                                              encoder.add_frame(frame);
+                                          },
+                                          {[&](int done, int total) { progress.update(done, total); }, nullptr});
+                                 });
+            field = encoder.finish();
         }
-        const std::string provenance =
-            to_json(provenance_of(plan, source, "loopfield demo plume, seed " + std::to_string(a.seed)));
-        const LoopMetrics metrics =
-            measure_loop(grid, frame_pointers(looped), frame_pointers(input.frames, 0, plan.required_frames()));
+        field->save(base.string() + ".lfld");
+
+        io::NpyFrameSource looped(base.string() + ".npy", grid, source.fps());
+        FrameRange used(source, 0, plan.required_frames());
+        const LoopMetrics metrics = measure(std::string("measure ") + l.name, looped, used, true);
         table.add(l.name, metrics);
         report["loops"][l.name] = metrics_json(metrics);
-        jumps.push_back({l.name, step_rms(grid, frame_pointers(looped), true), l.rgb});
+        jumps.push_back({l.name, step_rms(looped, true), l.rgb});
 
-        const fs::path base = fs::path(a.out) / l.name;
-        io::write_npy(base.string() + ".npy", looped);
-        const auto field = encode_field(grid, looped.fps, looped.frames, encode, provenance);
-        field->save(base.string() + ".lfld");
         fields[l.name] = field;
         char line[160];
         std::snprintf(line, sizeof line, "asset     %-9s %s, %.1fx smaller than float32, max error %.2f%% of the top speed",
@@ -239,7 +256,7 @@ void run_demo(const DemoArgs& a) {
 
     // The pictures: per-frame jump RMS over two periods, in units of the input's median step; the
     // staggered loop's slice, loop and particles (and the simple loop's, whose seam shows).
-    const JumpSeries input_jumps{"input", step_rms(grid, window, false), {90, 90, 90}};
+    const JumpSeries input_jumps{"input", step_rms(source, false), {90, 90, 90}};
     std::vector<PreviewFile> pictures = {write_jump_plot((fs::path(a.out) / "jumps.png").string(), jumps, &input_jumps,
                                                          K, input_metrics.input_step_rms_median, "input median")};
     PreviewOptions preview;

@@ -315,7 +315,14 @@ TEST(Metrics, StreamedFromSourcesGiveTheSameFiguresHoldingAFewFrames) {
             const LoopMetrics held = measure_loop(in.grid, frame_pointers(loop), frame_pointers(in, 2, 9), periodic, threads);
             CountingSource loop_source(loop), input_source(in);
             FrameRange used(input_source, 2, 9);
-            expect_same_metrics(measure_loop(loop_source, used, periodic, threads), held);
+            std::vector<int> passes;
+            expect_same_metrics(measure_loop(loop_source, used, periodic, threads,
+                                             [&](int done, int total) {
+                                                 EXPECT_EQ(total, 9);
+                                                 passes.push_back(done);
+                                             }),
+                                held);
+            EXPECT_EQ(passes, (std::vector<int>{1, 2, 3, 4, 5, 6, 7, 8, 9}));
             // One frame per step, a sliding window's in, out and current frame, or an FFT batch of two per thread.
             EXPECT_LE(loop_source.peak_alive, std::max(3, 2 * threads)) << threads;
             EXPECT_LE(input_source.peak_alive, std::max(3, 2 * threads)) << threads;

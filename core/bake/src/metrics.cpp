@@ -350,7 +350,8 @@ std::vector<double> step_rms(const Grid& grid, const std::vector<const Frame*>& 
     return step_rms(source, periodic);
 }
 
-LoopMetrics measure_loop(FrameSource& loop_source, FrameSource& input_source, bool periodic, int threads) {
+LoopMetrics measure_loop(FrameSource& loop_source, FrameSource& input_source, bool periodic, int threads,
+                         const std::function<void(int done, int total)>& progress) {
     Measured loop(loop_source, "loop"), input(input_source, "input");
     if (input.grid().dims != loop.grid().dims)
         throw Error("metrics: the input's grid (" + describe(input.grid()) + ") has other dimensions than the loop's (" +
@@ -359,17 +360,24 @@ LoopMetrics measure_loop(FrameSource& loop_source, FrameSource& input_source, bo
     const std::size_t n = grid.voxel_count();
     detail::ThreadPool pool(threads);
     LoopMetrics m;
+    constexpr int kStages = 9;  // the passes below, for `progress`
+    int stages_done = 0;
+    auto stage_done = [&] {
+        if (progress) progress(++stages_done, kStages);
+    };
 
     // The first passes: steps, per-voxel peaks and divergence of both, and the input's temporal
     // mean m(x), the reference of the fluctuation energy.
     double loop_divergence = 0.0, input_divergence = 0.0;
     const Steps out_steps = step_pass(loop, periodic, true, [&](const Frame& f) { add_divergence(grid, f, loop_divergence); });
+    stage_done();
     std::vector<glm::dvec3> mean(n, glm::dvec3(0.0));
     const Steps in_steps = step_pass(input, false, true, [&](const Frame& f) {
         add_divergence(grid, f, input_divergence);
         for (std::size_t v = 0; v < n; ++v) mean[v] += glm::dvec3(f[v]);
     });
     for (glm::dvec3& v : mean) v /= double(input.size());
+    stage_done();
 
     const auto worst = std::max_element(out_steps.rms.begin(), out_steps.rms.end());
     m.worst_step = int(worst - out_steps.rms.begin());
@@ -401,6 +409,7 @@ LoopMetrics measure_loop(FrameSource& loop_source, FrameSource& input_source, bo
         return e;
     };
     const Energies in_energy = energies(input), out_energy = energies(loop);
+    stage_done();
     m.energy_retention = ratio(out_energy.total, in_energy.total);
     m.fluctuation_retention = ratio(out_energy.fluctuation, in_energy.fluctuation);
     m.fluctuation_retention_worst = ratio(out_energy.fluctuation_worst, in_energy.fluctuation);
@@ -415,13 +424,21 @@ LoopMetrics measure_loop(FrameSource& loop_source, FrameSource& input_source, bo
 
     const std::size_t K = loop.size();
     const double out_prominence = periodic ? step_prominence(loop, 0, K, pool) : windowed_prominence(loop, K, pool);
+    stage_done();
     m.step_prominence = ratio(out_prominence, windowed_prominence(input, K, pool));
+    stage_done();
 
     std::size_t window = std::min<std::size_t>(9, periodic ? input.size() : std::min(input.size(), K));
     if (window % 2 == 0) --window;
-    m.detail = ratio(detail_energy(loop, window, periodic, pool), detail_energy(input, window, false, pool));
+    const double out_detail = detail_energy(loop, window, periodic, pool);
+    stage_done();
+    m.detail = ratio(out_detail, detail_energy(input, window, false, pool));
+    stage_done();
 
-    m.high_k = ratio(high_k_energy(loop, pool), high_k_energy(input, pool));
+    const double out_high_k = high_k_energy(loop, pool);
+    stage_done();
+    m.high_k = ratio(out_high_k, high_k_energy(input, pool));
+    stage_done();
     return m;
 }
 

@@ -1,6 +1,7 @@
 // loopfield — how smooth a loop is, and what it kept (DESIGN.md "Measuring a loop").
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "loopfield/grid.hpp"
@@ -57,7 +58,9 @@ LoopMetrics measure_loop(const Grid& grid, const std::vector<const Frame*>& loop
 /// their dimensions differ): each measure loads the frames it needs as it goes, some several times over, so memory
 /// is a few frames, about 60 bytes per voxel and at most 256 MB of steps for the step prominence,
 /// however many frames there are. Frames are checked (size, NaN, Inf) as they are first loaded.
-LoopMetrics measure_loop(FrameSource& loop, FrameSource& input, bool periodic = true, int threads = 0);
+/// `progress`, if given, is called after each of its passes over the frames.
+LoopMetrics measure_loop(FrameSource& loop, FrameSource& input, bool periodic = true, int threads = 0,
+                         const std::function<void(int done, int total)>& progress = {});
 
 /// RMS_x |f(t+1) - f(t)| for each t: K values if periodic (the last is K-1 -> 0), else K-1.
 std::vector<double> step_rms(const Grid& grid, const std::vector<const Frame*>& frames, bool periodic);
