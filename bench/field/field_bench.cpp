@@ -297,8 +297,8 @@ std::string format_row(const Row& r) {
     return std::string(head) + " " + num("ratio", "%8.1f") + " " + num("max_rel_error", "%9.2e") + " " +
            num("rms_rel_error", "%9.2e") + " " + num("encode_mb_s", "%7.1f") + " " + num("decode_frame_gb_s", "%7.3f") +
            " " + num("decode_vs_memcpy", "%7.3f") + " " + num("decode_vs_memcpy_2t", "%7.3f") + " " +
-           num("decode_sequential_vs_memcpy", "%7.3f") + " " +
-           num("sample_coherent_vs_dense", "%7.2f") + " " + num("sample_random_vs_dense", "%7.2f");
+           num("decode_sequential_vs_memcpy", "%7.3f") + " " + num("decode_player_vs_memcpy", "%7.3f") + " " +
+           num("decode_player_vs_memcpy_2t", "%7.3f") + " " + num("sample_coherent_vs_dense", "%7.2f") + " " + num("sample_random_vs_dense", "%7.2f");
 }
 
 Input load_input(const std::string& path, const std::string& synthetic, glm::ivec3 dims, int K) {
@@ -463,6 +463,15 @@ int main(int argc, char** argv) try {
             const double sequential_s = best_time(2, [&] {
                 for (int k = 0; k < K; ++k) player.decode_frame(k, frame_out.data());
             }) / K;
+            // Frames in order through a FramePlayer (what it keeps: the frames the next ones are
+            // predicted from), from a fresh player each round, on 1 and 2 threads.
+            auto play = [&](int threads) {
+                return best_time(3, [&] {
+                    lf::FramePlayer player(field, threads);
+                    for (int k = 0; k < K; ++k) player.decode_frame(k, frame_out.data());
+                }) / K;
+            };
+            const double player_s = play(1), player_2t_s = play(2);
             auto field_batch = [&](double t, const float* p, std::size_t n, float* out) { sampler.sample_batch(t, p, n, out); };
             const double memcpy_here = std::min(memcpy_before, memcpy_now());
             const auto [coherent_s, dense_coherent_here] = time_interleaved(coherent, field_batch, dense_batch);
@@ -478,6 +487,8 @@ int main(int argc, char** argv) try {
                       {"decode_vs_memcpy", memcpy_here / decode_s},
                       {"decode_vs_memcpy_2t", memcpy_here / decode_2t_s},
                       {"decode_sequential_vs_memcpy", memcpy_here / sequential_s},
+                      {"decode_player_vs_memcpy", memcpy_here / player_s},
+                      {"decode_player_vs_memcpy_2t", memcpy_here / player_2t_s},
                       {"sample_coherent_vs_dense", dense_coherent_here / coherent_s},
                       {"sample_random_vs_dense", dense_random_here / random_s},
                       {"random_unit_decodes_per_step", double(sampler.unit_decodes() - decodes_before) / double(2 * random.times.size())},
@@ -558,11 +569,11 @@ int main(int argc, char** argv) try {
                 "%zu particles x %zu steps timed; Sampler cache %.0f MiB\n",
                 memcpy_gb_s, dense_coherent_s / samples * 1e9, dense_random_s / samples * 1e9, particles,
                 coherent.times.size() / 2, double(sampler_cache_bytes) / (1 << 20));
-    std::fprintf(table, "%-12s %7s %8s %9s %9s %7s %7s %7s %7s %7s %7s %7s\n", "codec", "E", "ratio", "max_err", "rms_err",
-                "enc MB/s", "dec GB/s", "vs cpy", "2 thr", "in seq", "coher.", "random");
+    std::fprintf(table, "%-12s %7s %8s %9s %9s %7s %7s %7s %7s %7s %7s %7s %7s %7s\n", "codec", "E", "ratio", "max_err",
+                "rms_err", "enc MB/s", "dec GB/s", "vs cpy", "2 thr", "in seq", "player", "play 2t", "coher.", "random");
     for (const Row& r : rows) std::fprintf(table, "%s\n", format_row(r).c_str());
     std::fprintf(table, "(ratio = dense bytes / asset bytes incl. headers; errors relative to max speed, measured; vs cpy = "
-                "Field::decode_frame / memcpy speed, 1 thread (2 thr: 2 threads; in seq: frames in order through a Sampler's cache); coher./random = Sampler speed / dense float32 sampling)\n");
+                "Field::decode_frame / memcpy speed, 1 thread (2 thr: 2 threads; in seq: frames in order through a Sampler's cache; player, play 2t: frames in order through a FramePlayer, 1 and 2 threads); coher./random = Sampler speed / dense float32 sampling)\n");
     return 0;
 } catch (const std::exception& e) {
     std::fprintf(stderr, "loopfield_field_bench: %s\n", e.what());

@@ -1,4 +1,5 @@
 // Sampling: DESIGN.md's conventions exactly, on raw fields (exact) and lossy ones (within the bound).
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <thread>
@@ -285,6 +286,81 @@ TEST(FieldDecode, KeptThreadsGiveTheBytesOfOneThread) {
                 }
         });
     for (std::thread& t : callers) t.join();
+    EXPECT_EQ(mismatches, std::vector<int>(3, 0));
+}
+
+// A FramePlayer keeps what later frames are predicted from: any order of frames gives
+// Field::decode_frame's bytes, and playing forward holds at most three frames of details.
+TEST(FramePlayer, EveryOrderGivesTheBytesOfDecodeFrame) {
+    const Grid g = test::small_grid(40, 36, 20);
+    EncodeOptions deep;  // groups of 8 frames: time prediction up to three frames deep; 20 frames: a short last group
+    deep.brick = 8;
+    deep.frames_per_group = 8;
+    EncodeOptions zfp = deep;
+    zfp.codec = Codec::zfp3d;
+    const std::vector<Frame> frames = synthetic::turbulent(g, 20);
+    for (const EncodeOptions& o : {deep, zfp}) {
+        const auto field = encode_field(g, 24.0, frames, o);
+        const int K = field->frame_count();
+        const std::size_t floats = 3 * g.voxel_count();
+        std::vector<std::vector<float>> expected(static_cast<std::size_t>(K), std::vector<float>(floats));
+        for (int k = 0; k < K; ++k) field->decode_frame(k, expected[std::size_t(k)].data());
+        std::vector<int> forward, backward, shuffled;
+        for (int k = 0; k < 2 * K; ++k) forward.push_back(k % K);  // twice round the loop
+        for (int k = K - 1; k >= 0; --k) backward.push_back(k);
+        shuffled = forward;
+        std::shuffle(shuffled.begin(), shuffled.end(), std::mt19937(7));
+        std::vector<int> repeats = {3, 3, 1, 1, 2, 9, 8, 8, 17, 0};
+        for (int threads : {1, 3}) {
+            std::vector<float> frame(floats);
+            for (std::vector<int>* order : {&forward, &backward, &shuffled, &repeats}) {
+                FramePlayer player(field, threads);
+                EXPECT_EQ(player.threads(), threads);
+                std::size_t most_kept = 0;
+                for (int k : *order) {
+                    player.decode_frame(k, frame.data());
+                    ASSERT_EQ(frame, expected[std::size_t(k)]) << codec_name(o.codec) << " frame " << k << ", " << threads << " threads";
+                    most_kept = std::max(most_kept, player.kept_bytes());
+                }
+                if (order != &forward) continue;
+                EXPECT_LE(most_kept, 3 * floats * sizeof(float)) << codec_name(o.codec);
+                EXPECT_EQ(player.kept_bytes(), 0u) << "nothing after the last frame";  // it ended on frame K - 1
+                if (o.codec == Codec::pred) EXPECT_GT(most_kept, 0u);
+                else EXPECT_EQ(most_kept, 0u);
+            }
+        }
+        std::vector<std::uint16_t> half(floats), half_expected(floats);
+        FramePlayer player(field);
+        player.decode_frame_half(5, half.data());
+        field->decode_frame_half(5, half_expected.data());
+        EXPECT_EQ(half, half_expected);
+        std::vector<float> buffer(floats);
+        expect_error([&] { player.decode_frame(K, buffer.data()); }, {"frame 20 out of range [0, 20)"});
+        expect_error([&] { player.decode_frame(0, nullptr); }, {"null output buffer"});
+    }
+    expect_error([&] { FramePlayer(nullptr); }, {"no field"});
+    expect_error([&] { FramePlayer(encode_field(g, 24.0, frames, deep), -1); }, {"frame player: threads is -1, must be >= 0"});
+}
+
+// Players on their own threads share one Field.
+TEST(FramePlayer, OnePerThreadOnOneField) {
+    const Grid g = test::small_grid(24, 20, 18);
+    const auto field = turbulent_field(g);
+    const std::size_t floats = 3 * g.voxel_count();
+    std::vector<std::vector<float>> expected(10, std::vector<float>(floats));
+    for (int k = 0; k < 10; ++k) field->decode_frame(k, expected[std::size_t(k)].data());
+    std::vector<int> mismatches(3, 0);
+    std::vector<std::thread> players;
+    for (int c = 0; c < 3; ++c)
+        players.emplace_back([&, c] {
+            FramePlayer player(field, c == 0 ? 2 : 1);
+            std::vector<float> mine(floats);
+            for (int k = 0; k < 30; ++k) {
+                player.decode_frame((k + c) % 10, mine.data());
+                mismatches[std::size_t(c)] += mine != expected[std::size_t((k + c) % 10)];
+            }
+        });
+    for (std::thread& t : players) t.join();
     EXPECT_EQ(mismatches, std::vector<int>(3, 0));
 }
 

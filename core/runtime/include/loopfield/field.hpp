@@ -115,10 +115,48 @@ public:
 private:
     friend class FieldEncoder;  // makes a Field of the asset it wrote
     friend class Sampler;       // reads the units in place
+    friend class FramePlayer;   // decodes frames keeping what the next ones need
     struct Impl;
     explicit Field(std::unique_ptr<Impl> impl);
     const Impl& impl() const { return *impl_; }
     std::unique_ptr<Impl> impl_;
+};
+
+namespace detail {
+struct KeptDetails;
+class ThreadPool;
+}  // namespace detail
+
+/// Plays a Field's frames for one consumer that asks for them mostly in order: an engine that
+/// streams its 3D texture frame after frame. Per brick it keeps the details of the frames that
+/// frames still to come are predicted from (pred assets, format 1.3), so a frame played in order
+/// decodes little more than its own stream. Any order gives the right frame, only slower; the
+/// values are Field::decode_frame's, bit for bit. Memory: kept_bytes(), at most about three
+/// frames of floats when playing forward. Not thread-safe: one player per consumer, and any
+/// number of players may share one Field.
+class FramePlayer {
+public:
+    /// `threads` as Field::decode_frame's (0 = hardware), started once for the player's life.
+    /// Throws Error for a null field or a negative thread count.
+    explicit FramePlayer(std::shared_ptr<const Field> field, int threads = 1);
+    ~FramePlayer();
+    FramePlayer(const FramePlayer&) = delete;
+    FramePlayer& operator=(const FramePlayer&) = delete;
+
+    /// Frame k into `out`, as Field::decode_frame; throws Error on a bad k, a null out, or a
+    /// unit whose checksum fails.
+    void decode_frame(int k, float* out);
+    /// The same as IEEE float16 bits, as Field::decode_frame_half.
+    void decode_frame_half(int k, std::uint16_t* out);
+
+    const Field& field() const { return *field_; }
+    int threads() const;
+    std::size_t kept_bytes() const;  ///< what the player holds for the frames to come.
+
+private:
+    std::shared_ptr<const Field> field_;
+    std::unique_ptr<detail::ThreadPool> pool_;
+    std::vector<detail::KeptDetails> kept_;
 };
 
 /// A field's K frames as a FrameSource, each decoded when it is asked for: to measure a loop,

@@ -31,12 +31,12 @@ void check_time_flags(const TimeOrder& to, const std::uint8_t* flags, const Byte
 }
 
 /// The frames a decode needs, from the flags (which check_time_flags has accepted): every frame,
-/// or `only_frame` and, transitively, the frames it is predicted from. `last` is the last one in
-/// coding order.
+/// or `only_frame` and, transitively, the frames it is predicted from, except through frames
+/// whose details are `kept` (null: none). `last` is the last one in coding order.
 struct NeededFrames {
     bool needed[64];
     int last;
-    NeededFrames(const TimeOrder& to, const std::uint8_t* flags, int only_frame) {
+    NeededFrames(const TimeOrder& to, const std::uint8_t* flags, int only_frame, const bool* kept) {
         std::fill(needed, needed + 64, only_frame < 0);
         last = to.count - 1;
         if (only_frame < 0) return;
@@ -44,17 +44,38 @@ struct NeededFrames {
         for (int k = to.count - 1; k >= 0; --k) {
             const int t = to.order[k];
             if (t == only_frame) last = k;
-            if (!needed[t] || !flags[t]) continue;
+            if (!needed[t] || !flags[t] || (kept[t] && t != only_frame)) continue;
             if (to.lo[t] >= 0) needed[to.lo[t]] = true;  // never -1 after check_time_flags; kept in range regardless
             if (to.hi[t] >= 0) needed[to.hi[t]] = true;
         }
     }
 };
 
+/// Keeps the details of the frames that frames after `only_frame` are predicted from: those in
+/// the store now, decoded by this call (`fresh`), or kept before. Drops every other frame.
+void keep_details(KeptDetails& kept, const TimeOrder& to, const std::uint8_t* flags, int only_frame,
+                  const bool* fresh, const float* store, std::size_t n) {
+    bool wanted[64] = {};
+    for (int t = only_frame + 1; t < to.count; ++t) {
+        if (!flags[t]) continue;
+        wanted[to.lo[t]] = true;
+        if (to.hi[t] >= 0) wanted[to.hi[t]] = true;
+    }
+    kept.frames.resize(std::size_t(to.count));
+    for (int t = 0; t < to.count; ++t) {
+        std::vector<float>& f = kept.frames[std::size_t(t)];
+        if (!wanted[t])
+            std::vector<float>().swap(f);
+        else if (fresh[t])
+            f.assign(store + std::size_t(t) * n, store + std::size_t(t + 1) * n);
+    }
+}
+
 }  // namespace
 
 void pred_decode(UnitMode mode, const std::uint8_t* payload, std::size_t size, const UnitShape& shape,
-                 float abs_bound, float* out, const OutLayout& layout, int only_frame, const char* what) {
+                 float abs_bound, float* out, const OutLayout& layout, int only_frame, const char* what,
+                 KeptDetails* kept) {
     ZstdDecoder& zstd = thread_zstd();
     ByteReader r(payload, size, what);
     const std::size_t n = 3 * shape.voxels();
@@ -77,7 +98,12 @@ void pred_decode(UnitMode mode, const std::uint8_t* payload, std::size_t size, c
     if (offset != r.remaining()) r.fail("pred frame streams do not fill the unit");
     const std::uint8_t* streams = r.take(offset);
     check_time_flags(to, flags, r);
-    const NeededFrames need(to, flags, only_frame);
+    // Frames kept from the decodes before: details of format 1.3 only, for one frame at a time.
+    if (mode != UnitMode::detail_frames_xyz || only_frame < 0) kept = nullptr;
+    bool from_kept[64] = {}, fresh[64] = {};
+    if (kept)
+        for (std::size_t t = 0; t < kept->frames.size() && t < 64; ++t) from_kept[t] = !kept->frames[t].empty();
+    const NeededFrames need(to, flags, only_frame, from_kept);
     DecodeScratch& s = decode_scratch;
     const SpaceScheme scheme = mode == UnitMode::coded_frames ? SpaceScheme::faces_zyx : SpaceScheme::faces_xyz;
     UnitRebuilder rebuild(shape, scheme, mode == UnitMode::detail_frames_xyz, to, flags, abs_bound, out, layout,
@@ -85,6 +111,12 @@ void pred_decode(UnitMode mode, const std::uint8_t* payload, std::size_t size, c
     for (int k = 0; k <= need.last; ++k) {
         const int t = to.order[k];
         if (!need.needed[t]) continue;  // its stream is never read
+        if (from_kept[t] && t != only_frame) {
+            std::copy(kept->frames[std::size_t(t)].begin(), kept->frames[std::size_t(t)].end(),
+                      s.frames.begin() + std::ptrdiff_t(std::size_t(t) * n));
+            continue;
+        }
+        fresh[t] = true;
         const FrameEntry& e = entries[k];
         if (e.bytes == 0) {  // all codes zero
             if (e.varint_bytes + e.exact_count > 0) r.fail("pred frame " + std::to_string(t) + " has side values but no codes");
@@ -109,6 +141,7 @@ void pred_decode(UnitMode mode, const std::uint8_t* payload, std::size_t size, c
         if (side.varints.remaining() != 0 || side.exact_index != e.exact_count)
             r.fail("pred frame " + std::to_string(t) + "'s side streams do not match its codes");
     }
+    if (kept) keep_details(*kept, to, flags, only_frame, fresh, s.frames.data(), n);
 }
 
 void pred_decode_single_stream(const std::uint8_t* payload, std::size_t size, const UnitShape& shape,
@@ -130,7 +163,8 @@ void pred_decode_single_stream(const std::uint8_t* payload, std::size_t size, co
                      flags + shape.nt + values + varint_bytes, std::size_t(exact_count)};
     const TimeOrder to(shape.nt);
     check_time_flags(to, flags, r);
-    const NeededFrames need(to, flags, only_frame);
+    const bool none_kept[64] = {};
+    const NeededFrames need(to, flags, only_frame, none_kept);
     // One frame needs the codes up to its own (in coding order) and nothing of the side streams
     // stored after all codes, when there are none; otherwise the whole stream.
     if (only_frame >= 0 && varint_bytes == 0 && exact_count == 0)

@@ -56,7 +56,8 @@ void decode_quant(const std::uint8_t* payload, std::size_t size, const UnitShape
 }  // namespace
 
 void decode_unit(Codec codec, UnitMode mode, const std::uint8_t* payload, std::size_t size, const UnitShape& shape,
-                 float abs_bound, float* out, const OutLayout& layout, int only_frame, const char* what) {
+                 float abs_bound, float* out, const OutLayout& layout, int only_frame, const char* what,
+                 KeptDetails* kept) {
     if (mode == UnitMode::constant) {
         if (size != 3 * sizeof(float)) throw Error(std::string(what) + ": constant unit is not 12 bytes");
         float v[3];
@@ -93,7 +94,7 @@ void decode_unit(Codec codec, UnitMode mode, const std::uint8_t* payload, std::s
         case Codec::zfp4d: zfp_decode(codec == Codec::zfp4d, payload, size, shape, out, layout, only_frame, what); return;
         case Codec::pred:
             if (frame_streams(mode))
-                pred_decode(mode, payload, size, shape, abs_bound, out, layout, only_frame, what);
+                pred_decode(mode, payload, size, shape, abs_bound, out, layout, only_frame, what, kept);
             else
                 pred_decode_single_stream(payload, size, shape, abs_bound, out, layout, only_frame, what);
             return;

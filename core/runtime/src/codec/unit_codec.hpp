@@ -42,11 +42,26 @@ struct OutLayout {
     bool in_place = false;
 };
 
+/// What one-frame decodes of one unit keep for the next (FramePlayer): the details of the frames
+/// that frames after the last one asked for are predicted from (pred, format 1.3), so a frame
+/// found here is not decoded again. Belongs to one unit; empty vectors are frames not kept.
+struct KeptDetails {
+    std::size_t unit = SIZE_MAX;
+    std::vector<std::vector<float>> frames;  // by frame in the group
+    std::size_t bytes() const {
+        std::size_t b = 0;
+        for (const std::vector<float>& f : frames) b += f.size() * sizeof(float);
+        return b;
+    }
+};
+
 /// Decodes a payload into `out` (see OutLayout). `only_frame` >= 0 asks for that frame
 /// alone (other frames of `out` are left unspecified and may be written); -1 for all.
-/// Throws Error (naming `what`) on a payload inconsistent with the shape.
+/// `kept` (this unit's, or null) serves and keeps frames between one-frame decodes; other
+/// modes and codecs ignore it. Throws Error (naming `what`) on a payload inconsistent with the shape.
 void decode_unit(Codec codec, UnitMode mode, const std::uint8_t* payload, std::size_t size, const UnitShape& shape,
-                 float abs_bound, float* out, const OutLayout& layout, int only_frame, const char* what);
+                 float abs_bound, float* out, const OutLayout& layout, int only_frame, const char* what,
+                 KeptDetails* kept = nullptr);
 
 /// Largest payload any codec can produce for a unit of `shape` (for validating a table).
 std::size_t max_payload_bytes(const UnitShape& shape);
@@ -54,7 +69,8 @@ std::size_t max_payload_bytes(const UnitShape& shape);
 // Codec decoders (one file each).
 /// Units of the frame_streams modes.
 void pred_decode(UnitMode mode, const std::uint8_t* payload, std::size_t size, const UnitShape& shape,
-                 float abs_bound, float* out, const OutLayout& layout, int only_frame, const char* what);
+                 float abs_bound, float* out, const OutLayout& layout, int only_frame, const char* what,
+                 KeptDetails* kept = nullptr);
 /// Format 1.0's pred units (mode coded): one entropy stream for the whole unit.
 void pred_decode_single_stream(const std::uint8_t* payload, std::size_t size, const UnitShape& shape,
                                float abs_bound, float* out, const OutLayout& layout, int only_frame,

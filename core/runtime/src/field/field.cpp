@@ -26,7 +26,8 @@ void Field::Impl::attach(bool check_units) {
     checked = std::make_unique<std::atomic<bool>[]>(layout.unit_count());
 }
 
-void Field::Impl::decode(std::size_t u, float* out, const detail::OutLayout& out_layout, int only_frame) const {
+void Field::Impl::decode(std::size_t u, float* out, const detail::OutLayout& out_layout, int only_frame,
+                         detail::KeptDetails* kept) const {
     const detail::UnitEntry e = unit(u);
     const std::uint8_t* bytes = payload + e.offset;
     const std::size_t brick = u % layout.brick_count();
@@ -39,8 +40,12 @@ void Field::Impl::decode(std::size_t u, float* out, const detail::OutLayout& out
     }
     thread_local std::string what;  // names the unit in errors; reused, so a decode allocates nothing
     what.assign(source).append(": unit ").append(std::to_string(u));
+    if (kept && kept->unit != u) {
+        kept->unit = u;
+        kept->frames.clear();
+    }
     detail::decode_unit(header.codec, e.mode, bytes, e.size, layout.shape(brick, group), e.abs_bound, out, out_layout,
-                        only_frame, what.c_str());
+                        only_frame, what.c_str(), kept);
 }
 
 Field::Field(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -115,50 +120,63 @@ Field::UnitCounts Field::unit_counts() const {
     return c;
 }
 
-void Field::decode_frame(int k, float* out, int threads) const {
-    if (k < 0 || k >= frame_count())
-        throw Error("decode_frame: frame " + std::to_string(k) + " out of range [0, " + std::to_string(frame_count()) + ")");
+namespace {
+void check_decode_frame(const Field& f, int k, const void* out) {
+    if (k < 0 || k >= f.frame_count())
+        throw Error("decode_frame: frame " + std::to_string(k) + " out of range [0, " + std::to_string(f.frame_count()) + ")");
     if (out == nullptr) throw Error("decode_frame: null output buffer");
-    if (threads < 0) throw Error("decode_frame: threads is " + std::to_string(threads) + ", must be >= 0");
-    const Impl& m = *impl_;
-    const int group = k / frames_per_group(), j = k % frames_per_group();
-    const glm::ivec3 dims = grid().dims;
-    const int b = brick();
+}
+void check_threads(int threads, const char* what) {
+    if (threads < 0) throw Error(std::string(what) + ": threads is " + std::to_string(threads) + ", must be >= 0");
+}
+}  // namespace
+
+void Field::decode_frame(int k, float* out, int threads) const {
+    check_decode_frame(*this, k, out);
+    check_threads(threads, "decode_frame");
+    const int workers = threads == 0 ? detail::resolve_threads(0) : threads;
+    impl_->decode_frame(k, out, workers == 1 ? nullptr : impl_->decode_threads(workers).get(), nullptr);
+}
+
+void Field::Impl::decode_frame(int k, float* out, detail::ThreadPool* pool, detail::KeptDetails* kept) const {
+    const int group = k / header.frames_per_group, j = k % header.frames_per_group;
+    const Grid& grid = header.grid;
+    const glm::ivec3 dims = grid.dims;
+    const int b = header.brick;
     // Frame stride 0: the one decoded frame lands at the brick's place in `out`.
     const detail::OutLayout frame_layout{3 * std::size_t(dims.x), 3 * std::size_t(dims.x) * std::size_t(dims.y), 0};
     const detail::OutLayout unit_layout{3 * std::size_t(b), 3 * std::size_t(b) * b, 3 * std::size_t(b) * b * b};
-    const std::size_t bricks = m.layout.brick_count();
-    const int workers = threads == 0 ? detail::resolve_threads(0) : threads;
+    const std::size_t bricks = layout.brick_count();
     // On one thread `out` is this call's alone, so a unit may rebuild its frame right there
     // rather than in a scratch brick copied over (a copy that took 15 % of a pred decode_frame);
     // not the last brick, whose rows end where `out` does, leaving no floats to read ahead.
     detail::OutLayout in_place_layout = frame_layout;
-    in_place_layout.in_place = workers == 1;
+    in_place_layout.in_place = pool == nullptr;
     const auto decode_brick = [&](std::size_t brick) {
         const std::size_t u = std::size_t(group) * bricks + brick;
-        const glm::ivec3 origin = m.layout.brick_coords(brick) * b;
-        float* base = out + 3 * grid().index(origin.x, origin.y, origin.z);
-        const bool whole_unit = m.unit(u).mode == detail::UnitMode::coded && codec() == Codec::zfp4d;
+        const glm::ivec3 origin = layout.brick_coords(brick) * b;
+        float* base = out + 3 * grid.index(origin.x, origin.y, origin.z);
+        const bool whole_unit = unit(u).mode == detail::UnitMode::coded && header.codec == Codec::zfp4d;
         if (!whole_unit) {
-            m.decode(u, base, brick + 1 < bricks ? in_place_layout : frame_layout, j);
+            decode(u, base, brick + 1 < bricks ? in_place_layout : frame_layout, j, kept ? &kept[brick] : nullptr);
             return;
         }
         // zfp-4D decodes every frame of the unit at once: go through a unit buffer.
-        thread_local std::vector<float> unit;
-        unit.resize(std::size_t(b) * b * b * 3 * std::size_t(frames_per_group()));
-        m.decode(u, unit.data(), unit_layout, -1);
-        const detail::UnitShape s = m.layout.shape(brick, group);
+        thread_local std::vector<float> unit_values;
+        unit_values.resize(std::size_t(b) * b * b * 3 * std::size_t(header.frames_per_group));
+        decode(u, unit_values.data(), unit_layout, -1);
+        const detail::UnitShape s = layout.shape(brick, group);
         for (int z = 0; z < s.nz; ++z)
             for (int y = 0; y < s.ny; ++y)
                 std::memcpy(base + std::size_t(z) * frame_layout.slice + std::size_t(y) * frame_layout.row,
-                            unit.data() + std::size_t(j) * unit_layout.frame + std::size_t(z) * unit_layout.slice +
+                            unit_values.data() + std::size_t(j) * unit_layout.frame + std::size_t(z) * unit_layout.slice +
                                 std::size_t(y) * unit_layout.row,
                             std::size_t(s.nx) * 3 * sizeof(float));
     };
-    if (workers == 1) {
+    if (pool == nullptr) {
         for (std::size_t brick = 0; brick < bricks; ++brick) decode_brick(brick);
     } else {
-        m.decode_threads(workers)->for_each(bricks, decode_brick);
+        pool->for_each(bricks, decode_brick);
     }
 }
 
@@ -168,13 +186,48 @@ std::shared_ptr<detail::ThreadPool> Field::Impl::decode_threads(int threads) con
     return decode_pool;
 }
 
-void Field::decode_frame_half(int k, std::uint16_t* out, int threads) const {
+namespace {
+// A frame decoded by `decode` into floats, stored as float16 bits in `out`.
+template <class Decode>
+void decode_as_half(const Field& field, std::uint16_t* out, const Decode& decode) {
     if (out == nullptr) throw Error("decode_frame_half: null output buffer");
     thread_local std::vector<float> frame;
-    frame.resize(grid().voxel_count() * 3);
-    decode_frame(k, frame.data(), threads);
+    frame.resize(field.grid().voxel_count() * 3);
+    decode(frame.data());
     for (std::size_t i = 0; i < frame.size(); ++i) out[i] = detail::float_to_half(frame[i]);
 }
+}  // namespace
+
+void Field::decode_frame_half(int k, std::uint16_t* out, int threads) const {
+    decode_as_half(*this, out, [&](float* frame) { decode_frame(k, frame, threads); });
+}
+
+FramePlayer::FramePlayer(std::shared_ptr<const Field> field, int threads) : field_(std::move(field)) {
+    if (!field_) throw Error("frame player: no field");
+    check_threads(threads, "frame player");
+    const int workers = threads == 0 ? detail::resolve_threads(0) : threads;
+    if (workers > 1) pool_ = std::make_unique<detail::ThreadPool>(workers);
+    kept_.resize(field_->impl().layout.brick_count());
+}
+
+FramePlayer::~FramePlayer() = default;
+
+void FramePlayer::decode_frame(int k, float* out) {
+    check_decode_frame(*field_, k, out);
+    field_->impl().decode_frame(k, out, pool_.get(), kept_.data());
+}
+
+void FramePlayer::decode_frame_half(int k, std::uint16_t* out) {
+    decode_as_half(*field_, out, [&](float* frame) { decode_frame(k, frame); });
+}
+
+std::size_t FramePlayer::kept_bytes() const {
+    std::size_t bytes = 0;
+    for (const detail::KeptDetails& k : kept_) bytes += k.bytes();
+    return bytes;
+}
+
+int FramePlayer::threads() const { return pool_ ? pool_->threads() : 1; }
 
 FieldFrameSource::FieldFrameSource(std::shared_ptr<const Field> field) : field_(std::move(field)) {
     if (!field_) throw Error("field frames: no field");

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "../asset/format.hpp"
+#include "../codec/unit_codec.hpp"
 #include "../parallel.hpp"
 #include "loopfield/field.hpp"
 
@@ -42,7 +43,12 @@ struct Field::Impl {
         return detail::read_unit_entry(table + u * detail::unit_entry_bytes);
     }
     /// Decodes unit u into out with `layout`; checks the unit's checksum on its first decode.
-    void decode(std::size_t u, float* out, const detail::OutLayout& layout, int only_frame) const;
+    /// `kept` (see KeptDetails) is emptied first if it belonged to another unit.
+    void decode(std::size_t u, float* out, const detail::OutLayout& layout, int only_frame,
+                detail::KeptDetails* kept = nullptr) const;
+    /// Field::decode_frame on `pool` (null: on this thread), with `kept` (null, or one per brick)
+    /// serving frames between calls.
+    void decode_frame(int k, float* out, detail::ThreadPool* pool, detail::KeptDetails* kept) const;
 };
 
 }  // namespace loopfield
