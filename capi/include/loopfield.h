@@ -106,6 +106,7 @@ LF_API const char* LF_CALL lf_last_error(void);
 
 typedef struct lf_field_t* lf_field;       /* a baked, compressed loop of K frames; immutable */
 typedef struct lf_sampler_t* lf_sampler;   /* one thread's sampling context on a field */
+typedef struct lf_player_t* lf_player;     /* one consumer's frame decoder on a field, for frames in order */
 
 typedef struct lf_grid {
     int32_t dims[3];    /* nx, ny, nz, each >= 1 */
@@ -244,6 +245,27 @@ LF_API lf_result LF_CALL lf_sampler_sample_batch(lf_sampler sampler, double t, c
 /* Releases the sampler (NULL is allowed) and its reference to the field. Not concurrently
  * with other calls on the same sampler. */
 LF_API lf_result LF_CALL lf_sampler_release(lf_sampler sampler);
+
+/* ------------------------------------------------------------ playing frames */
+
+/* A frame player of the caller's own, for frames asked for mostly in order: an engine that
+ * streams its 3D texture frame after frame. Per brick it keeps what the frames still to come
+ * are predicted from (pred assets), so each frame played in order decodes little more than
+ * itself; at most about three frames of floats when playing forward. Any order gives the
+ * right frame, only slower: the values are lf_field_decode_frame's, bit for bit. Decodes on
+ * lf_field_options.decode_threads threads of its own. Keeps the field alive. Used by one
+ * thread at a time. Thread-safe (creating). */
+LF_API lf_result LF_CALL lf_player_create(lf_field field, lf_player* out);
+
+/* Frame k into `out`, as lf_field_decode_frame and lf_field_decode_frame_half. Not
+ * thread-safe: one thread at a time per player. */
+LF_API lf_result LF_CALL lf_player_decode_frame(lf_player player, int32_t k, float* out, uint64_t float_count);
+LF_API lf_result LF_CALL lf_player_decode_frame_half(lf_player player, int32_t k, uint16_t* out,
+                                                     uint64_t half_count);
+
+/* Releases the player (NULL is allowed) and its reference to the field. Not concurrently
+ * with other calls on the same player. */
+LF_API lf_result LF_CALL lf_player_release(lf_player player);
 
 /* Reference counting: a field starts with one reference; retain adds one, release
  * drops one and frees the field at zero (NULL is allowed). Thread-safe; a field must

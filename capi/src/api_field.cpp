@@ -234,6 +234,37 @@ LF_API lf_result LF_CALL lf_field_decode_frame_half(lf_field field, int32_t k, u
     LF_ENTRY_END(LF_ERROR_INVALID_ASSET)
 }
 
+LF_API lf_result LF_CALL lf_player_create(lf_field field, lf_player* out) {
+    LF_ENTRY_BEGIN
+    require(out, "out");
+    *out = nullptr;
+    lf_field_t& f = deref(field);
+    *out = new lf_player_t{FramePlayer(f.field, f.decode_threads)};
+    LF_ENTRY_END(LF_ERROR_INVALID_ARGUMENT)
+}
+
+LF_API lf_result LF_CALL lf_player_decode_frame(lf_player player, int32_t k, float* out, uint64_t float_count) {
+    LF_ENTRY_BEGIN
+    require(player, "player");
+    check_decode(player->player.field(), k, out, float_count);
+    player->player.decode_frame(k, out);
+    LF_ENTRY_END(LF_ERROR_INVALID_ASSET)
+}
+
+LF_API lf_result LF_CALL lf_player_decode_frame_half(lf_player player, int32_t k, uint16_t* out, uint64_t half_count) {
+    LF_ENTRY_BEGIN
+    require(player, "player");
+    check_decode(player->player.field(), k, out, half_count);
+    player->player.decode_frame_half(k, out);
+    LF_ENTRY_END(LF_ERROR_INVALID_ASSET)
+}
+
+LF_API lf_result LF_CALL lf_player_release(lf_player player) {
+    LF_ENTRY_BEGIN
+    delete player;
+    LF_ENTRY_END(LF_ERROR_INTERNAL)
+}
+
 LF_API lf_result LF_CALL lf_field_retain(lf_field field) {
     LF_ENTRY_BEGIN
     deref(field).references.fetch_add(1, std::memory_order_relaxed);

@@ -45,3 +45,8 @@ struct lf_sampler_t {
     loopfield::Sampler sampler;
 };
 
+/// One caller's frame player (lf_player_create): used by one thread at a time, so no lock.
+struct lf_player_t {
+    loopfield::FramePlayer player;
+};
+

@@ -208,6 +208,14 @@ static void test_null_arguments(void) {
         CHECK_RESULT(lf_sampler_sample_batch(NULL, 0.0, xyz, 1, out), LF_ERROR_NULL_POINTER);
         CHECK_OK(lf_sampler_release(NULL));
     }
+    {
+        lf_player player = (lf_player)1; /* a failed create sets *out to NULL */
+        CHECK_RESULT(lf_player_create(NULL, &player), LF_ERROR_NULL_POINTER);
+        CHECK(player == NULL);
+        CHECK_RESULT(lf_player_decode_frame(NULL, 0, out, 3), LF_ERROR_NULL_POINTER);
+        CHECK_RESULT(lf_player_decode_frame_half(NULL, 0, NULL, 3), LF_ERROR_NULL_POINTER);
+        CHECK_OK(lf_player_release(NULL));
+    }
     CHECK_RESULT(lf_field_open(LF_HEADER_VERSION, NULL, NULL, &f), LF_ERROR_NULL_POINTER);
     CHECK_RESULT(lf_field_save(NULL, "x.lfld"), LF_ERROR_NULL_POINTER);
     CHECK_RESULT(lf_field_retain(NULL), LF_ERROR_NULL_POINTER);
@@ -702,6 +710,34 @@ static void test_bake_sample_and_assets(const char* tmp) {
         CHECK_RESULT(lf_encode(looped, &e, &f3), LF_ERROR_INVALID_ARGUMENT);
         CHECK(strstr(lf_last_error(), "tolerance") != NULL);
         CHECK_OK(lf_field_release(encoded));
+    }
+
+    /* A player gives lf_field_decode_frame's frames, in order and out of it, and keeps its field alive. */
+    {
+        lf_field pred = NULL;
+        lf_player player = NULL;
+        lf_encode_options pe = raw_encoding();
+        int32_t i;
+        pe.codec = LF_CODEC_PRED;
+        pe.tolerance = 0.01;
+        CHECK_OK(lf_encode(looped, &pe, &pred));
+        CHECK_OK(lf_player_create(pred, &player));
+        for (i = 0; player && i < 3 * K; ++i) {
+            const int32_t k = i < 2 * K ? i % K : (7 * i) % K; /* twice round the loop, then jumps */
+            CHECK_OK(lf_player_decode_frame(player, k, frame, (uint64_t)VOXELS * 3));
+            CHECK_OK(lf_field_decode_frame(pred, k, frame2, (uint64_t)VOXELS * 3));
+            CHECK(memcmp(frame, frame2, sizeof(float) * VOXELS * 3) == 0);
+        }
+        CHECK_OK(lf_field_decode_frame(pred, 3, frame2, (uint64_t)VOXELS * 3));
+        CHECK_OK(lf_field_release(pred));
+        CHECK_OK(lf_player_decode_frame(player, 3, frame, (uint64_t)VOXELS * 3));
+        CHECK(memcmp(frame, frame2, sizeof(float) * VOXELS * 3) == 0);
+        CHECK_OK(lf_player_decode_frame_half(player, 1, half, (uint64_t)VOXELS * 3));
+        CHECK_RESULT(lf_player_decode_frame(player, K, frame, (uint64_t)VOXELS * 3), LF_ERROR_OUT_OF_RANGE);
+        CHECK_RESULT(lf_player_decode_frame(player, 0, frame, (uint64_t)VOXELS * 3 - 1), LF_ERROR_BUFFER_TOO_SMALL);
+        CHECK_RESULT(lf_player_decode_frame_half(player, 0, half, 2), LF_ERROR_BUFFER_TOO_SMALL);
+        CHECK_RESULT(lf_player_decode_frame(player, 0, NULL, (uint64_t)VOXELS * 3), LF_ERROR_NULL_POINTER);
+        CHECK_OK(lf_player_release(player));
     }
 
     CHECK_OK(lf_field_release(from_callback_field));

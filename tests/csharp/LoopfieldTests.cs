@@ -167,6 +167,7 @@ static class LoopfieldTests
         Section("batches", Batches);
         Section("threads", Threads);
         Section("samplers", Samplers);
+        Section("frame players", FramePlayers);
         Section("periodicity", Periodicity);
         Section("errors", Errors);
         Section("disposal", Disposal);
@@ -630,6 +631,39 @@ static class LoopfieldTests
             try { field.DecodeFrame(99); }
             catch (Exception e) when (e is ILoopfieldError le) { Check(le.Code == ResultCode.OutOfRange, "catch by ILoopfieldError"); }
         }
+    }
+
+    static void FramePlayers()
+    {
+        FramePlayer player;
+        using (var field = Field.Open(assetPath))
+        using (var allCores = Field.Open(assetPath, new FieldOptions { DecodeThreads = 0 }))
+        {
+            int K = field.FrameCount;
+            using (var threaded = allCores.CreatePlayer())
+                for (int i = 0; i < 2 * K; ++i)  // twice round the loop, then backwards
+                {
+                    int k = i < K ? i : 2 * K - 1 - i;
+                    Check(Same(threaded.DecodeFrame(k), field.DecodeFrame(k)), $"a player on all cores decodes frame {k} as the field");
+                }
+            player = field.CreatePlayer();
+            var span = new float[field.Grid.FloatsPerFrame + 2];
+            player.DecodeFrame(3, new Span<float>(span, 1, (int)field.Grid.FloatsPerFrame));
+            Check(span.Skip(1).Take((int)field.Grid.FloatsPerFrame).SequenceEqual(field.DecodeFrame(3)) && span[0] == 0,
+                  "a player decodes into a span");
+            Check(player.DecodeFrameHalf(4).SequenceEqual(field.DecodeFrameHalf(4)), "a player's half frames are the field's");
+            Throws<LoopfieldException>("a player's frame K", () => player.DecodeFrame(K), e => e.Code == ResultCode.OutOfRange);
+            Throws<LoopfieldException>("a too-small player frame", () => player.DecodeFrame(0, new float[10]),
+                e => e.Code == ResultCode.BufferTooSmall);
+            Throws<ArgumentNullException>("a null player frame", () => player.DecodeFrame(0, (float[])null));
+        }
+        float[] afterFieldDisposed = player.DecodeFrame(5);  // the player keeps the native field alive
+        using (var field = Field.Open(assetPath))
+            Check(Same(afterFieldDisposed, field.DecodeFrame(5)), "a player outlives its Field");
+        player.Dispose();
+        player.Dispose();
+        Check(player.IsDisposed, "a player's IsDisposed");
+        Throws<ObjectDisposedException>("a player's DecodeFrame after Dispose", () => player.DecodeFrame(0));
     }
 
     static void Disposal()

@@ -165,72 +165,48 @@ namespace Loopfield
 
         /// <summary>Decodes frame k in [0, FrameCount) into output (3 floats per voxel, x fastest, e.g.
         /// an RGB32F 3D texture). An output shorter than Grid.FloatsPerFrame throws a LoopfieldException
-        /// with Code BufferTooSmall, a k outside [0, K) one with Code OutOfRange.</summary>
-        public void DecodeFrame(int k, float[] output)
-        {
-            if (output == null) throw new ArgumentNullException(nameof(output));
-            DecodeFrame(k, new Span<float>(output));
-        }
-
-        public void DecodeFrame(int k, Span<float> output)
-        {
-            float dummy;
-            fixed (float* p = &MemoryMarshal.GetReference(output))
-                DecodeFrame(k, output.Length == 0 ? &dummy : p, output.Length);
-        }
-
+        /// with Code BufferTooSmall, a k outside [0, K) one with Code OutOfRange. To play frames in
+        /// order, a FramePlayer (CreatePlayer) decodes each for less.</summary>
+        public void DecodeFrame(int k, float[] output) => FrameOutput.Decode(k, output, Floats);
+        public void DecodeFrame(int k, Span<float> output) => FrameOutput.Decode(k, output, Floats);
         /// <summary>Unchecked memory of `floatCount` floats (the library checks the count).</summary>
-        public void DecodeFrame(int k, float* output, long floatCount)
-        {
-            if (output == null) throw new ArgumentNullException(nameof(output));
-            if (floatCount < 0) throw new ArgumentOutOfRangeException(nameof(floatCount), floatCount, "a count is >= 0");
-            ThrowIfDisposed();
-            Native.Check(Native.lf_field_decode_frame(handle, k, output, (ulong)floatCount));
-        }
-
+        public void DecodeFrame(int k, float* output, long floatCount) => FrameOutput.Decode(k, output, floatCount, Floats);
         /// <summary>Frame k in a new array of Grid.FloatsPerFrame floats.</summary>
-        public float[] DecodeFrame(int k)
-        {
-            var output = new float[FrameArrayLength()];
-            DecodeFrame(k, output);
-            return output;
-        }
+        public float[] DecodeFrame(int k) => FrameOutput.Decode(k, info, Floats);
 
         /// <summary>As DecodeFrame, as IEEE float16 bits (an RGB16F 3D texture).</summary>
-        public void DecodeFrameHalf(int k, ushort[] output)
-        {
-            if (output == null) throw new ArgumentNullException(nameof(output));
-            DecodeFrameHalf(k, new Span<ushort>(output));
-        }
-
-        public void DecodeFrameHalf(int k, Span<ushort> output)
-        {
-            ushort dummy;
-            fixed (ushort* p = &MemoryMarshal.GetReference(output))
-                DecodeFrameHalf(k, output.Length == 0 ? &dummy : p, output.Length);
-        }
-
+        public void DecodeFrameHalf(int k, ushort[] output) => FrameOutput.Decode(k, output, Halves);
+        public void DecodeFrameHalf(int k, Span<ushort> output) => FrameOutput.Decode(k, output, Halves);
         /// <summary>Unchecked memory of `halfCount` halves (the library checks the count).</summary>
-        public void DecodeFrameHalf(int k, ushort* output, long halfCount)
+        public void DecodeFrameHalf(int k, ushort* output, long halfCount) => FrameOutput.Decode(k, output, halfCount, Halves);
+        public ushort[] DecodeFrameHalf(int k) => FrameOutput.Decode(k, info, Halves);
+
+        ResultCode Floats(int k, float* output, ulong count)
         {
-            if (output == null) throw new ArgumentNullException(nameof(output));
-            if (halfCount < 0) throw new ArgumentOutOfRangeException(nameof(halfCount), halfCount, "a count is >= 0");
             ThrowIfDisposed();
-            Native.Check(Native.lf_field_decode_frame_half(handle, k, output, (ulong)halfCount));
+            return Native.lf_field_decode_frame(handle, k, output, count);
         }
 
-        public ushort[] DecodeFrameHalf(int k)
+        ResultCode Halves(int k, ushort* output, ulong count)
         {
-            var output = new ushort[FrameArrayLength()];
-            DecodeFrameHalf(k, output);
-            return output;
+            ThrowIfDisposed();
+            return Native.lf_field_decode_frame_half(handle, k, output, count);
         }
 
-        int FrameArrayLength()
+        /// <summary>A player of this field's frames for one consumer that plays them in order (see
+        /// FramePlayer), decoding on the threads the field was opened with.</summary>
+        public FramePlayer CreatePlayer()
         {
-            long n = info.Grid.FloatsPerFrame;
-            if (n > int.MaxValue) throw new NotSupportedException($"a frame holds {n} values, too many for an array");
-            return (int)n;
+            ThrowIfDisposed();
+            PlayerHandle h;
+            ResultCode r = Native.lf_player_create(handle, out h);
+            if (r != ResultCode.Ok)
+            {
+                Exception e = LoopfieldException.FromResult(r, Utf8.Decode(Native.lf_last_error()));
+                h?.Dispose();
+                throw e;
+            }
+            return new FramePlayer(h, info);
         }
 
         // ------------------------------------------------------------ sharing

@@ -155,6 +155,23 @@ namespace Loopfield
         [DllImport(LibraryName, CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern ResultCode lf_sampler_release(IntPtr sampler);
 
+        // ------------------------------------------------------------ frame players
+
+        /// <summary>A player for frames in order (lf_player_create); it keeps the field alive and is used
+        /// by one thread at a time.</summary>
+        [DllImport(LibraryName, CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern ResultCode lf_player_create(FieldHandle field, out PlayerHandle player);
+
+        [DllImport(LibraryName, CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern ResultCode lf_player_decode_frame(PlayerHandle player, int k, float* output, ulong floatCount);
+
+        [DllImport(LibraryName, CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern ResultCode lf_player_decode_frame_half(PlayerHandle player, int k, ushort* output,
+                                                                    ulong halfCount);
+
+        [DllImport(LibraryName, CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern ResultCode lf_player_release(IntPtr player);
+
         // ------------------------------------------------------------ errors
 
         /// <summary>Throws the exception for r (LoopfieldException.FromResult) unless r is Ok. Call it at
@@ -185,6 +202,15 @@ namespace Loopfield
         public SamplerHandle() : base(IntPtr.Zero, true) { }
         public override bool IsInvalid => handle == IntPtr.Zero;
         protected override bool ReleaseHandle() => Native.lf_sampler_release(handle) == ResultCode.Ok;
+    }
+
+    /// <summary>An lf_player; released (lf_player_release, which drops its reference to the field)
+    /// when disposed or finalised.</summary>
+    public sealed class PlayerHandle : SafeHandle
+    {
+        public PlayerHandle() : base(IntPtr.Zero, true) { }
+        public override bool IsInvalid => handle == IntPtr.Zero;
+        protected override bool ReleaseHandle() => Native.lf_player_release(handle) == ResultCode.Ok;
     }
 
     /// <summary>UTF-8 strings across the ABI (no dependence on LPUTF8Str or Marshal.PtrToStringUTF8,

@@ -78,6 +78,18 @@ namespace Loopfield
             field.DecodeFrameHalf(k, (ushort*)NativeArrayUnsafeUtility.GetUnsafePtr(rgb), rgb.Length);
         }
 
+        /// <summary>The same through a FramePlayer (Field.CreatePlayer), for a Texture3D that streams
+        /// the loop frame after frame: each frame in order then decodes little more than itself.</summary>
+        public static void DecodeFrame(this FramePlayer player, int k, NativeArray<float> rgb)
+        {
+            player.DecodeFrame(k, (float*)NativeArrayUnsafeUtility.GetUnsafePtr(rgb), rgb.Length);
+        }
+
+        public static void DecodeFrameHalf(this FramePlayer player, int k, NativeArray<ushort> rgb)
+        {
+            player.DecodeFrameHalf(k, (ushort*)NativeArrayUnsafeUtility.GetUnsafePtr(rgb), rgb.Length);
+        }
+
         /// <summary>Opens a field from a TextAsset's bytes (an .lfld file renamed .bytes): works on every
         /// platform, including those whose StreamingAssets are no files (Android, WebGL).</summary>
         public static Field OpenField(TextAsset asset, FieldOptions options = null)
