@@ -23,6 +23,7 @@ from ._loopfield import (  # noqa: F401
     CoverageWarning,
     Error,
     Field,
+    FramePlayer,
     Metrics,
     __version__,
     bake,
@@ -34,7 +35,7 @@ from ._loopfield import (  # noqa: F401
     plan,
 )
 
-__all__ = ["Cancelled", "CoverageWarning", "Error", "Field", "Metrics", "__version__", "bake", "bake_frames",
+__all__ = ["Cancelled", "CoverageWarning", "Error", "Field", "FramePlayer", "Metrics", "__version__", "bake", "bake_frames",
            "encode", "load_frames", "metrics", "open", "plan", "capi_library_path"]
 
 

@@ -12,6 +12,7 @@
 #include <climits>
 #include <cstdio>
 #include <cstring>
+#include <mutex>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -714,6 +715,42 @@ const char* border_name(Border b) {
 }
 
 /// A field and the samplers its calls lease (one per concurrently sampling thread).
+// Frame k of `field` as a new (nz, ny, nx, 3) array of `dtype` (float32 or float16), filled by
+// decode_f32 or decode_f16 without the GIL.
+template <class DecodeF32, class DecodeF16>
+py::array decoded_frame(const Field& field, int k, const py::object& dtype, const DecodeF32& decode_f32,
+                        const DecodeF16& decode_f16) {
+    const Grid& g = field.grid();
+    if (k < 0 || k >= field.frame_count())
+        throw py::index_error("frame " + std::to_string(k) + " is outside [0, " + std::to_string(field.frame_count()) + ")");
+    const std::vector<py::ssize_t> shape{g.dims.z, g.dims.y, g.dims.x, 3};
+    py::dtype dt;
+    try {
+        dt = py::dtype::from_args(dtype);
+    } catch (py::error_already_set&) {
+        throw py::type_error("dtype: expected numpy.float32 or numpy.float16, got " + describe_value(dtype));
+    }
+    if (dt.equal(py::dtype::of<float>())) {
+        py::array_t<float> out(shape);
+        float* o = out.mutable_data();
+        py::gil_scoped_release nogil;
+        decode_f32(o);
+        return std::move(out);
+    }
+    const py::dtype half = py::dtype::from_args(py::str("float16"));
+    if (dt.equal(half)) {
+        // Explicit strides: pybind11 < 2.12 misreads dtype.itemsize under NumPy 2.
+        const py::ssize_t h = sizeof(std::uint16_t);
+        const std::vector<py::ssize_t> strides{3 * g.dims.x * g.dims.y * h, 3 * g.dims.x * h, 3 * h, h};
+        py::array out(half, shape, strides);
+        auto* o = static_cast<std::uint16_t*>(out.mutable_data());
+        py::gil_scoped_release nogil;
+        decode_f16(o);
+        return out;
+    }
+    throw Error("frame: dtype must be float32 or float16, got " + py::str(static_cast<const py::handle&>(dt)).cast<std::string>());
+}
+
 class PyField {
 public:
     PyField(std::shared_ptr<const Field> field, Border border)
@@ -746,36 +783,8 @@ public:
     }
 
     py::array frame(int k, const py::object& dtype) {
-        const Grid& g = field_->grid();
-        if (k < 0 || k >= field_->frame_count())
-            throw py::index_error("frame " + std::to_string(k) + " is outside [0, " +
-                                  std::to_string(field_->frame_count()) + ")");
-        const std::vector<py::ssize_t> shape{g.dims.z, g.dims.y, g.dims.x, 3};
-        py::dtype dt;
-        try {
-            dt = py::dtype::from_args(dtype);
-        } catch (py::error_already_set&) {
-            throw py::type_error("dtype: expected numpy.float32 or numpy.float16, got " + describe_value(dtype));
-        }
-        if (dt.equal(py::dtype::of<float>())) {
-            py::array_t<float> out(shape);
-            float* o = out.mutable_data();
-            py::gil_scoped_release nogil;
-            field_->decode_frame(k, o, 0);
-            return std::move(out);
-        }
-        const py::dtype half = py::dtype::from_args(py::str("float16"));
-        if (dt.equal(half)) {
-            // Explicit strides: pybind11 < 2.12 misreads dtype.itemsize under NumPy 2.
-            const py::ssize_t h = sizeof(std::uint16_t);
-            const std::vector<py::ssize_t> strides{3 * g.dims.x * g.dims.y * h, 3 * g.dims.x * h, 3 * h, h};
-            py::array out(half, shape, strides);
-            auto* o = static_cast<std::uint16_t*>(out.mutable_data());
-            py::gil_scoped_release nogil;
-            field_->decode_frame_half(k, o, 0);
-            return out;
-        }
-        throw Error("frame: dtype must be float32 or float16, got " + py::str(static_cast<const py::handle&>(dt)).cast<std::string>());
+        return decoded_frame(*field_, k, dtype, [&](float* o) { field_->decode_frame(k, o, 0); },
+                             [&](std::uint16_t* o) { field_->decode_frame_half(k, o, 0); });
     }
 
     py::array_t<float> frames() {
@@ -784,7 +793,8 @@ public:
         py::array_t<float> out(std::vector<py::ssize_t>{K, g.dims.z, g.dims.y, g.dims.x, 3});
         float* o = out.mutable_data();
         py::gil_scoped_release nogil;
-        for (int k = 0; k < K; ++k) field_->decode_frame(k, o + std::size_t(k) * 3 * g.voxel_count(), 0);
+        FramePlayer player(field_, 0);  // in order: each frame decodes little more than itself
+        for (int k = 0; k < K; ++k) player.decode_frame(k, o + std::size_t(k) * 3 * g.voxel_count());
         return out;
     }
 
@@ -793,6 +803,31 @@ public:
 private:
     std::shared_ptr<const Field> field_;
     SamplerPool samplers_;
+};
+
+// A Field's FramePlayer for Python: calls from several threads take turns (the player is one
+// consumer's), each decoding without the GIL.
+class PyFramePlayer {
+public:
+    explicit PyFramePlayer(const PyField& field) : player_(field.ptr(), 0) {}
+
+    py::array frame(int k, const py::object& dtype) {
+        auto locked = [&](auto decode) {
+            std::lock_guard<std::mutex> lock(mutex_);
+            decode();
+        };
+        return decoded_frame(
+            player_.field(), k, dtype, [&](float* o) { locked([&] { player_.decode_frame(k, o); }); },
+            [&](std::uint16_t* o) { locked([&] { player_.decode_frame_half(k, o); }); });
+    }
+    std::size_t kept_bytes() {
+        std::lock_guard<std::mutex> lock(mutex_);
+        return player_.kept_bytes();
+    }
+
+private:
+    std::mutex mutex_;
+    FramePlayer player_;
 };
 
 std::string repr_field(const PyField& f) {
@@ -943,6 +978,28 @@ PYBIND11_MODULE(_loopfield, m) {
                               {}, "numpy.ndarray");
     const Signature save_sig("Field.save", {required("path", "str | os.PathLike")}, {}, "None");
 
+    const Signature player_frame_sig("FramePlayer.frame",
+                                     {required("k", "int"), optional("dtype", "numpy.typing.DTypeLike",
+                                                                     numpy_attr("float32"), "numpy.float32")},
+                                     {}, "numpy.ndarray");
+    py::class_<PyFramePlayer, std::shared_ptr<PyFramePlayer>>(
+        m, "FramePlayer",
+        "Decodes a field's frames for one consumer that asks for them mostly in order (Field.player()): it "
+        "keeps what the frames still to come are predicted from, so each frame in order decodes little more "
+        "than itself. Any order gives Field.frame's values exactly, only slower. Calls from several threads "
+        "take turns.")
+        .def(
+            "frame",
+            [player_frame_sig](PyFramePlayer& p, const py::args& args, const py::kwargs& kwargs) {
+                const Args a = player_frame_sig.bind(args, kwargs);
+                return p.frame(a.i("k"), a["dtype"]);
+            },
+            player_frame_sig.doc("Decoded frame k (0 <= k < K) as (nz, ny, nx, 3), float32 or float16, as Field.frame.")
+                .c_str())
+        .def_property_readonly("kept_bytes", &PyFramePlayer::kept_bytes,
+                               "Bytes the player holds for the frames to come (at most about three frames of float32 "
+                               "when playing forward).");
+
     py::class_<PyField, std::shared_ptr<PyField>>(m, "Field",
                         "A baked loop of K frames, compressed. Immutable; sample() may run from many threads at once.")
         .def_property_readonly("frame_count", [](const PyField& f) { return f.field().frame_count(); })
@@ -992,6 +1049,9 @@ PYBIND11_MODULE(_loopfield, m) {
             },
             frame_sig.doc("Decoded frame k (0 <= k < K) as (nz, ny, nx, 3), float32 or float16.").c_str())
         .def("frames", &PyField::frames, "frames() -> numpy.ndarray\n\nAll K decoded frames as (K, nz, ny, nx, 3) float32.")
+        .def(
+            "player", [](const PyField& f) { return std::make_shared<PyFramePlayer>(f); },
+            "player() -> FramePlayer\n\nA FramePlayer of this field's frames, for playing them in order.")
         .def(
             "save",
             [save_sig](const PyField& f, const py::args& args, const py::kwargs& kwargs) {

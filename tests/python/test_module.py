@@ -258,6 +258,36 @@ def test_encode(frames):
     assert err <= 0.01 * (1 + 1e-6)
 
 
+def test_a_player_gives_the_frames_of_the_field_in_any_order(frames):
+    looped = loopfield.bake_frames(frames, flowline=FLOWLINE, **BAKE, **PLACE)
+    f = loopfield.encode(looped, codec="pred", tolerance=0.01, brick=8, frames_per_group=8, **PLACE)
+    player = f.player()
+    assert isinstance(player, loopfield.FramePlayer) and player.kept_bytes == 0
+    K = f.frame_count
+    order = list(range(K)) + list(range(K)) + [5, 2, 2, K - 1, 0, 6]  # twice round the loop, then jumps
+    for k in order:
+        assert np.array_equal(player.frame(k), f.frame(k)), k
+    assert np.array_equal(player.frame(4, np.float16), f.frame(4, np.float16))
+    player.frame(1)
+    assert player.kept_bytes > 0  # what frame 2 on is predicted from
+    assert np.array_equal(np.stack([f.frame(k) for k in range(K)]), f.frames())  # frames() plays in order
+    with pytest.raises(IndexError, match=rf"frame {K} is outside \[0, {K}\)"):
+        player.frame(K)
+    with pytest.raises(TypeError, match="dtype"):
+        player.frame(0, "nonsense")
+    # Threads take turns on one player and still get the field's frames.
+    results = {}
+    threads = [threading.Thread(target=lambda i=i: results.update({i: [player.frame((i + k) % K) for k in range(K)]}))
+               for i in range(3)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for i in range(3):
+        for k in range(K):
+            assert np.array_equal(results[i][k], f.frame((i + k) % K))
+
+
 def test_metrics(field, frames):
     looped = loopfield.bake_frames(frames, flowline=FLOWLINE, **BAKE, **PLACE)
     a = loopfield.metrics(field, frames, count=11)
