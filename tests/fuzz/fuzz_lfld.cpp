@@ -21,7 +21,8 @@ using namespace loopfield;
 constexpr std::size_t kMaxFrameVoxels = std::size_t(1) << 20;     // one dense frame: 12 MiB
 constexpr std::size_t kMaxDecodedVoxels = std::size_t(1) << 22;   // over all frames decoded
 
-void exercise(const Field& f) {
+void exercise(const std::shared_ptr<const Field>& field) {
+    const Field& f = *field;
     // Every figure a tool prints: none may trap (UBSan) on any header value that was accepted.
     const Grid& g = f.grid();
     volatile double sink = f.fps() + f.duration_seconds() + f.tolerance() + f.max_speed() + f.max_rel_error() +
@@ -51,6 +52,18 @@ void exercise(const Field& f) {
     try {
         f.decode_frame_half(0, half.data());
     } catch (const Error&) {
+    }
+    // A player, in order and back: what it keeps from one frame serves the next, also after a
+    // frame that failed.
+    {
+        FramePlayer player(field);
+        for (int k : {0, 1, 2, 3, 1, K - 1, 0}) {
+            if (k < 0 || k >= K || std::size_t(k) >= frames_in_budget) continue;
+            try {
+                player.decode_frame(k, frame.data());
+            } catch (const Error&) {
+            }
+        }
     }
     try {
         f.decode_frame(K, frame.data());  // out of range: must be refused
@@ -115,7 +128,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         if (valid_with_units) fuzz::bug("asset::validate accepted an image that Field::from_memory refused");
         return 0;
     }
-    exercise(*field);
+    exercise(field);
     field.reset();
 
     // Borrowed in place: the same image opens the same way.

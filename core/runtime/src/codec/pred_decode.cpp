@@ -51,23 +51,13 @@ struct NeededFrames {
     }
 };
 
-/// Keeps the details of the frames that frames after `only_frame` are predicted from: those in
-/// the store now, decoded by this call (`fresh`), or kept before. Drops every other frame.
-void keep_details(KeptDetails& kept, const TimeOrder& to, const std::uint8_t* flags, int only_frame,
-                  const bool* fresh, const float* store, std::size_t n) {
-    bool wanted[64] = {};
+/// The frames whose details frames after `only_frame` are predicted from: those worth keeping.
+void frames_predicted_from(const TimeOrder& to, const std::uint8_t* flags, int only_frame, bool* wanted) {
+    std::fill(wanted, wanted + 64, false);
     for (int t = only_frame + 1; t < to.count; ++t) {
         if (!flags[t]) continue;
         wanted[to.lo[t]] = true;
         if (to.hi[t] >= 0) wanted[to.hi[t]] = true;
-    }
-    kept.frames.resize(std::size_t(to.count));
-    for (int t = 0; t < to.count; ++t) {
-        std::vector<float>& f = kept.frames[std::size_t(t)];
-        if (!wanted[t])
-            std::vector<float>().swap(f);
-        else if (fresh[t])
-            f.assign(store + std::size_t(t) * n, store + std::size_t(t + 1) * n);
     }
 }
 
@@ -100,48 +90,60 @@ void pred_decode(UnitMode mode, const std::uint8_t* payload, std::size_t size, c
     check_time_flags(to, flags, r);
     // Frames kept from the decodes before: details of format 1.3 only, for one frame at a time.
     if (mode != UnitMode::detail_frames_xyz || only_frame < 0) kept = nullptr;
-    bool from_kept[64] = {}, fresh[64] = {};
-    if (kept)
-        for (std::size_t t = 0; t < kept->frames.size() && t < 64; ++t) from_kept[t] = !kept->frames[t].empty();
+    bool from_kept[64] = {}, wanted[64] = {};
+    if (kept) {
+        kept->frames.resize(std::size_t(to.count));
+        for (int t = 0; t < to.count; ++t) from_kept[t] = !kept->frames[std::size_t(t)].empty();
+        frames_predicted_from(to, flags, only_frame, wanted);
+    }
     const NeededFrames need(to, flags, only_frame, from_kept);
     DecodeScratch& s = decode_scratch;
     const SpaceScheme scheme = mode == UnitMode::coded_frames ? SpaceScheme::faces_zyx : SpaceScheme::faces_xyz;
     UnitRebuilder rebuild(shape, scheme, mode == UnitMode::detail_frames_xyz, to, flags, abs_bound, out, layout,
                           only_frame, s, r);
-    for (int k = 0; k <= need.last; ++k) {
-        const int t = to.order[k];
-        if (!need.needed[t]) continue;  // its stream is never read
-        if (from_kept[t] && t != only_frame) {
-            std::copy(kept->frames[std::size_t(t)].begin(), kept->frames[std::size_t(t)].end(),
-                      s.frames.begin() + std::ptrdiff_t(std::size_t(t) * n));
-            continue;
+    // Kept frames are read where they are, and the frames to keep are decoded straight into their
+    // own store, so nothing is copied.
+    if (kept)
+        for (int t = 0; t < to.count; ++t) {
+            std::vector<float>& store = kept->frames[std::size_t(t)];
+            if (!from_kept[t] && wanted[t] && need.needed[t]) store.resize(n + 4);  // + 4: read four floats at a time
+            if (!store.empty()) rebuild.place_details(t, store.data());
         }
-        fresh[t] = true;
-        const FrameEntry& e = entries[k];
-        if (e.bytes == 0) {  // all codes zero
-            if (e.varint_bytes + e.exact_count > 0) r.fail("pred frame " + std::to_string(t) + " has side values but no codes");
-            s.specials.clear();
-            rebuild.frame(t, nullptr);
-            continue;
+    try {
+        for (int k = 0; k <= need.last; ++k) {
+            const int t = to.order[k];
+            if (!need.needed[t] || (from_kept[t] && t != only_frame)) continue;  // its stream is never read
+            const FrameEntry& e = entries[k];
+            if (e.bytes == 0) {  // all codes zero
+                if (e.varint_bytes + e.exact_count > 0) r.fail("pred frame " + std::to_string(t) + " has side values but no codes");
+                s.specials.clear();
+                rebuild.frame(t, nullptr);
+                continue;
+            }
+            const std::size_t raw_size = n + e.varint_bytes + 4 * e.exact_count;
+            reserve_scratch(s.raw, raw_size + 4);  // + 4: codes are read four at a time
+            const std::size_t got = ZSTD_decompressDCtx(zstd.framed_d, s.raw.data(), raw_size, streams + e.offset, e.bytes);
+            if (ZSTD_isError(got) || got != raw_size) r.fail("pred frame " + std::to_string(t) + "'s stream is corrupt");
+            SideStreams side{ByteReader(s.raw.data() + n, e.varint_bytes, what), s.raw.data() + n + e.varint_bytes,
+                             e.exact_count};
+            const auto* codes = reinterpret_cast<const std::int8_t*>(s.raw.data());
+            // Without side values the encoder wrote no special code: the scan is skipped (and a forged
+            // one decodes as the bin it spells).
+            if (e.varint_bytes + e.exact_count > 0)
+                read_specials(codes, n, side, s.specials);
+            else
+                s.specials.clear();
+            rebuild.frame(t, codes);
+            if (side.varints.remaining() != 0 || side.exact_index != e.exact_count)
+                r.fail("pred frame " + std::to_string(t) + "'s side streams do not match its codes");
         }
-        const std::size_t raw_size = n + e.varint_bytes + 4 * e.exact_count;
-        reserve_scratch(s.raw, raw_size + 4);  // + 4: codes are read four at a time
-        const std::size_t got = ZSTD_decompressDCtx(zstd.framed_d, s.raw.data(), raw_size, streams + e.offset, e.bytes);
-        if (ZSTD_isError(got) || got != raw_size) r.fail("pred frame " + std::to_string(t) + "'s stream is corrupt");
-        SideStreams side{ByteReader(s.raw.data() + n, e.varint_bytes, what), s.raw.data() + n + e.varint_bytes,
-                         e.exact_count};
-        const auto* codes = reinterpret_cast<const std::int8_t*>(s.raw.data());
-        // Without side values the encoder wrote no special code: the scan is skipped (and a forged
-        // one decodes as the bin it spells).
-        if (e.varint_bytes + e.exact_count > 0)
-            read_specials(codes, n, side, s.specials);
-        else
-            s.specials.clear();
-        rebuild.frame(t, codes);
-        if (side.varints.remaining() != 0 || side.exact_index != e.exact_count)
-            r.fail("pred frame " + std::to_string(t) + "'s side streams do not match its codes");
+    } catch (...) {
+        if (kept) kept->frames.clear();  // some may be half written
+        throw;
     }
-    if (kept) keep_details(*kept, to, flags, only_frame, fresh, s.frames.data(), n);
+    if (kept)
+        for (int t = 0; t < to.count; ++t)
+            if (!wanted[t]) std::vector<float>().swap(kept->frames[std::size_t(t)]);
 }
 
 void pred_decode_single_stream(const std::uint8_t* payload, std::size_t size, const UnitShape& shape,

@@ -14,6 +14,7 @@ UnitRebuilder::UnitRebuilder(const UnitShape& shape, SpaceScheme scheme, bool de
     reserve_scratch(s_.rr, n_ + 4);
     if (details_) reserve_scratch(s_.details, n_ + 4);
     std::fill(referenced_, referenced_ + 64, false);
+    for (int t = 0; t < shape.nt; ++t) details_of_[t] = &s_.frames[std::size_t(t) * n_];
     for (int k = 0; k < to.count; ++k) {
         const int t = to.order[k];
         if (!flags[t] || to.lo[t] < 0) continue;
@@ -100,9 +101,9 @@ const SpecialValue& UnitRebuilder::special_at(std::size_t index, std::int8_t cod
 
 void UnitRebuilder::detail_frame(int t, const std::int8_t* ci) {
     const bool timed = flags_[t] != 0, output = t == only_frame_ || only_frame_ < 0;
-    const float* lo = timed ? &s_.frames[std::size_t(to_.lo[t]) * n_] : nullptr;
-    const float* hi = timed && to_.hi[t] >= 0 ? &s_.frames[std::size_t(to_.hi[t]) * n_] : nullptr;
-    float* d = referenced_[t] ? &s_.frames[std::size_t(t) * n_] : timed ? s_.details.data() : nullptr;
+    const float* lo = timed ? details_of_[to_.lo[t]] : nullptr;
+    const float* hi = timed && to_.hi[t] >= 0 ? details_of_[to_.hi[t]] : nullptr;
+    float* d = referenced_[t] ? details_of_[t] : timed ? s_.details.data() : nullptr;
     if (d) {
         time_details(d, lo, hi, ci, twoe_, n_);
         for (const SpecialValue& v : s_.specials) {  // an exact value's detail is its time prediction

@@ -47,6 +47,10 @@ public:
     /// read into the scratch's `specials` by read_specials.
     void frame(int t, const std::int8_t* ci);
 
+    /// Format 1.3: frame t's details live at `store` (n floats and 4 to read past), not in the
+    /// scratch: details kept from an earlier decode, or to be kept for a later one.
+    void place_details(int t, float* store) { details_of_[t] = store; }
+
 private:
     /// The side value of the special code `code` at `index` among the frame's codes, which
     /// read_specials must have read for it.
@@ -91,7 +95,8 @@ private:
     DecodeScratch& s_;
     const ByteReader& errors_;
     std::size_t n_;
-    bool referenced_[64];  // frame t is some time-predicted frame's lo or hi
+    bool referenced_[64];     // frame t is some time-predicted frame's lo or hi
+    float* details_of_[64];   // format 1.3: where frame t's details are (the scratch's frame store by default)
     static constexpr float zero_row_[3 * 64] = {};  // a residual row of the widest brick
 };
 
