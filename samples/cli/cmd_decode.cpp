@@ -26,8 +26,9 @@ void run_decode(const DecodeArgs& a) {
     Progress progress("decode");
     io::write_npy_frames(a.out, f->grid(), f->frame_count(), [&](const std::function<void(const Frame&)>& add) {
         Frame frame(f->grid().voxel_count());
+        FramePlayer player(f, a.threads);  // in order: each frame decodes little more than itself
         for (int k = 0; k < f->frame_count(); ++k) {
-            f->decode_frame(k, &frame[0].x, a.threads);
+            player.decode_frame(k, &frame[0].x);
             add(frame);
             progress.update(k + 1, f->frame_count());
         }

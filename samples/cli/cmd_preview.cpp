@@ -11,6 +11,7 @@
 #include "loopfield/provenance.hpp"
 #include "open_asset.hpp"
 #include "option_checks.hpp"
+#include "loopfield/metrics.hpp"
 #include "preview.hpp"
 
 namespace loopfield::cli {
@@ -41,7 +42,8 @@ void run_preview(PreviewArgs a) {
 
     // The jump plot: the loop's steps, and the input's over the frames the bake read, when given.
     std::vector<PreviewFile> files;
-    const std::vector<double> loop_steps = field_steps(*field, a.options.threads);
+    FieldFrameSource loop(field, a.options.threads);
+    const std::vector<double> loop_steps = step_rms(loop, true);
     // The plot's legend holds about 14 characters.
     std::string name = std::filesystem::path(a.asset).filename().string();
     if (name.size() > 14) name = name.substr(0, 12) + "..";
@@ -61,7 +63,8 @@ void run_preview(PreviewArgs a) {
             throw Error("preview: " + a.asset + " was baked from frame " + std::to_string(start) + " on; " +
                         a.input.path + " has " + std::to_string(input->frame_count()) + " frames");
         const int count = std::min(available, std::max(read_end - start, 2 * K + 1));
-        const std::vector<double> steps = source_steps(*input, start, count);
+        FrameRange compared(*input, start, count);
+        const std::vector<double> steps = step_rms(compared, false);
         // The unit: the input's median step over the frames the bake read, as metrics' seam ratio.
         const std::vector<double> read(steps.begin(), steps.begin() + std::min<std::ptrdiff_t>(
                                                                            std::ptrdiff_t(steps.size()), std::max(1, read_end - start - 1)));

@@ -335,31 +335,4 @@ PreviewFile write_jump_plot(const std::string& path, const std::vector<JumpSerie
     return {path, "the jump between consecutive frames over two periods", po.width, po.height, 1};
 }
 
-std::vector<double> field_steps(const Field& field, int threads) {
-    const int K = field.frame_count();
-    const std::size_t n = field.grid().voxel_count();
-    Frame first(n), previous(n), current(n);
-    field.decode_frame(0, &first[0].x, threads);
-    previous = first;
-    std::vector<double> steps;
-    for (int k = 1; k <= K; ++k) {
-        if (k < K) field.decode_frame(k, &current[0].x, threads);
-        const Frame& next = k < K ? current : first;
-        steps.push_back(step_rms(field.grid(), {&previous, &next}, false)[0]);
-        std::swap(previous, current);
-    }
-    return steps;
-}
-
-std::vector<double> source_steps(FrameSource& source, int first, int count) {
-    std::vector<double> steps;
-    std::shared_ptr<const Frame> previous = source.load(first);
-    for (int f = first + 1; f < first + count; ++f) {
-        std::shared_ptr<const Frame> current = source.load(f);
-        steps.push_back(step_rms(source.grid(), {previous.get(), current.get()}, false)[0]);
-        previous = std::move(current);
-    }
-    return steps;
-}
-
 }  // namespace loopfield::cli

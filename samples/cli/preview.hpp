@@ -54,9 +54,4 @@ struct JumpSeries {
 PreviewFile write_jump_plot(const std::string& path, const std::vector<JumpSeries>& loops, const JumpSeries* input,
                             int K, double unit, const std::string& unit_label);
 
-/// The field's K periodic steps, decoding one frame at a time (memory: three frames).
-std::vector<double> field_steps(const Field& field, int threads = 0);
-/// Steps of frames [first, first + count) of a source (count - 1 values), two frames held at a time.
-std::vector<double> source_steps(FrameSource& source, int first, int count);
-
 }  // namespace loopfield::cli

@@ -160,10 +160,12 @@ private:
 };
 
 /// A field's K frames as a FrameSource, each decoded when it is asked for: to measure a loop,
-/// bake from it, or export it like any input.
+/// bake from it, or export it like any input. Decoded through a FramePlayer on `threads`, so
+/// frames read in order are cheap.
 class FieldFrameSource final : public FrameSource {
 public:
-    explicit FieldFrameSource(std::shared_ptr<const Field> field);  // throws Error for null
+    /// Throws Error for a null field or a negative thread count.
+    explicit FieldFrameSource(std::shared_ptr<const Field> field, int threads = 1);
     const Grid& grid() const override { return field_->grid(); }
     double fps() const override { return field_->fps(); }
     int frame_count() const override { return field_->frame_count(); }
@@ -172,6 +174,7 @@ public:
 
 private:
     std::shared_ptr<const Field> field_;
+    FramePlayer player_;
 };
 
 }  // namespace loopfield

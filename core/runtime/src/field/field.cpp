@@ -229,15 +229,14 @@ std::size_t FramePlayer::kept_bytes() const {
 
 int FramePlayer::threads() const { return pool_ ? pool_->threads() : 1; }
 
-FieldFrameSource::FieldFrameSource(std::shared_ptr<const Field> field) : field_(std::move(field)) {
-    if (!field_) throw Error("field frames: no field");
-}
+FieldFrameSource::FieldFrameSource(std::shared_ptr<const Field> field, int threads)
+    : field_(field ? std::move(field) : throw Error("field frames: no field")), player_(field_, threads) {}
 
 std::shared_ptr<const Frame> FieldFrameSource::load(int index) {
     if (index < 0 || index >= field_->frame_count())
         throw Error("frame " + std::to_string(index) + " out of range [0, " + std::to_string(field_->frame_count()) + ")");
     auto frame = std::make_shared<Frame>(field_->grid().voxel_count());
-    field_->decode_frame(index, &frame->data()->x);
+    player_.decode_frame(index, &frame->data()->x);
     return frame;
 }
 
