@@ -316,15 +316,20 @@ TEST(FramePlayer, EveryOrderGivesTheBytesOfDecodeFrame) {
             for (std::vector<int>* order : {&forward, &backward, &shuffled, &repeats}) {
                 FramePlayer player(field, threads);
                 EXPECT_EQ(player.threads(), threads);
-                std::size_t most_kept = 0;
-                for (int k : *order) {
+                std::size_t most_kept = 0, first_time_round = 0;
+                for (std::size_t i = 0; i < order->size(); ++i) {
+                    const int k = (*order)[i];
                     player.decode_frame(k, frame.data());
                     ASSERT_EQ(frame, expected[std::size_t(k)]) << codec_name(o.codec) << " frame " << k << ", " << threads << " threads";
                     most_kept = std::max(most_kept, player.kept_bytes());
+                    if (i + 1 == std::size_t(K)) first_time_round = most_kept;
                 }
                 if (order != &forward) continue;
-                EXPECT_LE(most_kept, 3 * floats * sizeof(float)) << codec_name(o.codec);
-                EXPECT_EQ(player.kept_bytes(), 0u) << "nothing after the last frame";  // it ended on frame K - 1
+                // Three frames of details at most (each brick's store reads 4 floats past its end), and
+                // the second time round reuses the first's stores.
+                const std::size_t bricks = field->unit_count() / std::size_t(field->group_count());
+                EXPECT_LE(most_kept, 3 * (floats + 4 * bricks) * sizeof(float)) << codec_name(o.codec);
+                EXPECT_EQ(most_kept, first_time_round) << codec_name(o.codec);
                 if (o.codec == Codec::pred) EXPECT_GT(most_kept, 0u);
                 else EXPECT_EQ(most_kept, 0u);
             }

@@ -151,7 +151,7 @@ public:
 
     const Field& field() const { return *field_; }
     int threads() const;
-    std::size_t kept_bytes() const;  ///< what the player holds for the frames to come.
+    std::size_t kept_bytes() const;  ///< what the player holds: details for the frames to come, stores to reuse.
 
 private:
     std::shared_ptr<const Field> field_;

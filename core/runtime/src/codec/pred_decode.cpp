@@ -3,6 +3,7 @@
 // frame by frame in coding order to the unit rebuilder.
 #include <algorithm>
 #include <string>
+#include <utility>
 
 #include "bytes.hpp"
 #include "loopfield/error.hpp"
@@ -106,7 +107,13 @@ void pred_decode(UnitMode mode, const std::uint8_t* payload, std::size_t size, c
     if (kept)
         for (int t = 0; t < to.count; ++t) {
             std::vector<float>& store = kept->frames[std::size_t(t)];
-            if (!from_kept[t] && wanted[t] && need.needed[t]) store.resize(n + 4);  // + 4: read four floats at a time
+            if (!from_kept[t] && wanted[t] && need.needed[t]) {
+                if (!kept->spare.empty()) {
+                    store = std::move(kept->spare.back());
+                    kept->spare.pop_back();
+                }
+                store.resize(n + 4);  // + 4: read four floats at a time
+            }
             if (!store.empty()) rebuild.place_details(t, store.data());
         }
     try {
@@ -138,12 +145,14 @@ void pred_decode(UnitMode mode, const std::uint8_t* payload, std::size_t size, c
                 r.fail("pred frame " + std::to_string(t) + "'s side streams do not match its codes");
         }
     } catch (...) {
-        if (kept) kept->frames.clear();  // some may be half written
+        if (kept) kept->let_go();  // some may be half written
         throw;
     }
     if (kept)
-        for (int t = 0; t < to.count; ++t)
-            if (!wanted[t]) std::vector<float>().swap(kept->frames[std::size_t(t)]);
+        for (int t = 0; t < to.count; ++t) {
+            std::vector<float>& store = kept->frames[std::size_t(t)];
+            if (!wanted[t] && !store.empty()) kept->spare.push_back(std::exchange(store, {}));
+        }
 }
 
 void pred_decode_single_stream(const std::uint8_t* payload, std::size_t size, const UnitShape& shape,

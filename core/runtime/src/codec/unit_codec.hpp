@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "loopfield/codec.hpp"
@@ -48,9 +49,16 @@ struct OutLayout {
 struct KeptDetails {
     std::size_t unit = SIZE_MAX;
     std::vector<std::vector<float>> frames;  // by frame in the group
+    std::vector<std::vector<float>> spare;   // stores let go, reused before any is allocated (and zeroed)
+    /// Moves every kept frame's store to the spares: for another unit of the same brick.
+    void let_go() {
+        for (std::vector<float>& f : frames)
+            if (!f.empty()) spare.push_back(std::exchange(f, {}));
+    }
     std::size_t bytes() const {
         std::size_t b = 0;
         for (const std::vector<float>& f : frames) b += f.size() * sizeof(float);
+        for (const std::vector<float>& f : spare) b += f.size() * sizeof(float);
         return b;
     }
 };

@@ -42,7 +42,7 @@ void Field::Impl::decode(std::size_t u, float* out, const detail::OutLayout& out
     what.assign(source).append(": unit ").append(std::to_string(u));
     if (kept && kept->unit != u) {
         kept->unit = u;
-        kept->frames.clear();
+        kept->let_go();
     }
     detail::decode_unit(header.codec, e.mode, bytes, e.size, layout.shape(brick, group), e.abs_bound, out, out_layout,
                         only_frame, what.c_str(), kept);
