@@ -264,8 +264,10 @@ void FieldEncoder::add_frame(const Frame& frame) {
     if (m.finished) throw Error("encoder: add_frame after finish");
     if (m.added >= m.frame_count)
         throw Error("encoder: frame " + std::to_string(m.added) + " is one more than K = " + std::to_string(m.frame_count));
-    detail::validate_frame(*m.pool, m.grid, frame, "encoder: frame " + std::to_string(m.added));
-    m.running_max_speed = std::max(m.running_max_speed, max_speed(frame));
+    if (m.known_max_speed < 0.0) {  // else encode_field checked every frame and took the top speed first
+        detail::validate_frame(*m.pool, m.grid, frame, "encoder: frame " + std::to_string(m.added));
+        m.running_max_speed = std::max(m.running_max_speed, max_speed(frame));
+    }
     m.add_to_group(frame);
     ++m.added;
     const int group_index = int(m.units.size() / m.layout.brick_count());
