@@ -997,8 +997,8 @@ PYBIND11_MODULE(_loopfield, m) {
             player_frame_sig.doc("Decoded frame k (0 <= k < K) as (nz, ny, nx, 3), float32 or float16, as Field.frame.")
                 .c_str())
         .def_property_readonly("kept_bytes", &PyFramePlayer::kept_bytes,
-                               "Bytes the player holds for the frames to come (at most about three frames of float32 "
-                               "when playing forward).");
+                               "Bytes the player holds for the frames to come (about log2(frames per group) "
+                               "frames of float32 when playing forward: three for the default groups of 8).");
 
     py::class_<PyField, std::shared_ptr<PyField>>(m, "Field",
                         "A baked loop of K frames, compressed. Immutable; sample() may run from many threads at once.")

@@ -251,8 +251,9 @@ LF_API lf_result LF_CALL lf_sampler_release(lf_sampler sampler);
 /* A frame player of the caller's own, for frames asked for mostly in order: an engine that
  * streams its 3D texture frame after frame. Per brick it keeps what the frames still to come
  * are predicted from (pred assets), so each frame played in order decodes little more than
- * itself; at most about three frames of floats when playing forward. Any order gives the
- * right frame, only slower: the values are lf_field_decode_frame's, bit for bit. Decodes on
+ * itself, holding about log2(frames per group) frames of floats when playing forward
+ * (three for the default groups of 8). Any order gives the right frame, only slower: the
+ * values are lf_field_decode_frame's, bit for bit. Decodes on
  * lf_field_options.decode_threads threads of its own. Keeps the field alive. Used by one
  * thread at a time. Thread-safe (creating). */
 LF_API lf_result LF_CALL lf_player_create(lf_field field, lf_player* out);

@@ -131,9 +131,9 @@ class ThreadPool;
 /// streams its 3D texture frame after frame. Per brick it keeps the details of the frames that
 /// frames still to come are predicted from (pred assets, format 1.3), so a frame played in order
 /// decodes little more than its own stream. Any order gives the right frame, only slower; the
-/// values are Field::decode_frame's, bit for bit. Memory: kept_bytes(), at most about three
-/// frames of floats when playing forward. Not thread-safe: one player per consumer, and any
-/// number of players may share one Field.
+/// values are Field::decode_frame's, bit for bit. Memory: kept_bytes(), about log2(frames per
+/// group) frames of floats when playing forward (three for the default groups of 8). Not
+/// thread-safe: one player per consumer, and any number of players may share one Field.
 class FramePlayer {
 public:
     /// `threads` as Field::decode_frame's (0 = hardware), started once for the player's life.

@@ -134,7 +134,7 @@ void check_threads(int threads, const char* what) {
 void Field::decode_frame(int k, float* out, int threads) const {
     check_decode_frame(*this, k, out);
     check_threads(threads, "decode_frame");
-    const int workers = threads == 0 ? detail::resolve_threads(0) : threads;
+    const int workers = detail::resolve_threads(threads);
     impl_->decode_frame(k, out, workers == 1 ? nullptr : impl_->decode_threads(workers).get(), nullptr);
 }
 
@@ -205,7 +205,7 @@ void Field::decode_frame_half(int k, std::uint16_t* out, int threads) const {
 FramePlayer::FramePlayer(std::shared_ptr<const Field> field, int threads) : field_(std::move(field)) {
     if (!field_) throw Error("frame player: no field");
     check_threads(threads, "frame player");
-    const int workers = threads == 0 ? detail::resolve_threads(0) : threads;
+    const int workers = detail::resolve_threads(threads);
     if (workers > 1) pool_ = std::make_unique<detail::ThreadPool>(workers);
     kept_.resize(field_->impl().layout.brick_count());
 }

@@ -10,7 +10,8 @@ namespace Loopfield
     /// Decodes a field's frames for one consumer that asks for them mostly in order, e.g. a 3D
     /// texture streamed frame after frame (lf_player_create, Field.CreatePlayer). It keeps, per
     /// brick, what the frames still to come are predicted from, so each frame played in order
-    /// decodes little more than itself (at most about three frames of floats held). Any order gives
+    /// decodes little more than itself (about log2(frames per group) frames of floats
+    /// held: three for the default groups of 8). Any order gives
     /// the right frame, only slower: the values are Field.DecodeFrame's, bit for bit. NOT
     /// thread-safe: two calls at once on one player throw InvalidOperationException (a best-effort
     /// check, not a lock). It keeps its field alive: disposing the Field first is allowed.
