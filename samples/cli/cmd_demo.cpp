@@ -16,10 +16,9 @@
 #include "loopfield/error.hpp"
 #include "loopfield/io/npy.hpp"
 #include "loopfield/field.hpp"
-#include "loopfield/encoder.hpp"
 #include "loopfield/metrics.hpp"
+#include "loopfield/pipeline.hpp"
 #include "loopfield/plume.hpp"
-#include "loopfield/provenance.hpp"
 #include "metrics_table.hpp"
 #include "option_checks.hpp"
 #include "preview.hpp"
@@ -217,19 +216,14 @@ void run_demo(const DemoArgs& a) {
         const fs::path base = fs::path(a.out) / l.name;
         std::shared_ptr<const Field> field;
         {
-            FieldEncoder encoder(grid, plan.frame_count(), source.fps(), encode,
-                                 to_json(provenance_of(plan, source, "loopfield demo plume, seed " + std::to_string(a.seed))));
             Progress progress(l.name);
             io::write_npy_frames(base.string() + ".npy", grid, plan.frame_count(),
                                  [&](const std::function<void(const Frame&)>& add) {
-                                     bake(source, plan,
-                                          [&](int, const Frame& frame) {
-                                              add(frame);
-                                              encoder.add_frame(frame);
-                                          },
-                                          {[&](int done, int total) { progress.update(done, total); }, nullptr});
+                                     field = bake_field(source, plan, encode,
+                                                        {[&](int done, int total) { progress.update(done, total); }, nullptr},
+                                                        "loopfield demo plume, seed " + std::to_string(a.seed),
+                                                        [&](int, const Frame& frame) { add(frame); });
                                  });
-            field = encoder.finish();
         }
         field->save(base.string() + ".lfld");
 

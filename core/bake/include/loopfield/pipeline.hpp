@@ -12,8 +12,10 @@
 namespace loopfield {
 
 /// Bakes and encodes, streaming each output frame into a FieldEncoder, so memory is the
-/// bake's plus one frame group; the asset records provenance_of() the bake.
+/// bake's plus one frame group; the asset records provenance_of() the bake. `also`, if given,
+/// sees each output frame too, before it is encoded (e.g. to write the dense loop as well).
 std::shared_ptr<const Field> bake_field(FrameSource& input, const BakePlan& plan, const EncodeOptions& encode,
-                                        const BakeControl& control = {}, const std::string& input_name = {});
+                                        const BakeControl& control = {}, const std::string& input_name = {},
+                                        const FrameSink& also = {});
 
 }  // namespace loopfield
