@@ -16,19 +16,7 @@
 namespace loopfield {
 namespace {
 
-// Throws Error naming the sequence unless it has min_count frames of the grid's size.
-void check_sizes(const Grid& grid, const std::vector<const Frame*>& frames, const char* what, std::size_t min_count) {
-    grid.validate();
-    if (frames.size() < min_count)
-        throw Error(std::string("metrics: ") + what + " has " + std::to_string(frames.size()) + " frames, needs at least " +
-                    std::to_string(min_count));
-    for (std::size_t f = 0; f < frames.size(); ++f)
-        if (!frames[f] || frames[f]->size() != grid.voxel_count())
-            throw Error(std::string("metrics: ") + what + " frame " + std::to_string(f) + " does not match the grid (" +
-                        describe(grid) + ")");
-}
-
-// Frames held by the caller, as a source that hands them out uncopied.
+// Frames held by the caller, as a source that hands them out uncopied (Measured checks them).
 class PointerSource final : public FrameSource {
 public:
     PointerSource(const Grid& grid, const std::vector<const Frame*>& frames) : grid_(grid), frames_(frames) {}
@@ -345,7 +333,6 @@ std::vector<double> step_rms(FrameSource& frames, bool periodic) {
 }
 
 std::vector<double> step_rms(const Grid& grid, const std::vector<const Frame*>& frames, bool periodic) {
-    check_sizes(grid, frames, "sequence", 2);
     PointerSource source(grid, frames);
     return step_rms(source, periodic);
 }
@@ -444,8 +431,6 @@ LoopMetrics measure_loop(FrameSource& loop_source, FrameSource& input_source, bo
 
 LoopMetrics measure_loop(const Grid& grid, const std::vector<const Frame*>& loop, const std::vector<const Frame*>& input,
                          bool periodic, int threads) {
-    check_sizes(grid, loop, "loop", 2);
-    check_sizes(grid, input, "input", 2);
     PointerSource loop_source(grid, loop), input_source(grid, input);
     return measure_loop(loop_source, input_source, periodic, threads);
 }
