@@ -319,7 +319,7 @@ std::shared_ptr<const Field> encode_field(const Grid& grid, double fps, const st
     FieldEncoder encoder(grid, int(frames.size()), fps, options, provenance_json);
     double top_speed = 0.0;
     for (std::size_t k = 0; k < frames.size(); ++k) {
-        validate_frame(grid, frames[k], "encode_field: frame " + std::to_string(k));
+        detail::validate_frame(*encoder.impl_->pool, grid, frames[k], "encode_field: frame " + std::to_string(k));
         top_speed = std::max(top_speed, max_speed(frames[k]));
     }
     encoder.impl_->known_max_speed = top_speed;
