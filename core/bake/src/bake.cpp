@@ -159,12 +159,11 @@ BakeOptions fit_to_input(BakeOptions o, int input_frames) {
         return o;
     }
     if (input_frames <= 0) throw Error("bake plan: the step that fits the input needs the input's frame count");
-    const int spare = input_frames - minimum_input_frames(o);
+    const int needed = minimum_input_frames(o), spare = input_frames - needed;
     if (spare < 0)
         throw Error("bake plan: the input has " + std::to_string(input_frames) + " frames; from start " +
                     std::to_string(s.start) + " a loop of K = " + std::to_string(s.loop) + " with a seam blend of " +
-                    std::to_string(s.seam_blend_frames()) + " needs at least " +
-                    std::to_string(minimum_input_frames(o)));
+                    std::to_string(s.seam_blend_frames()) + " needs at least " + std::to_string(needed));
     const double last_time = s.block_times.empty() ? double(o.blocks - 1) : s.block_times.back();
     s.step = last_time > 0.0 ? std::min(1.0, double(spare) / last_time) : 1.0;
     return o;
