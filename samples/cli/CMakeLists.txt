@@ -17,6 +17,8 @@ add_executable(loopfield_cli
   cmd_metrics.cpp
   cmd_preview.cpp
   cmd_sample.cpp
+  flame_options.cpp
+  flame_pictures.cpp
   gif.cpp
   input.cpp
   interrupt.cpp
@@ -28,7 +30,7 @@ add_executable(loopfield_cli
 )
 set_target_properties(loopfield_cli PROPERTIES OUTPUT_NAME loopfield)
 target_include_directories(loopfield_cli SYSTEM PRIVATE ${STB_INCLUDE_DIR})
-target_link_libraries(loopfield_cli PRIVATE loopfield::bake loopfield::io loopfield::plume CLI11::CLI11
+target_link_libraries(loopfield_cli PRIVATE loopfield::bake loopfield::flame loopfield::io loopfield::plume CLI11::CLI11
   nlohmann_json::nlohmann_json ${STB_LIBRARY} GIF::GIF)
 # export --format vdb and .vdb input, when the optional OpenVDB part is built.
 if(TARGET loopfield::vdb)

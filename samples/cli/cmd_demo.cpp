@@ -10,6 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "flame_options.hpp"
+#include "flame_pictures.hpp"
 #include "loopfield/atomic_file.hpp"
 #include "loopfield/bake.hpp"
 #include "loopfield/choose.hpp"
@@ -39,7 +41,23 @@ struct DemoArgs {
     int threads = 0;
     bool no_cache = false;
     int particles = 2000;
+    FlameArgs flame;
 };
+
+// The flame's emitter in the demo: the plume's own source, a disc on the floor centred horizontally.
+FlameArgs with_plume_source(FlameArgs f, const DemoArgs& a) {
+    plume::PlumeParams p;
+    p.dims = {a.size[0], a.size[1], a.size[2]};
+    const double width = std::min(p.dims.x, p.dims.y) * p.voxel_size, height = p.dims.z * p.voxel_size;
+    if (f.emitter.empty()) {
+        const double source_height = std::max(p.source_height * height, p.voxel_size);
+        f.emitter = std::to_string(0.5 * p.dims.x * p.voxel_size) + "," + std::to_string(0.5 * p.dims.y * p.voxel_size) +
+                    "," + std::to_string(0.5 * source_height);
+        if (f.height <= 0.0) f.height = source_height;
+    }
+    if (f.radius <= 0.0) f.radius = p.source_radius * width;
+    return f;
+}
 
 // The demo's input window: the quasi-stationary frames a staggered loop reads, with the simulation's
 // parameters. Cached in the output directory as input.npy, keyed by the parameters and the loop's
@@ -206,6 +224,10 @@ void run_demo(const DemoArgs& a) {
     encode.threads = a.threads;
     std::map<std::string, std::shared_ptr<const Field>> fields;
     std::vector<JumpSeries> jumps;
+    // The flames: every loop's and the input's, from the plume's own source, seen along y.
+    const FlameOptions flame = resolve_flame(with_plume_source(a.flame, a), source, {}, 1, a.threads);
+    std::vector<FlameFilm> films;
+    films.reserve(loops.size() + 1);
     std::vector<std::string> asset_lines;
     for (const Loop& l : loops) {
         BakeOptions o = l.options;
@@ -233,6 +255,7 @@ void run_demo(const DemoArgs& a) {
         table.add(l.name, metrics);
         report["loops"][l.name] = metrics_json(metrics);
         jumps.push_back({l.name, step_rms(looped, true), l.rgb});
+        if (a.flame.enabled) films.push_back(film_flame(looped, true, flame, K, a.flame.periods, l.name));
 
         fields[l.name] = field;
         char line[160];
@@ -243,9 +266,24 @@ void run_demo(const DemoArgs& a) {
         written.push_back(base.string() + ".npy");
         written.push_back(base.string() + ".lfld");
     }
+    if (a.flame.enabled) {
+        FrameRange played(source, 0, source.frame_count());
+        films.push_back(film_flame(played, false, flame, K, 1, "input"));
+    }
     std::printf("\n");
     table.print();
     std::printf("\n");
+    if (a.flame.enabled) {
+        const FlameFilm& reference = films.back();
+        std::vector<std::pair<std::string, FlameMetrics>> rows = {{"input", measure_flame(reference.record, reference.record)}};
+        report["input_flame"] = flame_json(rows.front().second);
+        for (std::size_t i = 0; i + 1 < films.size(); ++i) {
+            rows.emplace_back(films[i].label, measure_flame(films[i].record, reference.record));
+            report["loops"][films[i].label]["flame"] = flame_json(rows.back().second);
+        }
+        print_flame_table(rows);
+        std::printf("\n");
+    }
     for (const std::string& line : asset_lines) std::printf("%s\n", line.c_str());
 
     // The pictures: per-frame jump RMS over two periods, in units of the input's median step; the
@@ -261,6 +299,23 @@ void run_demo(const DemoArgs& a) {
     preview.slice_png = false;
     preview.particles = 0;
     for (PreviewFile& f : write_field_previews(fields.at("simple"), a.out, preview)) pictures.push_back(std::move(f));
+    if (a.flame.enabled) {
+        auto film = [&](const std::string& name) -> const FlameFilm& {
+            return *std::find_if(films.begin(), films.end(), [&](const FlameFilm& f) { return f.label == name; });
+        };
+        const fs::path dir(a.out);
+        pictures.push_back(write_flame_gif((dir / "flame.gif").string(), film("staggered")));
+        pictures.push_back(write_flame_strip((dir / "flame-strip.png").string(), film("staggered")));
+        pictures.push_back(write_flame_gif((dir / "simple-flame.gif").string(), film("simple")));
+        pictures.push_back(write_flame_strip((dir / "simple-flame-strip.png").string(), film("simple")));
+        std::vector<const FlameFilm*> all;
+        std::vector<Rgb> colours;
+        for (const FlameFilm& f : films) all.push_back(&f);
+        for (const Loop& l : loops) colours.push_back(l.rgb);
+        colours.push_back({90, 90, 90});
+        pictures.push_back(write_flame_comparison((dir / "flames.png").string(), all));
+        pictures.push_back(write_flame_jerk_plot((dir / "flame-jerk.png").string(), all, colours));
+    }
     for (const PreviewFile& f : pictures) written.push_back(f.path);
 
     const std::string metrics_path = (fs::path(a.out) / "metrics.json").string();
@@ -290,6 +345,7 @@ void add_demo_command(CLI::App& app) {
     cmd->add_flag("--no-cache", args->no_cache, "Simulate again even if a cached run matches");
     cmd->add_option("--particles", args->particles, "particles.gif: particles advected through the staggered loop")
         ->capture_default_str();
+    add_flame_options(*cmd, args->flame, true);
     add_quiet_flag(*cmd);
     cmd->callback([args] { run_demo(*args); });
 }

@@ -10,6 +10,7 @@
 #include "input.hpp"
 #include "loopfield/asset.hpp"
 #include "loopfield/error.hpp"
+#include "loopfield/provenance.hpp"
 #include "loopfield/field.hpp"
 #include "loopfield/io/frame_files.hpp"
 #ifdef LOOPFIELD_HAVE_OPENVDB
@@ -114,6 +115,46 @@ void run_input_info(const InfoArgs& a) {
 #endif
 }
 
+// The bake a person wants to know about: what it read, its schedule, its blocks and flow line. The
+// whole record (every block's box and phase) is in --json.
+void print_provenance(const Field& f, const std::string& path) {
+    Provenance p;
+    try {
+        p = parse_provenance(f.provenance_json(), path);
+    } catch (const Error&) {
+        std::printf("provenance  %zu bytes of JSON another tool wrote (--json shows it)\n", f.provenance_json().size());
+        return;
+    }
+    if (p.tool.empty() && p.schedule.empty()) {
+        std::printf("provenance  none recorded\n");
+        return;
+    }
+    std::printf("baked by    %s from %s (%d frames at %g fps)\n", p.tool.empty() ? "an unknown tool" : p.tool.c_str(),
+                p.input_name.empty() ? "an unnamed input" : p.input_name.c_str(), p.input_frames, p.input_fps);
+    std::printf("schedule    %s, K = %d, start %d, reads %d input frames", p.schedule.c_str(), p.loop, p.start,
+                p.required_frames);
+    if (p.schedule == "crossfade") std::printf(", blend %d", p.blend);
+    if (p.staggered()) std::printf(", step %.3g, phases %s", p.step, p.phase.c_str());
+    std::printf("\n");
+    if (p.staggered()) {
+        const glm::dvec3 a = p.flowline.points.front(), b = p.flowline.points.back();
+        int lo = 0, hi = 0;
+        if (!p.phases.empty()) {
+            lo = *std::min_element(p.phases.begin(), p.phases.end());
+            hi = *std::max_element(p.phases.begin(), p.phases.end());
+        }
+        std::printf("blocks      %d of %d voxels, %s along a flow line of %zu points from (%g, %g, %g) to (%g, %g, %g); "
+                    "phases %d..%d\n",
+                    p.block_count, p.block_size, p.placement.c_str(), p.flowline.points.size(), a.x, a.y, a.z, b.x, b.y,
+                    b.z, lo, hi);
+        const double share = 100.0 * double(p.uncovered_voxels) / double(std::max<std::size_t>(f.grid().voxel_count(), 1));
+        std::printf("overlap     %s, fill %s, seam blend %d%s; %llu voxels (%.1f %%) outside every block\n",
+                    p.overlap.c_str(), p.fill.c_str(), p.seam_blend, p.keep_variance ? ", keeping variance" : "",
+                    static_cast<unsigned long long>(p.uncovered_voxels), share);
+    }
+    std::printf("            every block's box and phase: loopfield info %s --json\n", path.c_str());
+}
+
 void run_info(const InfoArgs& a) {
     if (io::lower_extension(a.input.path) != "lfld") {
         if (a.verify) throw UsageError("info: --verify applies to .lfld assets, not " + a.input.path);
@@ -169,7 +210,7 @@ void run_info(const InfoArgs& a) {
                 units.constant, units.exact);
     std::printf("size        %zu bytes for %zu dense float32 bytes: ratio %.1f\n", f->byte_size(), f->dense_bytes(),
                 f->compression_ratio());
-    std::printf("provenance  %s\n", f->provenance_json().c_str());
+    print_provenance(*f, path);
     if (a.verify) std::printf("verified    every unit's checksum and decode\n");
 }
 

@@ -5,7 +5,10 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "flame_options.hpp"
 #include "input.hpp"
+#include "loopfield/field.hpp"
+#include "loopfield/io/frame_files.hpp"
 #include "loopfield/error.hpp"
 #include "loopfield/metrics.hpp"
 #include "metrics_table.hpp"
@@ -21,7 +24,23 @@ struct MetricsArgs {
     int used = 0;
     int threads = 0;
     bool json = false;
+    FlameArgs flame;
 };
+
+// The flames the loop and the used input drive, measured: the loop's against the input's, and the
+// input's against itself. The emitter is the asset's flow line start unless given.
+std::pair<FlameMetrics, FlameMetrics> measure_flames(const MetricsArgs& a, FrameSource& looped, FrameSource& used) {
+    const std::string provenance =
+        io::lower_extension(a.looped.path) == "lfld" ? Field::open(a.looped.path)->provenance_json() : std::string();
+    const FlameOptions options = resolve_flame(a.flame, looped, provenance, 1, a.threads);
+    const int K = looped.frame_count();
+    if (used.frame_count() < K + 3)
+        throw Error("metrics: --flame: the input's flame warms up for K = " + std::to_string(K) + " frames and needs 3 more; " +
+                    "the input has " + std::to_string(used.frame_count()) + " from --start");
+    const FlameRecord loop = record_flame(looped, true, options, {K, a.flame.periods * K}, K);
+    const FlameRecord input = record_flame(used, false, options, {K, used.frame_count() - K}, K);
+    return {measure_flame(loop, input), measure_flame(input, input)};
+}
 
 void run_metrics(const MetricsArgs& a) {
     // Both streamed, a few frames at a time: a loop and its input may be far larger than memory.
@@ -42,6 +61,12 @@ void run_metrics(const MetricsArgs& a) {
     FrameRange used(*input, a.start, count);
     const LoopMetrics own = measure_loop(used, used, false, a.threads);
     const LoopMetrics loop = measure_loop(*looped, used, true, a.threads);
+    std::pair<FlameMetrics, FlameMetrics> flames;
+    if (a.flame.enabled) {
+        // The flame plays the input from --start to its end, not only the frames the bake used.
+        FrameRange played(*input, a.start, available);
+        flames = measure_flames(a, *looped, played);
+    }
     if (a.json) {
         const nlohmann::json j = {{"loop", a.looped.path},
                                   {"input", a.input},
@@ -50,13 +75,22 @@ void run_metrics(const MetricsArgs& a) {
                                   {"frames", looped->frame_count()},
                                   {"metrics", metrics_json(loop)},
                                   {"input_metrics", metrics_json(own)}};
-        std::printf("%s\n", j.dump(2).c_str());
+        nlohmann::json out = j;
+        if (a.flame.enabled) {
+            out["flame"] = flame_json(flames.first);
+            out["input_flame"] = flame_json(flames.second);
+        }
+        std::printf("%s\n", out.dump(2).c_str());
         return;
     }
     MetricsTable table;
     table.add("input", own);
     table.add(a.looped.path, loop);
     table.print();
+    if (a.flame.enabled) {
+        std::printf("\n");
+        print_flame_table({{"input", flames.second}, {a.looped.path, flames.first}});
+    }
 }
 
 void add_metrics_command(CLI::App& app) {
@@ -71,6 +105,7 @@ void add_metrics_command(CLI::App& app) {
     cmd->add_option("--used", args->used, "Input frames the bake read from --start (its plan says; 0: all)");
     add_threads_option(*cmd, args->threads);
     cmd->add_flag("--json", args->json, "Print one JSON object (docs/cli.md gives its fields)");
+    add_flame_options(*cmd, args->flame, false);
     add_quiet_flag(*cmd);
     cmd->callback([args] { run_metrics(*args); });
 }

@@ -173,7 +173,8 @@ PreviewFile write_slice_png(const std::string& path, const std::shared_ptr<const
     return {path, "the slice at " + std::to_string(panels) + " times", width, height, 1};
 }
 
-// A frame's label strip, dark, with white text.
+}  // namespace
+
 void label_strip(Canvas& c, int height, const std::string& label) {
     c.rect(0, 0, c.width(), height, kStrip);
     const double fit = (c.width() - 12) / std::max(1.0, Canvas::text_width(label, 1.0));
@@ -182,6 +183,8 @@ void label_strip(Canvas& c, int height, const std::string& label) {
 }
 
 int gif_delay(double fps) { return std::max(2, int(std::lround(100.0 / fps))); }
+
+namespace {
 
 // loop.gif: the slice at every frame of one loop.
 PreviewFile write_loop_gif(const std::string& path, const std::shared_ptr<const Field>& field, const Slice& s,

@@ -42,6 +42,11 @@ struct PreviewOptions {
 std::vector<PreviewFile> write_field_previews(const std::shared_ptr<const Field>& field, const std::string& dir,
                                               const PreviewOptions& options);
 
+/// A frame's label strip across the top `height` pixels of a GIF frame: dark, with white text.
+void label_strip(Canvas& canvas, int height, const std::string& label);
+/// A GIF frame's delay in hundredths of a second at `fps` (at least 2, as browsers play them).
+int gif_delay(double fps);
+
 /// One loop's per-frame jumps, for the jump plot.
 struct JumpSeries {
     std::string label;

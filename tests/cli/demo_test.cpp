@@ -24,7 +24,8 @@ TEST(Demo, SmallPlumeStaggeredLoopIsFarSmootherThanSimple) {
 
     for (const char* f : {"input.npy", "simple.npy", "crossfade.npy", "staggered.npy", "simple.lfld", "crossfade.lfld",
                           "staggered.lfld", "jumps.png", "metrics.json", "slice.png", "loop.gif", "particles.gif",
-                          "simple-loop.gif"})
+                          "simple-loop.gif", "flame.gif", "flame-strip.png", "simple-flame.gif", "simple-flame-strip.png",
+                          "flames.png", "flame-jerk.png"})
         EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f << "\n" << log;
     std::ifstream png(dir + "/jumps.png", std::ios::binary);
     char sig[8] = {};
@@ -47,6 +48,24 @@ TEST(Demo, SmallPlumeStaggeredLoopIsFarSmootherThanSimple) {
     // (measured: staggered keeps 0.65-0.81 of the fluctuation energy, crossfade 0.56-0.63).
     EXPECT_GT(m["loops"]["staggered"]["fluctuation_retention"].get<double>(),
               m["loops"]["crossfade"]["fluctuation_retention"].get<double>());
+
+    // The flame each loop drives, measured against the flame the input drives.
+    for (const char* loop : {"simple", "crossfade", "paper", "staggered"}) {
+        const nlohmann::json& f = m["loops"][loop]["flame"];
+        for (const char* key : {"flame_jerk_prominence", "flame_seam_jerk", "flame_brightness_drift", "flame_height_drift"})
+            EXPECT_GT(f[key].get<double>(), 0.0) << loop << " " << key << " " << f;
+        EXPECT_LE(f["flame_seam_jerk"].get<double>(), f["flame_jerk_prominence"].get<double>()) << loop;
+    }
+    EXPECT_EQ(m["input_flame"]["flame_jerk_median"], 1.0);
+    // The simple loop's flame kinks where its velocity jumps: its worst frame is a loop point (recording
+    // starts at t = K, so the loop points are recorded frames 0, K, 2K; the second difference centred on
+    // the frame before or after the wrap). Measured: frame 11, jerk 1.56 of the input flame's median
+    // against 1.17 for the staggered loop and 1.23 for the input's own.
+    const int worst = m["loops"]["simple"]["flame"]["flame_worst_frame"];
+    EXPECT_TRUE(worst == 11 || worst == 12 || worst == 23 || worst == 24) << worst;
+    EXPECT_GT(m["loops"]["simple"]["flame"]["flame_seam_jerk"].get<double>(),
+              m["loops"]["staggered"]["flame"]["flame_seam_jerk"].get<double>());
+    EXPECT_NE(log.find("flame, over input"), std::string::npos) << log;
 
     // A second run with the same parameters and seed reuses the simulation.
     ASSERT_EQ(0, run_cli(args, &log)) << log;

@@ -1,9 +1,11 @@
 // `loopfield preview`: the files, their sizes, and the GIFs' frame counts read back through giflib.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <regex>
 
 #include <gif_lib.h>
+#include <nlohmann/json.hpp>
 
 #include "cli_util.hpp"
 #include "loopfield/io/npy.hpp"
@@ -119,10 +121,27 @@ TEST(CliPreview, WritesThePicturesWithTheirFrameCounts) {
     EXPECT_EQ(p.height, g.height);
     EXPECT_TRUE(p.loops);
 
+    // The flame: three periods after one of warm-up, at least 256 pixels high (16 a voxel here), the
+    // strip of the frames around its loop points, the comparison with the input's flame and the jerk plot.
+    const GifInfo flame = read_gif(dir + "/flame.gif");
+    EXPECT_EQ(flame.frames, 3 * K);
+    EXPECT_EQ(flame.height, 16 * 16 + 22);
+    EXPECT_EQ(flame.width, std::max(12 * 16, 160));
+    EXPECT_TRUE(flame.loops);
+    for (const char* f : {"flame-strip.png", "flames.png", "flame-jerk.png"}) {
+        const std::smatch m = file_line(log, dir + "/" + f);
+        ASSERT_FALSE(m.empty()) << f << "\n" << log;
+        EXPECT_EQ(png_size(dir + "/" + f), std::make_pair(std::stoi(m[1]), std::stoi(m[2]))) << f;
+    }
+    EXPECT_NE(log.find("flame, over input"), std::string::npos) << log;
+    EXPECT_NE(log.find("preview.lfld"), std::string::npos) << log;
+
     // Across z, at a chosen layer and scale, without particles or an input.
     const std::string dir2 = test_tmp("preview-out-z");
     std::filesystem::remove_all(dir2);
-    ASSERT_EQ(0, run_cli("preview " + asset + " --out " + dir2 + " --axis z --slice 3 --scale 5 --particles 0", &log)) << log;
+    ASSERT_EQ(0, run_cli("preview " + asset + " --out " + dir2 + " --axis z --slice 3 --scale 5 --particles 0 --no-flame", &log))
+        << log;
+    EXPECT_FALSE(std::filesystem::exists(dir2 + "/flame.gif"));
     const GifInfo z = read_gif(dir2 + "/loop.gif");
     EXPECT_EQ(z.frames, K);
     EXPECT_EQ(z.width, 120);  // x across, 12 * 5 pixels, in a frame at least 120 wide for its label
@@ -131,7 +150,57 @@ TEST(CliPreview, WritesThePicturesWithTheirFrameCounts) {
 
     EXPECT_EQ(2, run_cli("preview " + asset + " --out " + dir2 + " --axis z --slice 16", &log));
     EXPECT_NE(log.find("--slice 16 is outside the grid: z has voxel layers 0..15"), std::string::npos) << log;
-    EXPECT_EQ(2, run_cli("preview " + input + " --out " + dir2, &log));
-    EXPECT_NE(log.find("is not an .lfld asset"), std::string::npos) << log;
     EXPECT_EQ(1, run_cli("preview " + test_tmp("no_such_preview.lfld") + " --out " + dir2, &log));
+    EXPECT_EQ(2, run_cli("preview " + asset + " --out " + dir2 + " --flame-periods 0", &log));
+    EXPECT_NE(log.find("--flame-periods"), std::string::npos) << log;
+    EXPECT_EQ(1, run_cli("preview " + asset + " --out " + dir2 + " --emitter 100,100,100 --emitter-radius 0.5", &log));
+    EXPECT_NE(log.find("holds no voxel centre"), std::string::npos) << log;
+}
+
+// A dense loop (looped frames, placed as the input options say) is drawn as an asset is: here the
+// input's 14 frames played as a loop, with its flame.
+TEST(CliPreview, DrawsADenseLoopWithItsFlame) {
+    const std::string input = write_plume("preview_dense.npy"), dir = test_tmp("preview-dense");
+    std::filesystem::remove_all(dir);
+    std::string log;
+    ASSERT_EQ(0, run_cli("preview " + input + " --out " + dir + " --particles 0 --flame-periods 1", &log)) << log;
+    EXPECT_EQ(read_gif(dir + "/loop.gif").frames, 14);
+    EXPECT_EQ(read_gif(dir + "/flame.gif").frames, 14);
+    EXPECT_NE(log.find("(own median)"), std::string::npos) << log;
+}
+
+TEST(CliMetrics, FlameMeasuresTheLoopsFlameAgainstTheInputs) {
+    const std::string input = write_plume("metrics_flame_in.npy"), asset = test_tmp("metrics_flame.lfld");
+    std::string log;
+    ASSERT_EQ(0, run_cli("bake " + input + " --out " + asset + " --loop 5 --blocks 4 --flowline auto", &log)) << log;
+    ASSERT_EQ(0, run_cli("metrics " + asset + " --input " + input + " --flame --json", &log)) << log;
+    const nlohmann::json j = nlohmann::json::parse(log.substr(log.find('{')));
+    for (const char* key : {"flame_jerk_prominence", "flame_worst_frame", "flame_seam_jerk", "flame_brightness_drift",
+                            "flame_height_drift", "flame_jerk_median", "input_flame_jerk_median"}) {
+        EXPECT_TRUE(j["flame"].contains(key)) << key;
+        EXPECT_TRUE(j["input_flame"].contains(key)) << key;
+    }
+    EXPECT_EQ(j["input_flame"]["flame_jerk_median"], 1.0);
+    EXPECT_EQ(j["flame"]["input_flame_jerk_median"], j["input_flame"]["input_flame_jerk_median"]);
+    // Without --flame, no flame (it costs a simulation).
+    ASSERT_EQ(0, run_cli("metrics " + asset + " --input " + input + " --json", &log)) << log;
+    EXPECT_EQ(log.find("\"flame\""), std::string::npos) << log;
+    // The input's flame warms up for K frames and needs 3 more.
+    EXPECT_EQ(1, run_cli("metrics " + asset + " --input " + input + " --start 8 --flame", &log));
+    EXPECT_NE(log.find("warms up for K = 5 frames and needs 3 more"), std::string::npos) << log;
+}
+
+TEST(CliInfo, SummarisesTheBakeAndLeavesTheWholeRecordToJson) {
+    const std::string input = write_plume("info_summary_in.npy"), asset = test_tmp("info_summary.lfld");
+    std::string log;
+    ASSERT_EQ(0, run_cli("bake " + input + " --out " + asset + " --loop 5 --blocks 4 --flowline auto", &log)) << log;
+    ASSERT_EQ(0, run_cli("info " + asset, &log)) << log;
+    EXPECT_NE(log.find("schedule    staggered, K = 5, start 0, reads "), std::string::npos) << log;
+    EXPECT_NE(log.find("blocks      4 of "), std::string::npos) << log;
+    EXPECT_NE(log.find("along a flow line of "), std::string::npos) << log;
+    EXPECT_NE(log.find("every block's box and phase: loopfield info " + asset + " --json"), std::string::npos) << log;
+    EXPECT_EQ(log.find("\"blocks\""), std::string::npos) << "no raw JSON in the summary\n" << log;
+    EXPECT_LT(log.size(), 2000u) << log;
+    ASSERT_EQ(0, run_cli("info " + asset + " --json", &log)) << log;
+    EXPECT_EQ(nlohmann::json::parse(log.substr(log.find('{')))["provenance"]["blocks"].size(), 4u);
 }
