@@ -29,6 +29,7 @@ from ._loopfield import (  # noqa: F401
     bake,
     bake_frames,
     encode,
+    flame,
     load_frames,
     metrics,
     open,
@@ -36,7 +37,7 @@ from ._loopfield import (  # noqa: F401
 )
 
 __all__ = ["Cancelled", "CoverageWarning", "Error", "Field", "FramePlayer", "Metrics", "__version__", "bake", "bake_frames",
-           "encode", "load_frames", "metrics", "open", "plan", "capi_library_path"]
+           "encode", "flame", "load_frames", "metrics", "open", "plan", "capi_library_path"]
 
 
 def capi_library_path(bake=False):

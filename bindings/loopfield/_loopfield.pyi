@@ -206,3 +206,23 @@ def metrics(
     count: int = 0,
     periodic: bool = True,
 ) -> Metrics: ...
+def flame(
+    loop: Union[Field, ArrayLike],
+    *,
+    input: Optional[ArrayLike] = None,
+    origin: Optional[Sequence[float]] = None,
+    voxel_size: Optional[float] = None,
+    fps: Optional[float] = None,
+    start: int = 0,
+    periods: int = 3,
+    emitter: Optional[Sequence[float]] = None,
+    emitter_radius: float = 0.0,
+    emitter_height: float = 0.0,
+    cooling: float = ...,
+    smoke_fade: float = ...,
+    exposure: float = ...,
+    smoke_opacity: float = ...,
+    axis: str = "y",
+    min_height: int = 256,
+    threads: int = 0,
+) -> Dict[str, Any]: ...

@@ -336,6 +336,41 @@ def test_concurrent_python_sampling_equals_single_threaded(field):
     assert bad == []
 
 
+def test_flame_returns_the_frames_a_notebook_shows_and_its_measures(field, frames):
+    K = field.frame_count
+    r = loopfield.flame(field, input=frames, periods=2, min_height=64, threads=1)
+    assert r["frames"].dtype == np.uint8 and r["frames"].ndim == 4 and r["frames"].shape[3] == 3
+    assert r["frames"].shape[0] == 2 * K and r["first"] == K
+    assert r["frames"].shape[1] >= 64 and r["frames"].shape[1] % GRID["dims"][2] == 0
+    assert r["input_frames"].shape[0] == len(frames) - K
+    assert r["frames"].max() > 0, "the flame shows"
+    m = r["metrics"]
+    assert set(m) == {"flame_jerk_prominence", "flame_worst_frame", "flame_seam_jerk", "flame_brightness_drift",
+                      "flame_height_drift", "flame_jerk_median", "input_flame_jerk_median"}
+    assert m["flame_jerk_prominence"] > 0 and 1 <= m["flame_worst_frame"] <= 2 * K - 2
+    assert r["input_metrics"]["flame_jerk_median"] == 1.0
+    (centre, radius, height) = r["emitter"]
+    assert radius == pytest.approx(0.5 * 6 * 0.1) and height == 0.0, "half a block side, from the provenance"
+    assert centre == pytest.approx(tuple(FLOWLINE[0]))
+    # Deterministic, and the same from the Field's frames given as an array.
+    again = loopfield.flame(field.frames(), periods=2, min_height=64, threads=2, fps=field.fps, emitter=centre,
+                            emitter_radius=radius, **PLACE)
+    assert np.array_equal(again["frames"], r["frames"])
+
+
+def test_flame_refuses_bad_arguments_naming_them(field, frames):
+    with pytest.raises(ValueError, match="axis is 'w'"):
+        loopfield.flame(field, axis="w")
+    with pytest.raises(ValueError, match="periods is 0"):
+        loopfield.flame(field, periods=0)
+    with pytest.raises(ValueError, match="cooling is -1"):
+        loopfield.flame(field, cooling=-1.0)
+    with pytest.raises(ValueError, match="holds no voxel centre"):
+        loopfield.flame(field, emitter=(50.0, 50.0, 50.0), emitter_radius=0.1)
+    with pytest.raises(ValueError, match="warms up for K = 8"):
+        loopfield.flame(field, input=frames[:10])
+
+
 def _main_thread_ran_during(work):
     """True if this thread executed Python while work() was inside its C++ call.
 

@@ -87,6 +87,9 @@ def test_readme_python_examples_run(tmp_path, monkeypatch, capsys):
     assert namespace["first"].shape == frames.shape[1:] and namespace["every"].shape == (60,) + frames.shape[1:]
     assert namespace["dense"].shape == (60,) + frames.shape[1:] and namespace["small"].codec == "zfp4d"
     assert namespace["copy"].border == "zero"
+    fire = namespace["fire"]
+    assert fire["frames"].shape[0] == 3 * 60 and fire["frames"].dtype == np.uint8
+    assert fire["input_frames"].shape[0] == len(frames) - 60 and fire["metrics"]["flame_jerk_prominence"] > 0
     assert plan["coverage"]["energy_covered"] >= 0.5 and plan["warnings"] == []
     assert "baked 60 of 60" in out and "cancelled after 10 frames" in out
     assert "a loop of K = 60 with a seam blend of 40 needs at least" in out  # the short input's error, printed
