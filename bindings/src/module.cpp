@@ -1357,6 +1357,8 @@ PYBIND11_MODULE(_loopfield, m) {
             std::string provenance;
             if (py::isinstance<PyField>(loop)) {
                 const Field& f = loop.cast<PyField&>().field();
+                if (!a["origin"].is_none() || !a["voxel_size"].is_none() || !a["fps"].is_none())
+                    throw Error("flame: a Field carries its grid and frame rate; leave origin, voxel_size and fps out");
                 place = f.grid();
                 fps = f.fps();
                 provenance = f.provenance_json();
@@ -1387,6 +1389,8 @@ PYBIND11_MODULE(_loopfield, m) {
             const bool emitter_given = !a["emitter"].is_none();
             const glm::dvec3 centre = emitter_given ? a.point("emitter") : glm::dvec3(0.0);
             const double radius = a.d("emitter_radius"), height = a.d("emitter_height");
+            if (!(radius >= 0.0) || !std::isfinite(radius))
+                throw Error("flame: emitter_radius is " + std::to_string(radius) + ", must be > 0 (0: half a block side)");
             const int K = loop_frames->frame_count();
             // Frames as (T, H, W, 3) uint8 RGB, as notebooks show them.
             struct Film {

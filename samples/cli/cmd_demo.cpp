@@ -225,7 +225,8 @@ void run_demo(const DemoArgs& a) {
     std::map<std::string, std::shared_ptr<const Field>> fields;
     std::vector<JumpSeries> jumps;
     // The flames: every loop's and the input's, from the plume's own source, seen along y.
-    const FlameOptions flame = resolve_flame(with_plume_source(a.flame, a), source, {}, 1, a.threads);
+    const FlameOptions flame =
+        a.flame.enabled ? resolve_flame(with_plume_source(a.flame, a), source, {}, 1, a.threads) : FlameOptions{};
     std::vector<FlameFilm> films;
     films.reserve(loops.size() + 1);
     std::vector<std::string> asset_lines;

@@ -62,6 +62,12 @@ void write_flames(const PreviewArgs& a, const std::shared_ptr<const Field>& fiel
     files.push_back(write_flame_gif(path("flame.gif"), film));
     files.push_back(write_flame_strip(path("flame-strip.png"), film));
     std::vector<std::pair<std::string, FlameMetrics>> rows;
+    if (input && input->frame_count() - start < K + 3) {
+        std::printf("flame   %s has %d frames from the bake's start %d; its flame needs K + 3 = %d (one period of "
+                    "warm-up and 3 to measure): the loop's flame is measured against its own\n",
+                    a.input.path.c_str(), input->frame_count() - start, start, K + 3);
+        input = nullptr;
+    }
     if (input) {
         FrameRange played(*input, start, input->frame_count() - start);
         const FlameFilm reference = film_flame(played, false, options, K, 1, "input");

@@ -62,9 +62,12 @@ FlameOptions resolve_flame(const FlameArgs& a, FrameSource& loop, const std::str
 void print_flame_table(const std::vector<std::pair<std::string, FlameMetrics>>& rows) {
     std::printf("%-24s %8s %8s %8s %8s %8s\n", "flame, over input", "jerk", "seam", "jerk", "bright", "height");
     std::printf("%-24s %8s %8s %8s %8s %8s\n", "", "promin", "jerk", "median", "drift", "drift");
-    for (const auto& [name, m] : rows)
-        std::printf("%-24s %8.3f %8.3f %8.3f %8.3f %8.3f\n", name.c_str(), m.flame_jerk_prominence, m.flame_seam_jerk,
+    for (const auto& [name, m] : rows) {
+        char seam[16] = "       -";  // a flame played once has no loop point
+        if (m.flame_seam_jerk > 0.0) std::snprintf(seam, sizeof seam, "%8.3f", m.flame_seam_jerk);
+        std::printf("%-24s %8.3f %s %8.3f %8.3f %8.3f\n", name.c_str(), m.flame_jerk_prominence, seam,
                     m.flame_jerk_median, m.flame_brightness_drift, m.flame_height_drift);
+    }
 }
 
 }  // namespace loopfield::cli

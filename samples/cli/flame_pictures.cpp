@@ -199,8 +199,10 @@ PreviewFile write_flame_jerk_plot(const std::string& path, const std::vector<con
     if (films.empty()) throw Error(path + ": no flame to plot");
     const FlameFilm* input = films.back()->periodic ? nullptr : films.back();
     auto median = [](std::vector<double> v) {
+        if (v.empty()) return 1.0;
         std::sort(v.begin(), v.end());
-        return v.empty() ? 1.0 : v[v.size() / 2];
+        const std::size_t n = v.size();
+        return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
     };
     const double unit = input ? median(input->record.jerk()) : 0.0;
     std::vector<PlotSeries> series;
@@ -215,7 +217,7 @@ PreviewFile write_flame_jerk_plot(const std::string& path, const std::vector<con
     }
     PlotOptions po;
     po.title = "Flame jerk: RMS |I(t+1) - 2 I(t) + I(t-1)| of the rendered frames";
-    po.x_label = "recorded frame (after one period of warm-up)";
+    po.x_label = "recorded frame t - 1 (after one period of warm-up; the second difference is centred on t)";
     po.y_label = input ? "over the input-driven flame's median" : "over the flame's median";
     for (int t = K; K > 0 && t < int(films.front()->frames.size()); t += K) po.x_markers.push_back(double(t - 1));
     write_line_plot(path, series, po);

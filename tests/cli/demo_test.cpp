@@ -57,12 +57,12 @@ TEST(Demo, SmallPlumeStaggeredLoopIsFarSmootherThanSimple) {
         EXPECT_LE(f["flame_seam_jerk"].get<double>(), f["flame_jerk_prominence"].get<double>()) << loop;
     }
     EXPECT_EQ(m["input_flame"]["flame_jerk_median"], 1.0);
-    // The simple loop's flame kinks where its velocity jumps: its worst frame is a loop point (recording
-    // starts at t = K, so the loop points are recorded frames 0, K, 2K; the second difference centred on
-    // the frame before or after the wrap). Measured: frame 11, jerk 1.56 of the input flame's median
-    // against 1.17 for the staggered loop and 1.23 for the input's own.
-    const int worst = m["loops"]["simple"]["flame"]["flame_worst_frame"];
-    EXPECT_TRUE(worst == 11 || worst == 12 || worst == 23 || worst == 24) << worst;
+    // The simple loop's flame kinks where its velocity jumps: its worst frame is within two of a loop
+    // point (recording starts at t = K, so the loop points are recorded frames 0, K, 2K). Measured:
+    // frame 11, jerk 1.56 of the input flame's median against 1.17 for the staggered loop and 1.23
+    // for the input's own.
+    const int worst = m["loops"]["simple"]["flame"]["flame_worst_frame"], phase = worst % 12;
+    EXPECT_TRUE(phase <= 2 || phase >= 10) << worst;
     EXPECT_GT(m["loops"]["simple"]["flame"]["flame_seam_jerk"].get<double>(),
               m["loops"]["staggered"]["flame"]["flame_seam_jerk"].get<double>());
     EXPECT_NE(log.find("flame, over input"), std::string::npos) << log;

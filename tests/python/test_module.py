@@ -369,6 +369,10 @@ def test_flame_refuses_bad_arguments_naming_them(field, frames):
         loopfield.flame(field, emitter=(50.0, 50.0, 50.0), emitter_radius=0.1)
     with pytest.raises(ValueError, match="warms up for K = 8"):
         loopfield.flame(field, input=frames[:10])
+    with pytest.raises(ValueError, match="emitter_radius is -1"):
+        loopfield.flame(field, emitter_radius=-1.0)
+    with pytest.raises(ValueError, match="leave origin, voxel_size and fps out"):
+        loopfield.flame(field, voxel_size=0.5)
 
 
 def _main_thread_ran_during(work):

@@ -76,20 +76,23 @@ struct Lookup {
     }
 };
 
-float top_speed(const Frame& f) {
-    float top = 0.0f;
-    for (const glm::vec3& v : f) top = std::max(top, glm::dot(v, v));
+double top_speed(const Frame& f) {
+    double top = 0.0;
+    for (const glm::vec3& v : f) top = std::max(top, glm::dot(glm::dvec3(v), glm::dvec3(v)));
     return std::sqrt(top);
 }
 
 }  // namespace
 
 int flame_substeps(FrameSource& velocity, const FlameOptions& options) {
+    options.validate();
     if (options.substeps > 0) return options.substeps;
     const std::shared_ptr<const Frame> first = velocity.load(0);
-    const double voxels = 1.5 * double(top_speed(*first)) / velocity.fps() / velocity.grid().voxel_size;
-    if (!std::isfinite(voxels)) throw Error("flame: velocity frame 0's top speed is not finite");
-    return std::clamp(int(std::ceil(voxels / options.max_cfl)), 1, 64);
+    if (!first || first->size() != velocity.grid().voxel_count())
+        throw Error("flame: velocity frame 0 does not hold " + std::to_string(velocity.grid().voxel_count()) + " voxels");
+    const double voxels = 1.5 * top_speed(*first) / velocity.fps() / velocity.grid().voxel_size;
+    if (!std::isfinite(voxels)) throw Error("flame: velocity frame 0's top speed is not finite in voxels a frame");
+    return int(std::clamp(std::ceil(voxels / options.max_cfl), 1.0, 64.0));
 }
 
 void FlameEmitter::validate() const {
@@ -107,8 +110,10 @@ void FlameOptions::validate() const {
     auto non_negative = [](double v, const char* name) {
         require(std::isfinite(v) && v >= 0.0, std::string(name) + " is " + number(v) + ", must be >= 0");
     };
-    positive(temperature, "temperature");
-    non_negative(smoke, "smoke");
+    // Bounded so that the emission table's steps and the picture's light stay finite floats.
+    require(std::isfinite(temperature) && temperature >= 1e-6 && temperature <= 1e6,
+            "temperature is " + number(temperature) + ", must be 1e-6 to 1e6");
+    require(std::isfinite(smoke) && smoke >= 0.0 && smoke <= 1e6, "smoke is " + number(smoke) + ", must be 0 to 1e6");
     non_negative(cooling, "cooling");
     non_negative(smoke_fade, "smoke_fade");
     positive(max_cfl, "max_cfl");
@@ -210,6 +215,7 @@ struct Flame::Impl {
     static constexpr float kNegligible = 1e-4f;
 
     static Box grown(Box b, int cells, const glm::ivec3& dims) {
+        if (b.empty()) return b;
         b.lo = glm::max(b.lo - cells, glm::ivec3(0));
         b.hi = glm::min(b.hi + cells, dims);
         return b;
@@ -223,13 +229,14 @@ struct Flame::Impl {
     // One substep of `seconds` at the velocity `velocity` (top speed `top`): back-trace, decay, inject.
     // Only voxels that a back-trace can bring heat or smoke to are traced: the active box grown by the
     // substep's largest displacement and the interpolation's cell; every other voxel is 0.
-    void substep(double seconds, float top) {
+    void substep(double seconds, double top) {
         const float cells = float(seconds / grid.voxel_size);  // index units per velocity unit
         const float cool = float(std::exp(-options.cooling * seconds));
         const float fade = float(std::exp(-options.smoke_fade * seconds));
         const float t_floor = kNegligible * float(options.temperature), s_floor = kNegligible * float(options.smoke);
         const glm::vec3* v = velocity.data();
-        const Box region = united(grown(active, int(std::ceil(top * cells)) + 2, grid.dims), emitter_box);
+        const int reach = int(std::min(std::ceil(double(top) * cells), double(glm::max(grid.dims.x, glm::max(grid.dims.y, grid.dims.z)))));
+        const Box region = united(grown(active, reach + 2, grid.dims), emitter_box);
         // The output buffers still hold the values before the current ones: clear them.
         for (int z = 0; z < grid.dims.z; ++z) {
             const Box& old = traced_before[std::size_t(z)];
@@ -299,13 +306,13 @@ struct Flame::Impl {
         const double seconds = 1.0 / source.fps();
         for (int s = 0; s < substeps; ++s) {
             const float w = float((s + 0.5) / substeps);
-            std::vector<float> tops(std::size_t(pool.threads()), 0.0f);
+            std::vector<double> tops(std::size_t(pool.threads()), 0.0);
             std::atomic<std::size_t> chunk{0};
             pool.for_chunks(velocity.size(), [&](std::size_t begin, std::size_t end) {
-                float top = 0.0f;
+                double top = 0.0;
                 for (std::size_t i = begin; i < end; ++i) {
                     velocity[i] = a[i] + w * (b[i] - a[i]);
-                    top = std::max(top, glm::dot(velocity[i], velocity[i]));
+                    top = std::max(top, glm::dot(glm::dvec3(velocity[i]), glm::dvec3(velocity[i])));
                 }
                 tops[chunk++] = top;
             });

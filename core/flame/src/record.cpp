@@ -28,7 +28,7 @@ double drift(const std::vector<double>& v, int period) {
 
 }  // namespace
 
-FlameRecord::FlameRecord(int period, int first) : period_(period), first_(first) {
+FlameRecord::FlameRecord(int period, int first, bool periodic) : period_(period), first_(first), periodic_(periodic) {
     if (period < 1) throw Error("flame: a record's period is " + std::to_string(period) + ", must be at least 1");
     if (first < 0) throw Error("flame: a record's first frame is " + std::to_string(first) + ", must be >= 0");
 }
@@ -63,12 +63,13 @@ FlameMetrics measure_flame(const FlameRecord& flame, const FlameRecord& referenc
     m.flame_jerk_prominence = *worst / m.input_flame_jerk_median;
     m.flame_worst_frame = int(worst - flame.jerk().begin()) + 1;
     m.flame_jerk_median = median(flame.jerk()) / m.input_flame_jerk_median;
-    // Jerk entry i is centred on recorded frame i + 1, at time first + i + 1; a wrap lies between
-    // times that are K - 1 and 0 mod K.
+    // Jerk entry i is centred on recorded frame i + 1, at time first + i + 1. A wrap lies between
+    // times K - 1 and 0 mod K; the flame answers it over the frames K - 2 ... K + 2 (the strip's).
     double seam = 0.0;
-    for (std::size_t i = 0; i < flame.jerk().size(); ++i) {
-        const int t = (flame.first() + int(i) + 1) % flame.period();
-        if (t == 0 || t == flame.period() - 1) seam = std::max(seam, flame.jerk()[i]);
+    const int K = flame.period();
+    for (std::size_t i = 0; flame.periodic() && i < flame.jerk().size(); ++i) {
+        const int t = (flame.first() + int(i) + 1) % K;
+        if (t <= 2 || t >= K - 2) seam = std::max(seam, flame.jerk()[i]);
     }
     m.flame_seam_jerk = seam / m.input_flame_jerk_median;
     m.flame_brightness_drift = drift(flame.brightness(), flame.period());
@@ -81,12 +82,15 @@ FlameRecord record_flame(FrameSource& velocity, bool periodic, const FlameOption
     if (run.warmup < 0 || run.frames < 1)
         throw Error("flame: a run of " + std::to_string(run.warmup) + " warm-up and " + std::to_string(run.frames) +
                     " recorded frames; give warmup >= 0 and frames >= 1");
+    if (periodic && period != velocity.frame_count())
+        throw Error("flame: a loop of " + std::to_string(velocity.frame_count()) + " frames recorded with a period of " +
+                    std::to_string(period));
     Flame flame(velocity, periodic, options);
     if (!periodic && run.warmup >= velocity.frame_count())
         throw Error("flame: the velocity has " + std::to_string(velocity.frame_count()) + " frames, no more than the " +
                     std::to_string(run.warmup) + " frames of warm-up");
     const FlameRenderer renderer(flame.grid(), options);
-    FlameRecord record(period, run.warmup);
+    FlameRecord record(period, run.warmup, periodic);
     FlameImage image;
     const int total = run.warmup + run.frames;
     for (int t = 0; t < run.warmup; ++t) {

@@ -62,11 +62,12 @@ FlameRenderer::FlameRenderer(const Grid& grid, const FlameOptions& options) : gr
     across_ = options_.axis == 0 ? 1 : 0;
     const int h = grid_.dims[up_];
     scale_ = std::max(1, (options_.min_height + h - 1) / h);
-    width_ = grid_.dims[across_] * scale_;
-    height_ = h * scale_;
-    if (std::int64_t(width_) * height_ > (std::int64_t(1) << 26))
-        throw Error("flame: a picture of " + std::to_string(width_) + " x " + std::to_string(height_) +
+    const std::int64_t width = std::int64_t(grid_.dims[across_]) * scale_, height = std::int64_t(h) * scale_;
+    if (width * height > (std::int64_t(1) << 26))
+        throw Error("flame: a picture of " + std::to_string(width) + " x " + std::to_string(height) +
                     " pixels is too large; give a smaller min_height");
+    width_ = int(width);
+    height_ = int(height);
     exposure_ = kWhite * options_.exposure;
     const double diameter = 2.0 * options_.emitter.radius;
     sigma_ = options_.smoke_opacity / diameter;
@@ -96,8 +97,16 @@ std::array<float, 3> FlameRenderer::display_colour(double temperature, double am
     return out;
 }
 
+void FlameRenderer::check(const Flame& flame) const {
+    if (flame.grid() != grid_)
+        throw Error("flame: rendering a flame on " + describe(flame.grid()) + " with a renderer for " + describe(grid_));
+    const FlameOptions& o = flame.options();
+    if (o.temperature != options_.temperature || o.emitter.radius != options_.emitter.radius)
+        throw Error("flame: the flame's temperature and emitter are not those the renderer was made for");
+}
+
 void FlameRenderer::render(const Flame& flame, FlameImage& image) const {
-    if (flame.grid() != grid_) throw Error("flame: rendering a flame on " + describe(flame.grid()) + " with a renderer for " + describe(grid_));
+    check(flame);
     const std::vector<float>& temperature = flame.temperature();
     const std::vector<float>& smoke = flame.smoke();
     const int axis = options_.axis, w = grid_.dims[across_], h = grid_.dims[up_];
@@ -159,7 +168,7 @@ void FlameRenderer::render(const Flame& flame, FlameImage& image) const {
 }
 
 double FlameRenderer::emission_height(const Flame& flame, double share) const {
-    if (flame.grid() != grid_) throw Error("flame: measuring a flame on " + describe(flame.grid()) + " with a renderer for " + describe(grid_));
+    check(flame);
     const std::vector<float>& temperature = flame.temperature();
     std::vector<double> layer(std::size_t(grid_.dims.z), 0.0);
     const auto [lo, hi] = flame.active_box();

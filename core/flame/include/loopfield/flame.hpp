@@ -113,7 +113,7 @@ public:
     int width() const { return width_; }
     int height() const { return height_; }
     int scale() const { return scale_; }  ///< pixels per voxel
-    /// Throws Error if the flame is on another grid.
+    /// Throws Error if the flame is on another grid or has another temperature or emitter size.
     void render(const Flame& flame, FlameImage& image) const;
     /// The height above the grid's floor (world units) below which `share` of the flame's emitted
     /// light lies, summed over each z layer.
@@ -134,6 +134,7 @@ private:
     std::vector<std::array<float, 3>> emission_;
     float emission_step_ = 1.0f;  // temperature per entry
     std::array<float, 3> emission(float temperature) const;
+    void check(const Flame& flame) const;  // made for this renderer's grid and emission
 };
 
 // ---- Measures of what the eye sees ----
@@ -145,7 +146,7 @@ private:
       "max_t RMS over pixels of I(t+1) - 2 I(t) + I(t-1), over the median of the same for the input-driven flame")  \
     X(int, flame_worst_frame, "the recorded frame t of that max")                                                   \
     X(double, flame_seam_jerk,                                                                                      \
-      "the largest of the same RMS at the loop points (the frames either side of each wrap K-1 -> 0), over that median") \
+      "the largest of the same RMS on the frames K-2 ... K+2 around each loop point, over that median (0 played once)") \
     X(double, flame_brightness_drift, "mean rendered brightness of the last recorded period over the first's")      \
     X(double, flame_height_drift,                                                                                   \
       "the height below which 90 % of the emission lies, mean of the last recorded period over the first's")        \
@@ -170,11 +171,13 @@ void for_each_flame_metric(const FlameMetrics& m, F&& f) {
 class FlameRecord {
 public:
     /// `period`: frames per period for the drifts and loop points (a loop's K), at least 1; `first`:
-    /// the time (frames since the flame started) of the first frame to be recorded.
-    explicit FlameRecord(int period, int first = 0);
+    /// the time (frames since the flame started) of the first frame to be recorded; `periodic`: a
+    /// loop's flame (with loop points), not an input's played once.
+    explicit FlameRecord(int period, int first = 0, bool periodic = true);
     void add(const FlameImage& image, double emission_height);
     int period() const { return period_; }
     int first() const { return first_; }
+    bool periodic() const { return periodic_; }
     int frames() const { return int(brightness_.size()); }
     /// RMS over pixels and channels of I(t+1) - 2 I(t) + I(t-1), for t = 1 .. frames() - 2 (entry t - 1).
     const std::vector<double>& jerk() const { return jerk_; }
@@ -183,6 +186,7 @@ public:
 
 private:
     int period_, first_;
+    bool periodic_;
     std::vector<double> jerk_, brightness_, height_;
     FlameImage previous_, before_;
 };
