@@ -8,8 +8,10 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <atomic>
 #include <climits>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <mutex>
@@ -25,8 +27,8 @@
 #include "loopfield/error.hpp"
 #include "loopfield/field.hpp"
 #include "loopfield/sampler.hpp"
-#include "loopfield/io/input.hpp"
 #include "loopfield/flame.hpp"
+#include "loopfield/io/input.hpp"
 #include "loopfield/metrics.hpp"
 #include "loopfield/pipeline.hpp"
 #include "loopfield/version.hpp"

@@ -21,6 +21,7 @@ endif()
 message(STATUS "loopfield: OpenVDB ${OpenVDB_VERSION} found: VDB caches built (loopfield::vdb)")
 
 loopfield_add_library(vdb SOURCES
+  src/vdb_check.cpp
   src/vdb_input.cpp
   src/vdb_read.cpp
   src/vdb_report.cpp

@@ -147,11 +147,9 @@ loopfield_add_fuzzer(fga SOURCES fuzz_fga.cpp LIBS loopfield::io DICT fga.dict A
 loopfield_add_fuzzer(options SOURCES fuzz_options.cpp
   LIBS loopfield::bake $<TARGET_NAME_IF_EXISTS:loopfield_vdb> DICT options.dict ARGS -max_len=1024)
 if(TARGET loopfield_vdb)
-  # Its bounded run is labelled openvdb, not fuzz: Debian's OpenVDB 10.0 itself fails within
-  # seconds (allocations sized by the file, an uninitialised size in bloscFromStream; see
-  # regressions/README.md), which would make `ctest -L fuzz` fail on a third-party library.
-  loopfield_add_fuzzer(vdb SOURCES fuzz_vdb.cpp LIBS loopfield_vdb loopfield::io DICT vdb.dict ARGS -max_len=16384
-    FUZZ_LABEL openvdb)
+  # OpenVDB 10.0 allocates what a file claims before it reads it; io/vdb/src/vdb_check.cpp checks
+  # every such size first, so this target is fuzzed as every other.
+  loopfield_add_fuzzer(vdb SOURCES fuzz_vdb.cpp LIBS loopfield_vdb loopfield::io DICT vdb.dict ARGS -max_len=16384)
 endif()
 
 # The C ABI (all of it: libloopfield_bake's sources), from a static build of its own (see above).

@@ -13,6 +13,7 @@
 
 #include "loopfield/error.hpp"
 #include "loopfield/io/frame_files.hpp"
+#include "vdb_check.hpp"
 
 namespace loopfield::io {
 
@@ -24,8 +25,10 @@ std::string vdb_error(const std::string& path, const std::exception& e) {
     return path + ": OpenVDB could not read the file (" + e.what() + ")";
 }
 
-// Opens a file for whole-grid reads (no delayed loading: every voxel is needed at once).
+// Opens a file for whole-grid reads (no delayed loading: every voxel is needed at once), once its
+// structure has been checked: OpenVDB allocates what a damaged file claims before it reads it.
 std::unique_ptr<openvdb::io::File> open_vdb(const std::string& path) {
+    detail::check_vdb_file(path);
     openvdb::initialize();
     auto file = std::make_unique<openvdb::io::File>(path);
     try {
@@ -182,6 +185,7 @@ FrameHeader read_header(const FrameFile& nf, const std::string& wanted) {
 // sqrt(h * h), an ulp or so off h (and the origin as 1.7e-18 instead of 0). The grid read itself,
 // with delayed loading (its voxels stay on disk), keeps the transform as written.
 Placement placement_as_written(const FrameHeader& h) {
+    detail::check_vdb_file(h.path);
     openvdb::initialize();
     openvdb::io::File file(h.path);
     try {
