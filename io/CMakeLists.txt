@@ -8,6 +8,7 @@ loopfield_add_library(io SOURCES
   src/points.cpp
   src/frame_files.cpp
   src/exr.cpp
+  src/exr_check.cpp
   src/box_frame.cpp
   src/engine_formats.cpp
   src/file_source.cpp

@@ -19,6 +19,7 @@
 
 #include "loopfield/atomic_file.hpp"
 #include "loopfield/error.hpp"
+#include "exr_check.hpp"
 #include "io_util.hpp"
 #include "loopfield/io/frame_files.hpp"
 
@@ -186,9 +187,10 @@ void write_exr_frame(const std::string& path, const Grid& grid, const Frame& fra
 
 namespace {
 
-// Opens a file and checks it is a single scanline part (the one we read).
+// Opens a file and checks it is a single scanline part (the one we read), once its header has been
+// checked: OpenEXR allocates what a damaged header claims before it reads it.
 struct OpenedExr {
-    explicit OpenedExr(const std::string& path) : file(path.c_str()), part(file, 0) {
+    explicit OpenedExr(const std::string& path) : file((detail::check_exr_file(path), path.c_str())), part(file, 0) {
         if (file.parts() != 1) fail(path, "has " + std::to_string(file.parts()) + " parts; a frame is one scanline part");
     }
     Imf::MultiPartInputFile file;

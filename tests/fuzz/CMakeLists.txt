@@ -140,7 +140,9 @@ set(lfld_versions ${LOOPFIELD_FUZZ_ROOT}/tests/field/data)
 loopfield_add_fuzzer(lfld SOURCES fuzz_lfld.cpp LIBS loopfield::bake ZLIB::ZLIB
   DICT lfld.dict CORPORA ${lfld_versions} ARGS -max_len=32768)
 loopfield_add_fuzzer(npy SOURCES fuzz_npy.cpp LIBS loopfield::io DICT npy.dict ARGS -max_len=8192)
-loopfield_add_fuzzer(exr SOURCES fuzz_exr.cpp LIBS loopfield::io DICT exr.dict ARGS -max_len=16384)
+# The readers that hand a file to a third-party parser (OpenEXR, OpenVDB) check its sizes first
+# (docs/errors.md, "What reading asks for"): no allocation may pass 256 MiB for a 16 KiB input.
+loopfield_add_fuzzer(exr SOURCES fuzz_exr.cpp LIBS loopfield::io DICT exr.dict ARGS -max_len=16384 -malloc_limit_mb=256)
 loopfield_add_fuzzer(gltf SOURCES fuzz_gltf.cpp LIBS loopfield::io DICT gltf.dict ARGS -max_len=16384)
 loopfield_add_fuzzer(vf SOURCES fuzz_vf.cpp LIBS loopfield::io DICT vf.dict ARGS -max_len=8192)
 loopfield_add_fuzzer(fga SOURCES fuzz_fga.cpp LIBS loopfield::io DICT fga.dict ARGS -max_len=8192)
@@ -149,7 +151,8 @@ loopfield_add_fuzzer(options SOURCES fuzz_options.cpp
 if(TARGET loopfield_vdb)
   # OpenVDB 10.0 allocates what a file claims before it reads it; io/vdb/src/vdb_check.cpp checks
   # every such size first, so this target is fuzzed as every other.
-  loopfield_add_fuzzer(vdb SOURCES fuzz_vdb.cpp LIBS loopfield_vdb loopfield::io DICT vdb.dict ARGS -max_len=16384)
+  loopfield_add_fuzzer(vdb SOURCES fuzz_vdb.cpp LIBS loopfield_vdb loopfield::io DICT vdb.dict ARGS -max_len=16384
+    -malloc_limit_mb=256)
 endif()
 
 # The C ABI (all of it: libloopfield_bake's sources), from a static build of its own (see above).

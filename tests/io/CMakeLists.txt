@@ -21,3 +21,5 @@ if(TARGET loopfield_cli)
     target_link_libraries(loopfield_io_cli_tests PRIVATE loopfield::vdb)
   endif()
 endif()
+# The kept fuzz inputs, replayed by the tests of the pre-parse header check.
+target_compile_definitions(loopfield_io_tests PRIVATE LOOPFIELD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

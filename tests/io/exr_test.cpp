@@ -1,5 +1,7 @@
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include <Imath/half.h>
 #include <OpenEXR/ImfChannelList.h>
@@ -66,6 +68,42 @@ TEST(Exr, FloatRoundTripIsExactAndCarriesGridAndLoop) {
     ASSERT_EQ(back.size(), f.size());
     for (std::size_t i = 0; i < f.size(); ++i) EXPECT_EQ(back[i], f[i]) << "voxel " << i;
     EXPECT_EQ(test::temp_files_in(dir), 0);
+}
+
+// A damaged header is refused before OpenEXR allocates from it: an attribute's size, the chunk
+// table a data window implies. The kept fuzz input claims 1.6 GB in an 855-byte file.
+TEST(Exr, HeaderSizesTheFileCannotBackAreRefusedBeforeOpenExrReads) {
+    const std::string dir = test::scratch_dir("exr_check");
+    const Grid g = grid_of(5, 4, 7);
+    const std::string path = dir + "/good.exr";
+    io::write_exr_frame(path, g, test::pattern_frame(g), {30.0, 60, 3});
+    std::string bytes;
+    {
+        std::ifstream in(path, std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    auto damaged = [&](const std::string& name, std::size_t at, std::int32_t value) {
+        std::string b = bytes;
+        std::memcpy(&b[at], &value, 4);
+        const std::string p = dir + "/" + name;
+        std::ofstream(p, std::ios::binary) << b;
+        return p;
+    };
+    // The size field follows "loopfield.fps\0double\0".
+    const std::string fps = std::string("loopfield.fps") + '\0' + "double" + '\0';
+    const std::size_t size_at = bytes.find(fps) + fps.size();
+    ASSERT_NE(bytes.find(fps), std::string::npos);
+    test::expect_error([&] { io::read_exr_frame(damaged("attr.exr", size_at, 0x60000000)); },
+                       {"attr.exr: is not a readable EXR file: ", "attribute 'loopfield.fps' (double) claims 1610612736 bytes"});
+    test::expect_error([&] { io::read_exr_frame(damaged("neg.exr", size_at, -8)); }, {"claims -8 bytes"});
+    // A data window of 2^30 lines needs a chunk table of 2^30 offsets: more than the file holds.
+    const std::string window = std::string("dataWindow") + '\0' + "box2i" + '\0';
+    const std::size_t window_at = bytes.find(window) + window.size() + 4;  // after its size
+    ASSERT_NE(bytes.find(window), std::string::npos);
+    test::expect_error([&] { io::read_exr_frame(damaged("window.exr", window_at + 12, 1 << 30)); },
+                       {"need a table of", "offsets, more than the file holds"});
+    const std::string kept = std::string(LOOPFIELD_SOURCE_DIR) + "/tests/fuzz/regressions/exr/openexr-attribute-size-1.6GiB.exr";
+    test::expect_error([&] { io::read_exr_info(kept); }, {"claims 1651863396 bytes"});
 }
 
 TEST(Exr, AtlasLayoutIsSliceTilesRowMajorFromTopLeft) {

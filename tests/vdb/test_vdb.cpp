@@ -2,8 +2,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <string>
 
@@ -664,4 +666,90 @@ TEST(VdbDomainText, ParsesRulesAndBoxes) {
     expect_error_containing([&] { io::parse_vdb_domain("1,2,3,4,5,x", o); }, "six integers");
     expect_error_containing([&] { io::parse_vdb_domain("bounds", o); }, "'bounds'");
     expect_error_containing([&] { io::parse_vdb_domain("5,5,5,4,9,9", o); }, "empty");
+}
+
+// ---- damaged files: every size OpenVDB would allocate from is checked before it parses ----
+
+namespace {
+
+// A small valid file with offsets (io::File) holding a vec3s and a float grid with metadata.
+std::string write_checked_file(const std::string& dir) {
+    auto vel = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    vel->setName("vel");
+    vel->insertMeta("frame_rate", openvdb::DoubleMetadata(24.0));
+    auto acc = vel->getAccessor();
+    for (int k = 0; k < 12; ++k)
+        for (int j = 0; j < 9; ++j)
+            for (int i = 0; i < 10; ++i) acc.setValue(openvdb::Coord(i, j, k), openvdb::Vec3s(0.1f * i, 0.2f * j, 1.0f));
+    auto density = openvdb::FloatGrid::create(0.0f);
+    density->setName("density");
+    density->tree().setValue(openvdb::Coord(3, 3, 3), 1.0f);
+    const std::string path = dir + "/good_0001.vdb";
+    write_raw(path, {vel, density});
+    return path;
+}
+
+std::string bytes_of(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+std::string write_bytes(const std::string& path, const std::string& bytes) {
+    std::ofstream(path, std::ios::binary) << bytes;
+    return path;
+}
+
+// The file with the uint32 length before the first occurrence of `text` set to `length`.
+std::string with_length_before(const std::string& bytes, const std::string& text, std::uint32_t length) {
+    std::string out = bytes;
+    const std::size_t at = out.find(text);
+    EXPECT_NE(at, std::string::npos) << text;
+    EXPECT_GE(at, 4u);
+    std::memcpy(&out[at - 4], &length, 4);
+    return out;
+}
+
+}  // namespace
+
+TEST(VdbCheck, RefusesSizesTheFileCannotBackBeforeOpenVdbParses) {
+    const std::string dir = scratch("check");
+    const std::string good = write_checked_file(dir), bytes = bytes_of(good);
+    EXPECT_EQ(io::list_vdb_grids(good).size(), 2u);
+
+    // A metadata name of 2 GiB (OpenVDB's readString allocates it first).
+    expect_error_containing([&] { io::list_vdb_grids(write_bytes(dir + "/name.vdb", with_length_before(bytes, "frame_rate", 0x7fffffffu))); },
+                            "OpenVDB could not read the file (before it parsed it: grid 'vel''s metadata entry");
+    expect_error_containing([&] { io::list_vdb_grids(dir + "/name.vdb"); }, "claims 2147483647 bytes");
+    // A grid type name of 4 GiB in a descriptor.
+    expect_error_containing(
+        [&] { io::read_vdb_sequence(write_bytes(dir + "/type.vdb", with_length_before(bytes, "Tree_vec3s_5_4_3", 0xffffffffu))); },
+        "grid descriptor 0's type claims 4294967295 bytes");
+    // A fixed-size metadata value of another size puts OpenVDB's stream out of step.
+    {
+        std::string b = bytes;
+        const std::size_t at = b.find("double", b.find("frame_rate"));
+        ASSERT_NE(at, std::string::npos);
+        const std::uint32_t size = 4000;
+        std::memcpy(&b[at + 6], &size, 4);
+        expect_error_containing([&] { io::list_vdb_grids(write_bytes(dir + "/meta.vdb", b)); },
+                                "'frame_rate' of type double has a value of 4000 bytes, not 8");
+    }
+    // Every cut of the file is refused by the check or read: never a size past its end.
+    for (std::size_t keep : {std::size_t(30), bytes.size() / 3, bytes.size() / 2, bytes.size() - 40, bytes.size() - 1}) {
+        const std::string cut = write_bytes(dir + "/cut_0001.vdb", bytes.substr(0, keep));
+        try {
+            io::read_vdb_sequence(cut);
+            ADD_FAILURE() << "a file cut to " << keep << " bytes was read";
+        } catch (const Error& e) {
+            EXPECT_NE(std::string(e.what()).find("OpenVDB could not read the file"), std::string::npos) << e.what();
+        }
+    }
+}
+
+TEST(VdbCheck, TheKeptCrashInputsAreRefusedByTheCheck) {
+    for (const char* name : {"blosc-from-stream-huge-new.vdb", "metamap-readmeta-4GiB.vdb"}) {
+        const std::string path = std::string(LOOPFIELD_SOURCE_DIR) + "/tests/fuzz/regressions/vdb/" + name;
+        expect_error_containing([&] { io::list_vdb_grids(path); }, "(before it parsed it: ");
+        expect_error_containing([&] { io::read_vdb_sequence(path); }, "(before it parsed it: ");
+    }
 }

@@ -1,0 +1,95 @@
+#include "exr_check.hpp"
+
+#include <cstdint>
+#include <fstream>
+#include <vector>
+
+#include "io_util.hpp"
+
+namespace loopfield::io::detail {
+namespace {
+
+// EXR version field flags.
+constexpr std::uint32_t kTiled = 0x200, kLongNames = 0x400, kDeep = 0x800, kMultipart = 0x1000;
+
+// Scanlines per chunk of each compression (ImfCompression.h order).
+int lines_per_chunk(std::uint8_t compression) {
+    static const int lines[] = {1, 1, 1, 16, 32, 16, 32, 32, 32, 256};  // none rle zips zip piz pxr24 b44 b44a dwaa dwab
+    return compression < sizeof lines / sizeof lines[0] ? lines[compression] : 0;
+}
+
+}  // namespace
+
+void check_exr_file(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return;  // OpenEXR says why, as it did
+    in.seekg(0, std::ios::end);
+    const std::uint64_t size = std::uint64_t(in.tellg());
+    in.seekg(0);
+    std::uint64_t at = 0;
+    auto bad = [&](const std::string& what) {
+        fail(path, "is not a readable EXR file: " + what + " (at byte " + std::to_string(at) + " of " +
+                       std::to_string(size) + ")");
+    };
+    auto read = [&](void* out, std::uint64_t n, const std::string& what) {
+        if (n > size - at) bad(what + " needs " + std::to_string(n) + " bytes, the file holds " + std::to_string(size - at) + " more");
+        in.read(static_cast<char*>(out), std::streamsize(n));
+        if (!in) bad(what + " could not be read");
+        at += n;
+    };
+    auto text = [&](std::size_t longest, const std::string& what) {
+        std::string s;
+        for (;;) {
+            char c;
+            read(&c, 1, what);
+            if (c == '\0') return s;
+            if (s.size() == longest) bad(what + " is longer than " + std::to_string(longest) + " characters");
+            s += c;
+        }
+    };
+    unsigned char magic[4] = {};
+    if (size < 8) return;
+    read(magic, 4, "the magic number");
+    if (magic[0] != 0x76 || magic[1] != 0x2f || magic[2] != 0x31 || magic[3] != 0x01) return;
+    std::uint32_t version = 0;
+    read(&version, 4, "the version");
+    if (version & kTiled) fail(path, "is a tiled EXR; a frame atlas is one scanline image");
+    if (version & (kDeep | kMultipart)) fail(path, "is a deep or multi-part EXR; a frame is one scanline part");
+    const std::size_t longest = version & kLongNames ? 255 : 31;
+    std::int32_t window[4] = {0, 0, -1, -1};
+    bool have_window = false;
+    std::uint8_t compression = 0;
+    for (;;) {
+        const std::string name = text(longest, "an attribute's name");
+        if (name.empty()) break;  // the header's end
+        const std::string type = text(longest, "attribute '" + name + "''s type");
+        std::int32_t bytes = 0;
+        read(&bytes, 4, "attribute '" + name + "''s size");
+        if (bytes < 0 || std::uint64_t(bytes) > size - at)
+            bad("attribute '" + name + "' (" + type + ") claims " + std::to_string(bytes) + " bytes, the file holds " +
+                std::to_string(size - at) + " more");
+        if (name == "dataWindow" && type == "box2i" && bytes == 16) {
+            read(window, 16, "the data window");
+            have_window = true;
+        } else if (name == "compression" && type == "compression" && bytes == 1) {
+            read(&compression, 1, "the compression");
+        } else {
+            in.seekg(std::streamoff(bytes), std::ios::cur);
+            at += std::uint64_t(bytes);
+        }
+    }
+    if (!have_window) bad("the header has no data window");
+    const std::int64_t width = std::int64_t(window[2]) - window[0] + 1, height = std::int64_t(window[3]) - window[1] + 1;
+    if (width < 1 || height < 1)
+        bad("the data window (" + std::to_string(window[0]) + ", " + std::to_string(window[1]) + ") .. (" +
+            std::to_string(window[2]) + ", " + std::to_string(window[3]) + ") is empty");
+    const int lines = lines_per_chunk(compression);
+    if (lines == 0) bad("compression " + std::to_string(int(compression)) + " is not one OpenEXR knows");
+    // The chunk table: one 8-byte offset for each chunk of lines, which must be in the file.
+    const std::uint64_t chunks = std::uint64_t((height + lines - 1) / lines);
+    if (chunks > (size - at) / 8)
+        bad("its " + std::to_string(height) + " lines in chunks of " + std::to_string(lines) + " need a table of " +
+            std::to_string(chunks) + " offsets, more than the file holds");
+}
+
+}  // namespace loopfield::io::detail
