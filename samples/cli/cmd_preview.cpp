@@ -56,7 +56,16 @@ void write_flames(const PreviewArgs& a, const std::shared_ptr<const Field>& fiel
                   FrameSource* input, int start, std::vector<PreviewFile>& files) {
     const int K = field->frame_count();
     FieldFrameSource loop(field, a.options.threads);
-    const FlameOptions options = resolve_flame(a.flame, loop, field->provenance_json(), a.options.axis, a.options.threads);
+    FlameOptions options;
+    try {
+        options = resolve_flame(a.flame, loop, field->provenance_json(), a.options.axis, a.options.threads);
+    } catch (const UsageError&) {
+        throw;
+    } catch (const Error& e) {
+        // The other pictures stand without it: a still loop has no flow line to place the emitter on.
+        std::printf("flame   none: %s (place it with --emitter and --emitter-radius)\n", e.what());
+        return;
+    }
     const FlameFilm film = film_flame(loop, true, options, K, a.flame.periods, name);
     auto path = [&](const std::string& file) { return (std::filesystem::path(a.out) / (a.options.prefix + file)).string(); };
     files.push_back(write_flame_gif(path("flame.gif"), film));

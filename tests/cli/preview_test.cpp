@@ -204,3 +204,17 @@ TEST(CliInfo, SummarisesTheBakeAndLeavesTheWholeRecordToJson) {
     ASSERT_EQ(0, run_cli("info " + asset + " --json", &log)) << log;
     EXPECT_EQ(nlohmann::json::parse(log.substr(log.find('{')))["provenance"]["blocks"].size(), 4u);
 }
+
+TEST(CliPreview, AStillLoopGetsItsPicturesAndNoFlame) {
+    Sequence still;
+    still.grid.dims = {8, 8, 8};
+    still.frames.assign(6, Frame(still.grid.voxel_count(), glm::vec3(0.0f)));
+    const std::string loop = test_tmp("preview_still.npy"), dir = test_tmp("preview-still");
+    io::write_npy(loop, still);
+    std::filesystem::remove_all(dir);
+    std::string log;
+    ASSERT_EQ(0, run_cli("preview " + loop + " --out " + dir + " --particles 0", &log)) << log;
+    EXPECT_NE(log.find("flame   none: flowline auto: the input frames hold no motion"), std::string::npos) << log;
+    EXPECT_TRUE(std::filesystem::exists(dir + "/loop.gif"));
+    EXPECT_FALSE(std::filesystem::exists(dir + "/flame.gif"));
+}
