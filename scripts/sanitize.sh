@@ -15,7 +15,7 @@ case "$KIND" in
   thread) SANITIZE=thread; BUILD_DIR=${LOOPFIELD_TSAN_BUILD_DIR:-build-tsan}
     TARGETS=(loopfield_core_tests loopfield_field_tests loopfield_sampler_cache_tests loopfield_capi_c_test
       loopfield_capi_stress_test)
-    TESTS='^(ThreadPool|FieldDecode|FramePlayer|Bake|Choose|Projection|PressureSolver|Sampler|Layouts/SamplerCache|capi\.c_test|CapiStress)' ;;
+    TESTS='^(ThreadPool|FieldDecode|FramePlayer|Flame|Bake|Choose|Projection|PressureSolver|Sampler|Layouts/SamplerCache|capi\.c_test|CapiStress)' ;;
   *) echo "usage: scripts/sanitize.sh [address|thread]" >&2; exit 2 ;;
 esac
 mkdir -p "$BUILD_DIR"
