@@ -53,15 +53,16 @@ if(LOOPFIELD_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
 
-# Installation: find_package(loopfield) gives the C++ libraries loopfield::runtime, ::bake, ::io and
+# Installation: find_package(loopfield) gives the C++ libraries loopfield::runtime, ::bake, ::flame, ::io and
 # ::vdb (when built), and the C ABI's two shared libraries, loopfield::capi (libloopfield, the
 # runtime) and loopfield::capi_bake (libloopfield_bake, runtime and bake). The Python wheel installs
 # only its module and the two shared libraries beside it (SKBUILD).
 if(NOT SKBUILD)
   include(CMakePackageConfigHelpers)
   set(LOOPFIELD_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/loopfield)
-  set(installed_libraries loopfield_runtime loopfield_bake loopfield_io)
-  install(DIRECTORY core/runtime/include/ core/bake/include/ io/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  set(installed_libraries loopfield_runtime loopfield_bake loopfield_flame loopfield_io)
+  install(DIRECTORY core/runtime/include/ core/bake/include/ core/flame/include/ io/include/
+    DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   set(LOOPFIELD_WITH_VDB_TARGET OFF)
   if(TARGET loopfield_vdb)
     list(APPEND installed_libraries loopfield_vdb)

@@ -67,6 +67,7 @@ find_package(ZLIB REQUIRED)  # crc32, for the .lfld mutator that repairs checksu
 
 set(LOOPFIELD_FUZZ_SEEDS ${CMAKE_CURRENT_BINARY_DIR}/seeds)
 set(LOOPFIELD_FUZZ_REGRESSIONS ${CMAKE_CURRENT_SOURCE_DIR}/regressions)
+set(LOOPFIELD_FUZZ_KEPT ${CMAKE_CURRENT_SOURCE_DIR}/corpus)
 set(LOOPFIELD_FUZZ_TARGETS "")
 
 # loopfield_add_fuzzer(NAME SOURCES a.cpp ... LIBS lib ... [DICT file.dict] [CORPORA dir ...]
@@ -94,6 +95,11 @@ function(loopfield_add_fuzzer name)
   add_dependencies(${target} fuzz_seeds)
 
   set(corpora ${LOOPFIELD_FUZZ_SEEDS}/${name} ${F_CORPORA})
+  # The corpus kept in the repository (minimized from earlier runs), so each run starts where the
+  # last one that was kept ended; new inputs go to the build tree's corpus, never here.
+  if(EXISTS ${LOOPFIELD_FUZZ_KEPT}/${name})
+    list(APPEND corpora ${LOOPFIELD_FUZZ_KEPT}/${name})
+  endif()
   if(EXISTS ${LOOPFIELD_FUZZ_REGRESSIONS}/${name})
     list(APPEND corpora ${LOOPFIELD_FUZZ_REGRESSIONS}/${name})
   endif()

@@ -20,3 +20,4 @@ endfunction()
 loopfield_header_check(runtime DIRS ${PROJECT_SOURCE_DIR}/core/runtime/include LIBS loopfield::runtime)
 loopfield_header_check(bake DIRS ${PROJECT_SOURCE_DIR}/core/bake/include ${PROJECT_SOURCE_DIR}/io/include
   LIBS loopfield::bake loopfield::io)
+loopfield_header_check(flame DIRS ${PROJECT_SOURCE_DIR}/core/flame/include LIBS loopfield::flame)
