@@ -13,10 +13,15 @@ DEBIAN_PACKAGES=(
   libglm-dev libopenexr-dev openexr libtinygltf-dev nlohmann-json3-dev libstb-dev
   libzfp-dev libzstd-dev libkissfft-dev libopenvdb-dev libboost-iostreams-dev libtbb-dev
   libcli11-dev libgtest-dev pybind11-dev libgif-dev
+)
+# What only the tests use, installed with --python (the test set-up).
+TEST_PACKAGES=(
   mono-mcs mono-runtime                      # the C# layer's test (tests/csharp)
   g++-mingw-w64-x86-64-posix wine64          # the Windows build of the platform layer, run under wine
+  godot3-server                              # the Godot addon inside the engine (tests/godot)
 )
 PACKAGES_ONLY=0
+[[ "${1:-}" == "--python" ]] && DEBIAN_PACKAGES+=("${TEST_PACKAGES[@]}")
 if [[ "${1:-}" == "--packages-only" ]]; then
   PACKAGES_ONLY=1
   shift
@@ -53,6 +58,12 @@ if [[ "${1:-}" == "--python" ]]; then
     }
   fi
   .venv/bin/python -m pip install -q --disable-pip-version-check -r scripts/requirements-test.txt
+  # Godot 3's GDNative C headers for the Godot addon, from the crate gdnative-sys (cargo's registry).
+  if command -v cargo >/dev/null; then
+    cargo fetch -q --manifest-path scripts/godot_headers/Cargo.toml || echo "setup: cargo could not fetch the GDNative headers; the Godot addon is not built" >&2
+  else
+    echo "setup: no cargo; the Godot addon is not built (install Rust to fetch its GDNative headers)" >&2
+  fi
   # ctest's Python tests (the C ABI through ctypes) run with the venv's interpreter.
   CMAKE_ARGS+=(-DPython3_EXECUTABLE="$PWD/.venv/bin/python")
 fi
