@@ -1,5 +1,6 @@
 #include "exr_check.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <fstream>
 #include <vector>
@@ -11,6 +12,19 @@ namespace {
 
 // EXR version field flags.
 constexpr std::uint32_t kTiled = 0x200, kLongNames = 0x400, kDeep = 0x800, kMultipart = 0x1000;
+
+// OpenEXR reads a known fixed-size attribute at its type's size whatever the header says, so a
+// size that differs puts its parse out of step with the file (and the next "attribute" anywhere).
+int fixed_size(const std::string& type) {
+    static const std::pair<const char*, int> sizes[] = {
+        {"box2i", 16}, {"box2f", 16}, {"chromaticities", 32}, {"compression", 1}, {"double", 8},
+        {"envmap", 1}, {"float", 4}, {"int", 4}, {"keycode", 28}, {"lineOrder", 1}, {"m33f", 36},
+        {"m33d", 72}, {"m44f", 64}, {"m44d", 128}, {"rational", 8}, {"tiledesc", 9}, {"timecode", 8},
+        {"v2i", 8}, {"v2f", 8}, {"v2d", 16}, {"v3i", 12}, {"v3f", 12}, {"v3d", 24}, {"deepImageState", 1}};
+    for (const auto& [name, bytes] : sizes)
+        if (type == name) return bytes;
+    return 0;
+}
 
 // Scanlines per chunk of each compression (ImfCompression.h order).
 int lines_per_chunk(std::uint8_t compression) {
@@ -68,15 +82,45 @@ void check_exr_file(const std::string& path) {
         if (bytes < 0 || std::uint64_t(bytes) > size - at)
             bad("attribute '" + name + "' (" + type + ") claims " + std::to_string(bytes) + " bytes, the file holds " +
                 std::to_string(size - at) + " more");
-        if (name == "dataWindow" && type == "box2i" && bytes == 16) {
+        const std::string what = "attribute '" + name + "' (" + type + ")";
+        if (const int fixed = fixed_size(type); fixed && bytes != fixed)
+            bad(what + " is " + std::to_string(bytes) + " bytes, not the " + std::to_string(fixed) + " of its type");
+        const std::uint64_t end = at + std::uint64_t(bytes);
+        if (name == "dataWindow" && type == "box2i") {
             read(window, 16, "the data window");
             have_window = true;
-        } else if (name == "compression" && type == "compression" && bytes == 1) {
+        } else if (name == "compression" && type == "compression") {
             read(&compression, 1, "the compression");
-        } else {
-            in.seekg(std::streamoff(bytes), std::ios::cur);
-            at += std::uint64_t(bytes);
+        } else if (type == "chlist") {
+            // Channels until an empty name: each a name, a pixel type, linearity, 3 reserved bytes and
+            // two samplings; OpenEXR reads them to that end, not to the size.
+            for (;;) {
+                if (text(255, what + "'s channel name").empty()) break;
+                char channel[16];
+                read(channel, 16, what + "'s channel");
+                if (at > end) break;
+            }
+            if (at != end) bad(what + " ends at byte " + std::to_string(at) + ", not where its size says");
+        } else if (type == "preview") {
+            // Width and height, then 4 bytes a pixel, allocated from the two.
+            std::uint32_t wh[2] = {0, 0};
+            read(wh, 8, what + "'s size");
+            if (std::uint64_t(wh[0]) * wh[1] * 4 + 8 != std::uint64_t(bytes))
+                bad(what + " of " + std::to_string(wh[0]) + " x " + std::to_string(wh[1]) + " pixels is not its " +
+                    std::to_string(bytes) + " bytes");
+        } else if (type == "stringvector") {
+            while (at < end) {
+                std::int32_t length = 0;
+                read(&length, 4, what + "'s string length");
+                if (length < 0 || std::uint64_t(length) > end - std::min(at, end))
+                    bad(what + " holds a string of " + std::to_string(length) + " bytes past its end");
+                in.seekg(length, std::ios::cur);
+                at += std::uint64_t(length);
+            }
         }
+        if (at > end) bad(what + " runs past its " + std::to_string(bytes) + " bytes");
+        in.seekg(std::streamoff(end), std::ios::beg);
+        at = end;
     }
     if (!have_window) bad("the header has no data window");
     const std::int64_t width = std::int64_t(window[2]) - window[0] + 1, height = std::int64_t(window[3]) - window[1] + 1;

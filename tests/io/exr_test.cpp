@@ -104,6 +104,10 @@ TEST(Exr, HeaderSizesTheFileCannotBackAreRefusedBeforeOpenExrReads) {
                        {"need a table of", "offsets, more than the file holds"});
     const std::string kept = std::string(LOOPFIELD_SOURCE_DIR) + "/tests/fuzz/regressions/exr/openexr-attribute-size-1.6GiB.exr";
     test::expect_error([&] { io::read_exr_info(kept); }, {"claims 1651863396 bytes"});
+    // A known type stated at another size: OpenEXR would read it at its own, and misread the rest.
+    const std::string out_of_step =
+        std::string(LOOPFIELD_SOURCE_DIR) + "/tests/fuzz/regressions/exr/attribute-type-size-mismatch-1.8GiB.exr";
+    test::expect_error([&] { io::read_exr_info(out_of_step); }, {"attribute 'loopfield.dims' (v2i) is 12 bytes, not the 8 of its type"});
 }
 
 TEST(Exr, AtlasLayoutIsSliceTilesRowMajorFromTopLeft) {
