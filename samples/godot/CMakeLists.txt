@@ -30,7 +30,7 @@ target_link_libraries(loopfield_godot PRIVATE loopfield::capi)
 set_target_properties(loopfield_godot PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON PREFIX "lib"
   OUTPUT_NAME loopfield_godot LIBRARY_OUTPUT_DIRECTORY ${bin_dir} BUILD_RPATH "$ORIGIN" INSTALL_RPATH "$ORIGIN")
 target_compile_options(loopfield_godot PRIVATE $<$<C_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
-foreach(file loopfield.gdnlib loopfield.gdns)
+foreach(file loopfield.gdnlib loopfield.gdns loopfield_particles.gd)
   configure_file(addons/loopfield/${file} ${project_dir}/addons/loopfield/${file} COPYONLY)
 endforeach()
 add_custom_command(TARGET loopfield_godot POST_BUILD
