@@ -168,6 +168,7 @@ static class LoopfieldTests
         Section("threads", Threads);
         Section("samplers", Samplers);
         Section("frame players", FramePlayers);
+        Section("frame streams", FrameStreams);
         Section("periodicity", Periodicity);
         Section("errors", Errors);
         Section("disposal", Disposal);
@@ -664,6 +665,42 @@ static class LoopfieldTests
         player.Dispose();
         Check(player.IsDisposed, "a player's IsDisposed");
         Throws<ObjectDisposedException>("a player's DecodeFrame after Dispose", () => player.DecodeFrame(0));
+    }
+
+    // What LoopfieldTexture3D uploads: the frame the time shows, decoded once when it changes, as RGBA.
+    static void FrameStreams()
+    {
+        using (var field = Field.Open(assetPath))
+        using (var stream = new FrameStream(field))
+        {
+            int K = field.FrameCount;
+            double dt = 1.0 / field.Fps;
+            Check(stream.Frame == -1, "a new stream holds no frame");
+            Check(stream.FrameAt(0) == 0 && stream.FrameAt(2.5 * dt) == 2 && stream.FrameAt((K + 3.25) * dt) == 3,
+                  "the frame at a time: floor(seconds * fps) mod K");
+            Check(stream.FrameAt(-0.5 * dt) == K - 1 && stream.FrameAt(-(K + 1.5) * dt) == K - 2, "negative times loop too");
+            Check(stream.Advance(2.5 * dt) && stream.Frame == 2, "the first advance decodes");
+            Check(!stream.Advance(2.9 * dt), "the same frame is not decoded again");
+            float[] frame = field.DecodeFrame(2);
+            bool same = stream.Rgba.Length == frame.Length / 3 * 4;
+            for (int v = 0; same && v < frame.Length / 3; ++v)
+            {
+                float x = frame[3 * v], y = frame[3 * v + 1], z = frame[3 * v + 2];
+                same = stream.Rgba[4 * v] == x && stream.Rgba[4 * v + 1] == y && stream.Rgba[4 * v + 2] == z &&
+                       stream.Rgba[4 * v + 3] == (float)Math.Sqrt(x * x + y * y + z * z);
+            }
+            Check(same, "RGBA holds the frame's velocity and its length");
+            for (int k = 3; k < 3 + 2 * K; ++k)
+                Check(stream.Advance(k * dt) && stream.Frame == k % K, $"playing on, frame {k % K}");
+            Check(stream.Rgba.Take(4).SequenceEqual(new[] { field.DecodeFrame((2 + 2 * K) % K)[0], field.DecodeFrame((2 + 2 * K) % K)[1],
+                                                           field.DecodeFrame((2 + 2 * K) % K)[2], stream.Rgba[3] }),
+                  "twice round the loop, the player still gives the field's frames");
+            stream.TimeScale = 0.5;
+            stream.Phase = 1;
+            Check(stream.FrameAt(4 * dt) == 3, "time scale and phase: floor(4 * 0.5 + 1)");
+            Throws<ArgumentOutOfRangeException>("a time that is not finite", () => stream.FrameAt(double.NaN));
+        }
+        Throws<ArgumentNullException>("a stream of no field", () => new FrameStream(null));
     }
 
     static void Disposal()

@@ -13,7 +13,7 @@ namespace UnityEngine {
   public struct Quaternion { public static Quaternion Euler(float x, float y, float z) => default(Quaternion); }
   public struct Bounds { public Bounds(Vector3 c, Vector3 s) { center = c; size = s; } public Vector3 center, size; public Vector3 min => center; }
   public struct Matrix4x4 { }
-  public class Object { public string name; }
+  public class Object { public string name; public static void Destroy(Object o) { } }
   public class Component : Object { public GameObject gameObject; public Transform transform; public T GetComponent<T>() => default(T); }
   public class Behaviour : Component { public bool enabled; }
   public class MonoBehaviour : Behaviour { }
@@ -22,8 +22,13 @@ namespace UnityEngine {
   public class GameObject : Object { public GameObject(string n) { } public Transform transform; public void SetActive(bool a) { }
     public T AddComponent<T>() where T : Component => default(T); public T GetComponent<T>() => default(T); }
   public class TextAsset : Object { public byte[] bytes; }
-  public class Shader : Object { public static Shader Find(string n) => null; }
-  public class Material : Object { public Material(Shader s) { } public Color color; }
+  public class Shader : Object { public static Shader Find(string n) => null; public static void SetGlobalTexture(string n, Texture t) { } }
+  public class Material : Object { public Material(Shader s) { } public Color color; public void SetTexture(string n, Texture t) { } }
+  public enum TextureFormat { RGBAFloat = 20, RGBAHalf = 17 }
+  public enum TextureWrapMode { Repeat, Clamp }
+  public class Texture : Object { public TextureWrapMode wrapMode { get; set; } }
+  public class Texture3D : Texture { public Texture3D(int w, int h, int d, TextureFormat f, bool mip) { }
+    public void SetPixelData<T>(T[] data, int mip, int sourceOffset = 0) { } public void Apply(bool mip) { } }
   public class Camera : Behaviour { public static Camera main; public float nearClipPlane, farClipPlane; }
   public enum ParticleSystemSimulationSpace { Local, World, Custom }
   public enum ParticleSystemStopBehavior { StopEmittingAndClear, StopEmitting }
