@@ -16,6 +16,6 @@ set_tests_properties(godot.headless PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 200)
 if(TARGET loopfield_cli)
   add_test(NAME godot.render
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_render.sh $<TARGET_FILE:loopfield_cli> ${LOOPFIELD_GODOT_PROJECT}/addons/loopfield
-            ${CMAKE_CURRENT_SOURCE_DIR}/project ${CMAKE_CURRENT_BINARY_DIR}/render)
+            ${PROJECT_SOURCE_DIR}/samples/godot/demo ${CMAKE_CURRENT_SOURCE_DIR}/project ${CMAKE_CURRENT_BINARY_DIR}/render)
   set_tests_properties(godot.render PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 240)
 endif()

@@ -10,6 +10,7 @@ const LoopField = preload("res://addons/loopfield/loopfield.gdns")
 
 export(String, FILE, "*.lfld") var asset = ""
 export(int, 1, 100000) var count = 2000
+export(bool) var auto_emitter = true                     # at the bottom centre of the field's box
 export(Vector3) var emitter = Vector3(0.5, 0.5, 0.05)  # field coordinates (world units of the bake)
 export(float) var emitter_radius = 0.1
 export(float) var lifetime = 2.0                        # seconds: the trail an artist sees
@@ -34,6 +35,10 @@ func _ready():
 		field = null
 		return
 	top_speed = max(field.info()["max_speed"] * speed_scale, 1e-6)
+	if auto_emitter:
+		var box = field.bounds()
+		emitter = box.position + box.size * Vector3(0.5, 0.5, 0.06)
+		emitter_radius = 0.08 * min(box.size.x, box.size.y)
 	rng.seed = seed_value
 	var mesh = SphereMesh.new()
 	mesh.radius = particle_size

@@ -1,11 +1,9 @@
-# godot.render: the windowed engine renders the addon's particles over two baked loops side by side
-# (the default loop on the left, the simple loop on the right), at loop frames K - 1, K, K + 1 and
-# 2K, and saves each picture. Checks that particles are visible (pixels well above the background)
+# godot.render: the windowed engine renders the addon's comparison scene (samples/godot/demo: its
+# particles over the default loop on the left, the simple loop on the right) at loop frames K - 1,
+# K, K + 1 and 2K, and saves each picture. Checks that particles are visible (pixels well above the background)
 # and that they move between the pictures. Run under xvfb-run; the exit code starts at 1 and only a
 # full pass sets it to 0 and prints PASS (a script error leaves it at 1).
 extends SceneTree
-
-const Particles = preload("res://addons/loopfield/loopfield_particles.gd")
 
 var stage = 0
 var wait = 0
@@ -25,33 +23,15 @@ func check(ok, what):
 
 func build():
 	out_dir = OS.get_environment("LOOPFIELD_GODOT_OUT")
-	var env = WorldEnvironment.new()
-	env.environment = Environment.new()
-	env.environment.background_mode = Environment.BG_COLOR
-	env.environment.background_color = Color(0.02, 0.02, 0.03)
-	root.add_child(env)
-	var assets = [OS.get_environment("LOOPFIELD_GODOT_STAGGERED"), OS.get_environment("LOOPFIELD_GODOT_SIMPLE")]
-	for i in range(2):
-		# The bake's z is up; Godot's y is: turn the field's frame onto the engine's.
-		var pivot = Spatial.new()
-		pivot.rotation_degrees = Vector3(-90, 0, 0)
-		pivot.translation = Vector3(-0.35 + 0.45 * i, 0, 0)
-		root.add_child(pivot)
-		var p = Particles.new()
-		p.asset = assets[i]
+	var scene = load("res://demo/comparison.tscn").instance()
+	for pivot in ["Default", "Simple"]:
+		var p = scene.get_node(pivot + "/Particles")
+		p.playing = false  # stepped to the frames asked for, below
 		p.count = 1500
-		p.playing = false
-		p.particle_size = 0.008
-		pivot.add_child(p)  # _ready opens the field
-		check(p.field != null, "the particles opened " + assets[i])
-		p.emitter = p.field.bounds().position + p.field.bounds().size * Vector3(0.5, 0.5, 0.08)
-		p.emitter_radius = 0.08 * p.field.bounds().size.x
 		systems.append(p)
-	var camera = Camera.new()
-	camera.translation = Vector3(-0.05, 0.32, 1.0)
-	camera.fov = 60
-	root.add_child(camera)
-	camera.current = true
+	root.add_child(scene)  # _ready opens the fields and frames the camera
+	for p in systems:
+		check(p.field != null, "the particles opened " + p.asset)
 	var K = systems[0].field.frame_count()
 	targets = [K - 1, K, K + 1, 2 * K]
 
