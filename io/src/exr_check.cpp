@@ -10,6 +10,11 @@
 namespace loopfield::io::detail {
 namespace {
 
+// The largest chunk of lines read: 8 MiB. OpenEXR allocates buffers of up to 16 x a chunk when it
+// opens a file (a 1-line chunk of 64 MB of half pixels made it ask for 1 GB); a 512^3 float atlas
+// in PIZ's chunks of 32 lines is 4.5 MB.
+constexpr std::uint64_t kLargestChunk = std::uint64_t(1) << 23;
+
 // EXR version field flags.
 constexpr std::uint32_t kTiled = 0x200, kLongNames = 0x400, kDeep = 0x800, kMultipart = 0x1000;
 
@@ -73,6 +78,7 @@ void check_exr_file(const std::string& path) {
     std::int32_t window[4] = {0, 0, -1, -1};
     bool have_window = false;
     std::uint8_t compression = 0;
+    std::uint64_t pixel_bytes = 0;  // of every channel
     for (;;) {
         const std::string name = text(longest, "an attribute's name");
         if (name.empty()) break;  // the header's end
@@ -96,8 +102,9 @@ void check_exr_file(const std::string& path) {
             // two samplings; OpenEXR reads them to that end, not to the size.
             for (;;) {
                 if (text(255, what + "'s channel name").empty()) break;
-                char channel[16];
+                std::int32_t channel[4] = {0, 0, 0, 0};  // pixel type, linearity and reserved, x and y sampling
                 read(channel, 16, what + "'s channel");
+                pixel_bytes += channel[0] == 1 ? 2 : 4;  // half, else uint or float
                 if (at > end) break;
             }
             if (at != end) bad(what + " ends at byte " + std::to_string(at) + ", not where its size says");
@@ -129,6 +136,12 @@ void check_exr_file(const std::string& path) {
             std::to_string(window[2]) + ", " + std::to_string(window[3]) + ") is empty");
     const int lines = lines_per_chunk(compression);
     if (lines == 0) bad("compression " + std::to_string(int(compression)) + " is not one OpenEXR knows");
+    // OpenEXR decodes a chunk of lines at a time into buffers it allocates when it opens the file.
+    const std::uint64_t chunk_bytes = std::uint64_t(width) * pixel_bytes * std::uint64_t(lines);
+    if (chunk_bytes > kLargestChunk)
+        bad("a chunk of " + std::to_string(lines) + " lines of " + std::to_string(width) + " pixels of " +
+            std::to_string(pixel_bytes) + " bytes decodes to " + std::to_string(chunk_bytes) + " bytes, more than " +
+            std::to_string(kLargestChunk) + " (8 MiB)");
     // The chunk table: one 8-byte offset for each chunk of lines, which must be in the file.
     const std::uint64_t chunks = std::uint64_t((height + lines - 1) / lines);
     if (chunks > (size - at) / 8)

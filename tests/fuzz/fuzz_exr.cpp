@@ -10,7 +10,9 @@ namespace {
 void read(const std::string& path, const loopfield::io::ExrReadOptions& options) {
     using namespace loopfield;
     try {
-        (void)io::read_exr_info(path, options);
+        // A compressed atlas of a few bytes may stand for a huge frame (compression, not a bug): as
+        // for assets, frames of more than 2^22 voxels are not decoded.
+        if (io::read_exr_info(path, options).grid.voxel_count() > (std::size_t(1) << 22)) return;
     } catch (const Error&) {
         return;
     }

@@ -108,6 +108,9 @@ TEST(Exr, HeaderSizesTheFileCannotBackAreRefusedBeforeOpenExrReads) {
     const std::string out_of_step =
         std::string(LOOPFIELD_SOURCE_DIR) + "/tests/fuzz/regressions/exr/attribute-type-size-mismatch-1.8GiB.exr";
     test::expect_error([&] { io::read_exr_info(out_of_step); }, {"attribute 'loopfield.dims' (v2i) is 12 bytes, not the 8 of its type"});
+    // A data window 10.7 M pixels wide: OpenEXR's line buffers alone would take 1 GB.
+    const std::string wide = std::string(LOOPFIELD_SOURCE_DIR) + "/tests/fuzz/regressions/exr/line-buffer-10M-pixels-wide.exr";
+    test::expect_error([&] { io::read_exr_info(wide); }, {"a chunk of 1 lines of 10747907 pixels", "more than 8388608 (8 MiB)"});
 }
 
 TEST(Exr, AtlasLayoutIsSliceTilesRowMajorFromTopLeft) {
