@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <string>
 
@@ -160,6 +161,8 @@ struct Flame::Impl {
         now = load(0);
         check_finite(*now, 0);
         substeps = flame_substeps(source, options);
+        bricks = (grid.dims + (kBrick - 1)) / kBrick;
+        slice_marks.assign(std::size_t(bricks.x * bricks.y) * std::size_t(grid.dims.z), 0);
         traced_now.resize(std::size_t(grid.dims.z));
         traced_before.resize(std::size_t(grid.dims.z));
         emitter_box = {glm::ivec3(grid.dims), glm::ivec3(0)};
@@ -210,6 +213,41 @@ struct Flame::Impl {
     // (`temperature`, `smoke`) and in the buffers the next substep writes (the values before them).
     std::vector<Box> traced_now, traced_before;
 
+    // Heat and smoke by brick of kBrick^3 voxels: per z slice, the bricks (x, y) whose voxels in that
+    // slice hold some (each slice written by the thread that traces it).
+    static constexpr int kBrick = 4;
+    glm::ivec3 bricks{1};
+    std::vector<std::uint8_t> slice_marks;
+
+    // The bricks within `reach` voxels (and the interpolation's cell) of a brick that holds heat or
+    // smoke: a voxel outside them traces back to zeros only.
+    std::vector<std::uint8_t> reachable_bricks(int reach) const {
+        const std::size_t layer = std::size_t(bricks.x * bricks.y);
+        std::vector<std::uint8_t> held(layer * std::size_t(bricks.z), 0);
+        for (int z = 0; z < grid.dims.z; ++z)
+            for (std::size_t b = 0; b < layer; ++b)
+                held[std::size_t(z / kBrick) * layer + b] |= slice_marks[std::size_t(z) * layer + b];
+        const int r = (reach + 1) / kBrick + 1;
+        // A separable max over [-r, r] bricks along each axis.
+        for (int axis = 0; axis < 3; ++axis) {
+            std::vector<std::uint8_t> out(held.size(), 0);
+            for (int z = 0; z < bricks.z; ++z)
+                for (int y = 0; y < bricks.y; ++y)
+                    for (int x = 0; x < bricks.x; ++x) {
+                        glm::ivec3 c(x, y, z);
+                        const int lo = std::max(c[axis] - r, 0), hi = std::min(c[axis] + r, bricks[axis] - 1);
+                        std::uint8_t any = 0;
+                        for (int k = lo; k <= hi && !any; ++k) {
+                            c[axis] = k;
+                            any = held[std::size_t(c.z) * layer + std::size_t(c.y * bricks.x + c.x)];
+                        }
+                        out[std::size_t(z) * layer + std::size_t(y * bricks.x + x)] = any;
+                    }
+            held.swap(out);
+        }
+        return held;
+    }
+
     // Values below this share of the emitter's are dropped to 0: far below what a picture shows, and
     // the heat and smoke then stay in a box the substeps need not look beyond.
     static constexpr float kNegligible = 1e-4f;
@@ -249,29 +287,43 @@ struct Flame::Impl {
                           smoke_out.begin() + std::ptrdiff_t(row + std::size_t(old.hi.x)), 0.0f);
             }
         }
+        for (int z = 0; z < grid.dims.z; ++z)  // slices outside the region hold nothing
+            if (z < region.lo.z || z >= region.hi.z)
+                std::fill(slice_marks.begin() + std::ptrdiff_t(std::size_t(z) * std::size_t(bricks.x * bricks.y)),
+                          slice_marks.begin() + std::ptrdiff_t(std::size_t(z + 1) * std::size_t(bricks.x * bricks.y)), std::uint8_t(0));
+        // Bricks whose voxels a back-trace can bring heat or smoke to: those within reach of a brick
+        // that holds some. Every other voxel of the region is 0 without tracing.
+        const std::vector<std::uint8_t> traced = reachable_bricks(reach);
         std::vector<Box> written(std::size_t(grid.dims.z));
         pool.for_each(std::size_t(region.hi.z - region.lo.z), [&](std::size_t slice) {
             const int z = region.lo.z + int(slice);
             Box b{glm::ivec3(grid.dims), glm::ivec3(0)};
+            std::uint8_t* marks = &slice_marks[std::size_t(z) * std::size_t(bricks.x * bricks.y)];
+            std::fill(marks, marks + bricks.x * bricks.y, std::uint8_t(0));
+            const std::uint8_t* traced_row = &traced[std::size_t(z / kBrick) * std::size_t(bricks.x * bricks.y)];
             for (int y = region.lo.y; y < region.hi.y; ++y)
                 for (int x = region.lo.x; x < region.hi.x; ++x) {
-                    const glm::vec3 p{float(x), float(y), float(z)};
                     const std::size_t i = grid.index(x, y, z);
-                    const glm::vec3 mid = p - 0.5f * cells * v[i];
-                    const glm::vec3 from = p - cells * Lookup::at(v, lookup.cell(mid));
+                    const std::size_t brick = std::size_t(x / kBrick + bricks.x * (y / kBrick));
                     float t = 0.0f, sm = 0.0f;
-                    if (lookup.inside(from)) {
-                        const Lookup::Cell c = lookup.cell(from);
-                        t = Lookup::at(temperature.data(), c) * cool;
-                        sm = Lookup::at(smoke.data(), c) * fade;
+                    if (traced_row[brick]) {
+                        const glm::vec3 p{float(x), float(y), float(z)};
+                        const glm::vec3 mid = p - 0.5f * cells * v[i];
+                        const glm::vec3 from = p - cells * Lookup::at(v, lookup.cell(mid));
+                        if (lookup.inside(from)) {
+                            const Lookup::Cell c = lookup.cell(from);
+                            t = Lookup::at(temperature.data(), c) * cool;
+                            sm = Lookup::at(smoke.data(), c) * fade;
+                        }
+                        if (t < t_floor) t = 0.0f;
+                        if (sm < s_floor) sm = 0.0f;
                     }
-                    if (t < t_floor) t = 0.0f;
-                    if (sm < s_floor) sm = 0.0f;
                     temperature_out[i] = t;
                     smoke_out[i] = sm;
                     if (t > 0.0f || sm > 0.0f) {
                         b.lo = glm::min(b.lo, glm::ivec3(x, y, z));
                         b.hi = glm::max(b.hi, glm::ivec3(x + 1, y + 1, z + 1));
+                        marks[brick] = 1;
                     }
                 }
             written[std::size_t(z)] = b;
@@ -280,6 +332,9 @@ struct Flame::Impl {
         for (const auto& [i, w] : emitter) {
             temperature_out[i] = std::max(temperature_out[i], t0 * w);
             smoke_out[i] = std::max(smoke_out[i], s0 * w);
+            const std::size_t x = i % std::size_t(grid.dims.x), y = i / std::size_t(grid.dims.x) % std::size_t(grid.dims.y),
+                              z = i / (std::size_t(grid.dims.x) * std::size_t(grid.dims.y));
+            slice_marks[z * std::size_t(bricks.x * bricks.y) + x / kBrick + std::size_t(bricks.x) * (y / kBrick)] = 1;
         }
         active = emitter_box;
         for (const Box& b : written) active = united(active, b);
