@@ -293,11 +293,11 @@ Frame read_exr_frame(const std::string& path, const ExrReadOptions& options, Exr
         atlas.resize(std::size_t(s.width) * std::size_t(s.height) * 3);
         const Imath::Box2i dw = file.header().dataWindow();
         const std::size_t xs = 3 * sizeof(float), ys = xs * std::size_t(s.width);
-        // OpenEXR addresses the buffer by absolute pixel coordinates: shift the base to the data window.
-        char* base = reinterpret_cast<char*>(atlas.data()) - std::ptrdiff_t(dw.min.x) * std::ptrdiff_t(xs) -
-                     std::ptrdiff_t(dw.min.y) * std::ptrdiff_t(ys);
+        // OpenEXR addresses the buffer by absolute pixel coordinates: Slice::Make shifts the base to the
+        // data window in integer arithmetic (a pointer moved outside the buffer would be undefined).
         Imf::FrameBuffer fb;
-        for (int c = 0; c < 3; ++c) fb.insert(kChannels[c], Imf::Slice(Imf::FLOAT, base + c * sizeof(float), xs, ys));
+        for (int c = 0; c < 3; ++c)
+            fb.insert(kChannels[c], Imf::Slice::Make(Imf::FLOAT, atlas.data() + c, dw.min, s.width, s.height, xs, ys));
         file.setFrameBuffer(fb);
         file.readPixels(dw.min.y, dw.max.y);
     });
