@@ -71,7 +71,7 @@ struct AtlasShape {
 AtlasShape atlas_shape(const glm::ivec3& dims, int tiles_x) {
     AtlasShape s;
     s.tiles_x = tiles_x;
-    s.tiles_y = (dims.z + tiles_x - 1) / tiles_x;
+    s.tiles_y = int((std::int64_t(dims.z) + tiles_x - 1) / tiles_x);  // tiles_x in [1, dims.z]: fits
     s.width = std::int64_t(dims.x) * tiles_x;
     s.height = std::int64_t(dims.y) * s.tiles_y;
     return s;
