@@ -119,8 +119,9 @@ void check_blosc_header(Reader& r, std::uint64_t chunk, std::uint64_t expected, 
 }
 
 // io::DelayedLoadMetadata's value: per-leaf mask bytes and compressed sizes, each raw or Blosc.
-void check_delayed_load(Reader& r, std::uint32_t bytes, const std::string& where) {
-    if (bytes == 0) return;
+// Returns the leaves it holds a mask for (OpenVDB's delayed loading reads the mask of leaf i there).
+std::uint64_t check_delayed_load(Reader& r, std::uint32_t bytes, const std::string& where) {
+    if (bytes == 0) return 0;
     const std::uint64_t end = r.at() + bytes;
     r.need(bytes, where);
     const std::uint32_t count = r.value<std::uint32_t>(where + "'s count");
@@ -137,9 +138,12 @@ void check_delayed_load(Reader& r, std::uint32_t bytes, const std::string& where
     }
     if (r.at() > end) r.fail(where, "runs past its " + std::to_string(bytes) + " bytes");
     r.seek(end, where);
+    return count;
 }
 
-void check_metadata(Reader& r, const std::string& where) {
+// Returns the leaves a delayed-load table covers, or -1 when the map holds none.
+std::int64_t check_metadata(Reader& r, const std::string& where) {
+    std::int64_t delayed = -1;
     const std::uint32_t count = r.value<std::uint32_t>(where + " count");
     if (count > r.left() / 12) r.fail(where, "counts " + std::to_string(count) + " entries, more than the file holds");
     for (std::uint32_t i = 0; i < count; ++i) {
@@ -155,11 +159,12 @@ void check_metadata(Reader& r, const std::string& where) {
                                  std::to_string(fixed));
             r.skip(bytes, what);
         } else if (type == "__delayedload") {
-            check_delayed_load(r, bytes, what);
+            delayed = std::int64_t(check_delayed_load(r, bytes, what));
         } else {  // string, and types OpenVDB does not know: read as that many bytes
             r.skip(bytes, what);
         }
     }
+    return delayed;
 }
 
 // ---- transform ----
@@ -271,6 +276,8 @@ struct TreeCheck {
         }
     }
 
+    std::uint64_t leaves = 0;  // walked
+
     void tree() {
         const std::int32_t buffers = r.value<std::int32_t>(where + "'s buffer count");
         if (buffers != 1) r.fail(where, "has " + std::to_string(buffers) + " buffers per node, not 1");
@@ -294,8 +301,9 @@ struct TreeCheck {
             internal(5, it->second, where + "'s node at (" + std::to_string(x) + ", " + std::to_string(y) + ", " +
                                         std::to_string(z) + ")");
         }
-        for (const auto& [origin, leaves] : by_origin)
-            for (const std::vector<std::uint8_t>& value_mask : leaves) {
+        for (const auto& [origin, node_leaves] : by_origin)
+            for (const std::vector<std::uint8_t>& value_mask : node_leaves) {
+                ++leaves;
                 r.skip(64, where + "'s leaf mask");
                 compressed_values(512, value_mask, where + "'s leaf");
             }
@@ -305,9 +313,16 @@ struct TreeCheck {
 void check_grid(Reader& r, const std::string& name, const GridType& type, bool instance, std::uint64_t end) {
     const std::string where = "grid '" + name + "'";
     const std::uint32_t flags = r.value<std::uint32_t>(where + "'s compression");
-    check_metadata(r, where + "'s metadata");
+    const std::int64_t delayed = check_metadata(r, where + "'s metadata");
     check_map(r, where + "'s transform", 0);
-    if (!instance) TreeCheck{r, type, flags, where}.tree();
+    if (!instance) {
+        TreeCheck tree{r, type, flags, where};
+        tree.tree();
+        // Delayed loading reads leaf i's node metadata from that table: it must hold every leaf.
+        if (delayed >= 0 && std::uint64_t(delayed) < tree.leaves)
+            r.fail(where, "has a delayed-load table of " + std::to_string(delayed) + " leaves for a tree of " +
+                              std::to_string(tree.leaves));
+    }
     if (r.at() > end) r.fail(where, "runs past its end at byte " + std::to_string(end));
 }
 
@@ -335,7 +350,7 @@ void check_vdb_file(const std::string& path) {
         const bool hex = (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f') || (c >= 'A' && c <= 'F');
         if (hyphen ? c != '-' : !hex) r.fail("the UUID", "is not 36 characters of the form 8-4-4-4-12");
     }
-    check_metadata(r, "the file's metadata");
+    (void)check_metadata(r, "the file's metadata");
     const std::int32_t grids = r.value<std::int32_t>("the grid count");
     if (grids > 0 && std::uint64_t(grids) > r.left() / 36)
         r.fail("the grid count", std::to_string(grids) + " is more than the file holds");
