@@ -12,6 +12,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     } catch (const loopfield::Error&) {
     }
     try {
+        // A few kilobytes of VDB may state a domain of billions of voxels (sparse data in a large box,
+        // which is what VDB is for): as for assets, frames of more than 2^22 voxels are not decoded.
+        loopfield::io::VdbFrameSource source(path);
+        if (source.grid().voxel_count() > (std::size_t(1) << 22)) return 0;
         const loopfield::io::VdbSequence s = loopfield::io::read_vdb_sequence(path);
         s.sequence.validate();
     } catch (const loopfield::Error&) {
