@@ -157,7 +157,12 @@ std::int64_t check_metadata(Reader& r, const std::string& where) {
             if (bytes != fixed)
                 r.fail(what, "of type " + type + " has a value of " + std::to_string(bytes) + " bytes, not " +
                                  std::to_string(fixed));
-            r.skip(bytes, what);
+            if (type == "bool") {  // read into a bool, as the tiles' states
+                const std::uint8_t value = r.value<std::uint8_t>(what);
+                if (value > 1) r.fail(what, "of type bool is " + std::to_string(value) + ", not 0 or 1");
+            } else {
+                r.skip(bytes, what);
+            }
         } else if (type == "__delayedload") {
             delayed = std::int64_t(check_delayed_load(r, bytes, what));
         } else {  // string, and types OpenVDB does not know: read as that many bytes
@@ -286,7 +291,12 @@ struct TreeCheck {
         const std::uint32_t children = r.value<std::uint32_t>(where + "'s root child count");
         if (tiles > r.left() / (13 + type.value_size))
             r.fail(where, "counts " + std::to_string(tiles) + " root tiles, more than the file holds");
-        r.skip(std::uint64_t(tiles) * (13 + type.value_size), where + "'s root tiles");
+        for (std::uint32_t t = 0; t < tiles; ++t) {
+            r.skip(12 + type.value_size, where + "'s root tile");
+            // Read into a bool: any byte but 0 and 1 is undefined behaviour there.
+            const std::uint8_t active = r.value<std::uint8_t>(where + "'s root tile state");
+            if (active > 1) r.fail(where, "has a root tile whose state is " + std::to_string(active) + ", not 0 or 1");
+        }
         if (children > r.left() / (12 + 2 * 4096 + 1))
             r.fail(where, "counts " + std::to_string(children) + " root children, more than the file holds");
         // Buffers are read in the root's table order (by origin), so each child's leaves are kept by origin.
