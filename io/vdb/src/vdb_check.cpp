@@ -314,7 +314,10 @@ struct TreeCheck {
         for (const auto& [origin, node_leaves] : by_origin)
             for (const std::vector<std::uint8_t>& value_mask : node_leaves) {
                 ++leaves;
-                r.skip(64, where + "'s leaf mask");
+                // OpenVDB counts the values by this copy of the mask or by the topology's, as the
+                // stream is seekable or not: a valid file holds the same mask twice.
+                if (mask(512, where + "'s leaf mask") != value_mask)
+                    r.fail(where, "has a leaf whose buffer's value mask is not its topology's");
                 compressed_values(512, value_mask, where + "'s leaf");
             }
     }

@@ -182,15 +182,14 @@ FrameHeader read_header(const FrameFile& nf, const std::string& wanted) {
 
 // The placement exactly as the file holds it. A metadata-only read hands back a copy of the grid,
 // and OpenVDB's Transform copy rebuilds the map from its matrix, so the voxel size comes back as
-// sqrt(h * h), an ulp or so off h (and the origin as 1.7e-18 instead of 0). The grid read itself,
-// with delayed loading (its voxels stay on disk), keeps the transform as written.
+// sqrt(h * h), an ulp or so off h (and the origin as 1.7e-18 instead of 0). The grid read itself
+// keeps the transform as written. Read whole, not with delayed loading: that skips leaf buffers by
+// the sizes of the file's delayed-load table, which the check cannot tie to the buffers, and a
+// damaged table puts OpenVDB's reading out of step with the file.
 Placement placement_as_written(const FrameHeader& h) {
-    detail::check_vdb_file(h.path);
-    openvdb::initialize();
-    openvdb::io::File file(h.path);
+    auto file = open_vdb(h.path);
     try {
-        file.open(/*delayLoad=*/true);
-        return placement_of(h.path, *file.readGrid(h.grid_name));
+        return placement_of(h.path, *file->readGrid(h.grid_name));
     } catch (const Error&) {
         throw;
     } catch (const std::exception& e) {
