@@ -748,7 +748,8 @@ TEST(VdbCheck, RefusesSizesTheFileCannotBackBeforeOpenVdbParses) {
 
 TEST(VdbCheck, TheKeptCrashInputsAreRefusedByTheCheck) {
     for (const char* name : {"blosc-from-stream-huge-new.vdb", "metamap-readmeta-4GiB.vdb", "delayed-load-table-short-assert.vdb",
-                             "root-tile-state-not-bool.vdb", "leaf-mask-differs-blosc-522MB.vdb"}) {
+                             "root-tile-state-not-bool.vdb", "leaf-mask-differs-blosc-522MB.vdb",
+                             "half-float-flag-from-metadata.vdb"}) {
         const std::string path = std::string(LOOPFIELD_SOURCE_DIR) + "/tests/fuzz/regressions/vdb/" + name;
         expect_error_containing([&] { io::list_vdb_grids(path); }, "(before it parsed it: ");
         expect_error_containing([&] { io::read_vdb_sequence(path); }, "(before it parsed it: ");

@@ -141,9 +141,14 @@ std::uint64_t check_delayed_load(Reader& r, std::uint32_t bytes, const std::stri
     return count;
 }
 
-// Returns the leaves a delayed-load table covers, or -1 when the map holds none.
-std::int64_t check_metadata(Reader& r, const std::string& where) {
-    std::int64_t delayed = -1;
+// What a grid's metadata decides about reading its tree.
+struct GridMetadata {
+    std::int64_t delayed = -1;  // the leaves a delayed-load table covers; -1: none
+    bool half = false;          // "is_saved_as_half_float": the tree's real values are saved as half floats
+};
+
+GridMetadata check_metadata(Reader& r, const std::string& where) {
+    GridMetadata found;
     const std::uint32_t count = r.value<std::uint32_t>(where + " count");
     if (count > r.left() / 12) r.fail(where, "counts " + std::to_string(count) + " entries, more than the file holds");
     for (std::uint32_t i = 0; i < count; ++i) {
@@ -152,6 +157,9 @@ std::int64_t check_metadata(Reader& r, const std::string& where) {
         const std::string type = r.string(what + "'s type name");
         const std::uint32_t bytes = r.value<std::uint32_t>(what + "'s value size");
         r.need(bytes, what + "'s value");
+        // OpenVDB takes the tree's half floats from this entry (the descriptor's name only until then).
+        if (name == "is_saved_as_half_float" && type != "bool")
+            r.fail(what, "is of type " + type + ", not bool");
         if (const std::uint32_t fixed = fixed_metadata_size(type)) {
             // OpenVDB reads sizeof(T) whatever the size says: anything else puts the stream out of step.
             if (bytes != fixed)
@@ -160,16 +168,17 @@ std::int64_t check_metadata(Reader& r, const std::string& where) {
             if (type == "bool") {  // read into a bool, as the tiles' states
                 const std::uint8_t value = r.value<std::uint8_t>(what);
                 if (value > 1) r.fail(what, "of type bool is " + std::to_string(value) + ", not 0 or 1");
+                if (name == "is_saved_as_half_float") found.half = value != 0;
             } else {
                 r.skip(bytes, what);
             }
         } else if (type == "__delayedload") {
-            delayed = std::int64_t(check_delayed_load(r, bytes, what));
+            found.delayed = std::int64_t(check_delayed_load(r, bytes, what));
         } else {  // string, and types OpenVDB does not know: read as that many bytes
             r.skip(bytes, what);
         }
     }
-    return delayed;
+    return found;
 }
 
 // ---- transform ----
@@ -326,14 +335,16 @@ struct TreeCheck {
 void check_grid(Reader& r, const std::string& name, const GridType& type, bool instance, std::uint64_t end) {
     const std::string where = "grid '" + name + "'";
     const std::uint32_t flags = r.value<std::uint32_t>(where + "'s compression");
-    const std::int64_t delayed = check_metadata(r, where + "'s metadata");
+    const GridMetadata meta = check_metadata(r, where + "'s metadata");
     check_map(r, where + "'s transform", 0);
     if (!instance) {
-        TreeCheck tree{r, type, flags, where};
+        GridType read = type;
+        read.half = meta.half && type.real;  // what the metadata says, not the descriptor's name
+        TreeCheck tree{r, read, flags, where};
         tree.tree();
         // Delayed loading reads leaf i's node metadata from that table: it must hold every leaf.
-        if (delayed >= 0 && std::uint64_t(delayed) < tree.leaves)
-            r.fail(where, "has a delayed-load table of " + std::to_string(delayed) + " leaves for a tree of " +
+        if (meta.delayed >= 0 && std::uint64_t(meta.delayed) < tree.leaves)
+            r.fail(where, "has a delayed-load table of " + std::to_string(meta.delayed) + " leaves for a tree of " +
                               std::to_string(tree.leaves));
     }
     if (r.at() > end) r.fail(where, "runs past its end at byte " + std::to_string(end));
@@ -363,7 +374,7 @@ void check_vdb_file(const std::string& path) {
         const bool hex = (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f') || (c >= 'A' && c <= 'F');
         if (hyphen ? c != '-' : !hex) r.fail("the UUID", "is not 36 characters of the form 8-4-4-4-12");
     }
-    (void)check_metadata(r, "the file's metadata");
+    (void)check_metadata(r, "the file's metadata");  // the file's own: nothing in it decides a read
     const std::int32_t grids = r.value<std::int32_t>("the grid count");
     if (grids > 0 && std::uint64_t(grids) > r.left() / 36)
         r.fail("the grid count", std::to_string(grids) + " is more than the file holds");
