@@ -198,18 +198,12 @@ PreviewFile write_flame_jerk_plot(const std::string& path, const std::vector<con
                                   const std::vector<Rgb>& colours) {
     if (films.empty()) throw Error(path + ": no flame to plot");
     const FlameFilm* input = films.back()->periodic ? nullptr : films.back();
-    auto median = [](std::vector<double> v) {
-        if (v.empty()) return 1.0;
-        std::sort(v.begin(), v.end());
-        const std::size_t n = v.size();
-        return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-    };
-    const double unit = input ? median(input->record.jerk()) : 0.0;
+    const double unit = input ? input->record.jerk_median() : 0.0;
     std::vector<PlotSeries> series;
     int K = 0;
     for (std::size_t i = 0; i < films.size(); ++i) {
         const FlameFilm& f = *films[i];
-        const double u = unit > 0.0 ? unit : median(f.record.jerk());
+        const double u = unit > 0.0 ? unit : f.record.jerk_median();
         PlotSeries s{f.label, {}, colours[i % colours.size()]};
         for (double j : f.record.jerk()) s.values.push_back(j / (u > 0.0 ? u : 1.0));
         series.push_back(std::move(s));

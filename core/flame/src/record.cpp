@@ -10,6 +10,7 @@ namespace loopfield {
 namespace {
 
 double median(std::vector<double> v) {
+    if (v.empty()) return 0.0;
     std::sort(v.begin(), v.end());
     const std::size_t n = v.size();
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
@@ -51,18 +52,20 @@ void FlameRecord::add(const FlameImage& image, double emission_height) {
     previous_ = image;
 }
 
+double FlameRecord::jerk_median() const { return median(jerk_); }
+
 FlameMetrics measure_flame(const FlameRecord& flame, const FlameRecord& reference) {
     for (const FlameRecord* r : {&flame, &reference})
         if (r->frames() < 3)
             throw Error("flame: a record of " + std::to_string(r->frames()) + " frame(s); the measures need at least 3");
     FlameMetrics m;
-    m.input_flame_jerk_median = median(reference.jerk());
+    m.input_flame_jerk_median = reference.jerk_median();
     if (!(m.input_flame_jerk_median > 0.0))
         throw Error("flame: the input-driven flame's picture does not change from frame to frame; its motion is no reference");
     const auto worst = std::max_element(flame.jerk().begin(), flame.jerk().end());
     m.flame_jerk_prominence = *worst / m.input_flame_jerk_median;
     m.flame_worst_frame = int(worst - flame.jerk().begin()) + 1;
-    m.flame_jerk_median = median(flame.jerk()) / m.input_flame_jerk_median;
+    m.flame_jerk_median = flame.jerk_median() / m.input_flame_jerk_median;
     // Jerk entry i is centred on recorded frame i + 1, at time first + i + 1. A wrap lies between
     // times K - 1 and 0 mod K; the flame answers it over the frames K - 2 ... K + 2 (the strip's).
     double seam = 0.0;

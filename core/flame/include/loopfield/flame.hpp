@@ -181,6 +181,8 @@ public:
     int frames() const { return int(brightness_.size()); }
     /// RMS over pixels and channels of I(t+1) - 2 I(t) + I(t-1), for t = 1 .. frames() - 2 (entry t - 1).
     const std::vector<double>& jerk() const { return jerk_; }
+    /// The median of jerk() (0 when it is empty): the unit the measures divide by.
+    double jerk_median() const;
     const std::vector<double>& brightness() const { return brightness_; }
     const std::vector<double>& height() const { return height_; }
 
