@@ -204,9 +204,10 @@ LF_API lf_result LF_CALL lf_encode(lf_sequence frames, const lf_encode_options* 
 
 /* ----------------------------------------------------------------- metrics */
 
-/* The caller sets `size`; the library fills that many bytes. Two sizes are accepted:
- * sizeof(lf_metrics), and offsetof(lf_metrics, seam_excess), the struct as first
- * shipped (up to input_step_rms_median), so older callers keep working. */
+/* The caller sets `size`; the library fills that many bytes. Three sizes are accepted:
+ * sizeof(lf_metrics); offsetof(lf_metrics, seam_excess), the struct as first shipped
+ * (up to input_step_rms_median); and offsetof(lf_metrics, divergence_interior_ratio),
+ * the second (up to input_step_rms_max); so older callers keep working. */
 typedef struct lf_metrics {
     uint32_t size;                        /* set by the caller: sizeof(lf_metrics) */
     double seam_ratio;                    /* max_t step RMS over the input's median step RMS (1 = as smooth as the input) */
@@ -223,6 +224,9 @@ typedef struct lf_metrics {
     double detail;                        /* energy about a 9-frame sliding temporal mean, over the input's */
     double high_k;                        /* spatial energy at |k| > 0.25 cycles per voxel, over the input's */
     double input_step_rms_max;            /* the seam excess's denominator, velocity units */
+    /* Where the divergence is: divergence_ratio over two parts of the grid alone. */
+    double divergence_interior_ratio;     /* the voxels off the grid's faces */
+    double divergence_faces_ratio;        /* the outermost layer of voxels, on a face of the grid */
 } lf_metrics;
 
 /* Measures `loop` (its K frames, taken periodically when `periodic` != 0) against

@@ -136,12 +136,15 @@ LF_API lf_result LF_CALL lf_measure_loop(lf_sequence loop, lf_sequence input, in
     lf_sequence_t& l = deref(loop, "loop");
     lf_sequence_t& in = deref(input, "input");
     require(out, "out");
-    // Two sizes have shipped: the whole struct, and the first one, which ends at input_step_rms_median.
+    // Three sizes have shipped: the whole struct; the first one, which ends at input_step_rms_median;
+    // and the second, which ends at input_step_rms_max.
     constexpr std::uint32_t first_size = offsetof(lf_metrics, seam_excess);
-    if (out->size != sizeof(lf_metrics) && out->size != first_size)
+    constexpr std::uint32_t second_size = offsetof(lf_metrics, divergence_interior_ratio);
+    if (out->size != sizeof(lf_metrics) && out->size != first_size && out->size != second_size)
         throw Failure(LF_ERROR_STRUCT_SIZE, "out->size is " + std::to_string(out->size) + ", expected " +
                                                 std::to_string(sizeof(lf_metrics)) + " (or " +
-                                                std::to_string(first_size) + ", the struct as first shipped)");
+                                                std::to_string(first_size) + " or " + std::to_string(second_size) +
+                                                ", the struct as shipped before)");
     LoopMetrics m;
     if (&l == &in) {
         std::lock_guard<std::mutex> lock(l.mutex);

@@ -128,7 +128,7 @@ EncodeOptions to_encode_options(const lf_encode_options& o) {
 
 lf_metrics from_metrics(const LoopMetrics& m) {
     // lf_metrics declares the list's fields in its order, the last one last.
-    static_assert(sizeof(lf_metrics) == offsetof(lf_metrics, input_step_rms_max) + sizeof(double));
+    static_assert(sizeof(lf_metrics) == offsetof(lf_metrics, divergence_faces_ratio) + sizeof(double));
     lf_metrics o{};
     o.size = sizeof(o);
 #define LOOPFIELD_COPY_METRIC(type, name, what) o.name = m.name;

@@ -22,8 +22,9 @@ inline nlohmann::json metrics_json(const LoopMetrics& m) {
 class MetricsTable {
 public:
     void add(std::string name, const LoopMetrics& m) { rows_.emplace_back(std::move(name), m); }
-    /// Two tables, one per list of DESIGN.md "Measuring a loop": how smooth the loop is and what it
-    /// kept, then its own artefacts apart from the input's drift (each loop over input, 1: as the input).
+    /// Three tables: one per list of DESIGN.md "Measuring a loop": how smooth the loop is and what it
+    /// kept, then its own artefacts apart from the input's drift (each loop over input, 1: as the input);
+    /// then the divergence in the outermost layer of voxels and off it.
     void print(std::FILE* out = stdout) const {
         std::fprintf(out, "%-24s %8s %8s %8s %8s %8s %8s\n", "", "seam", "peak", "energy", "fluct", "fluct", "diverg");
         std::fprintf(out, "%-24s %8s %8s %8s %8s %8s %8s\n", "", "ratio", "ratio", "kept", "kept", "worst", "ratio");
@@ -37,6 +38,10 @@ public:
         for (const auto& [name, m] : rows_)
             std::fprintf(out, "%-24s %8.3f %8.3f %8.3f %8.3f %8.3f\n", name.c_str(), m.seam_excess, m.step_prominence,
                          m.detail, m.high_k, m.divergence_ratio);
+        std::fprintf(out, "\n%-24s %8s %8s %8s\n", "divergence, over input", "all", "interior", "faces");
+        for (const auto& [name, m] : rows_)
+            std::fprintf(out, "%-24s %8.3f %8.3f %8.3f\n", name.c_str(), m.divergence_ratio, m.divergence_interior_ratio,
+                         m.divergence_faces_ratio);
     }
 
 private:

@@ -636,6 +636,16 @@ static void test_bake_sample_and_assets(const char* tmp) {
         CHECK(m.energy_retention > 0.5 && m.energy_retention < 1.5);
         CHECK(m.seam_excess > 0 && m.step_prominence > 0 && m.detail > 0 && m.high_k > 0);
         CHECK(m.input_step_rms_max >= m.input_step_rms_median && m.seam_excess == dense.seam_excess);
+        CHECK(m.divergence_interior_ratio > 0 && m.divergence_faces_ratio > 0);
+        CHECK(m.divergence_faces_ratio == dense.divergence_faces_ratio);
+        {   /* the struct as it shipped second, up to input_step_rms_max: filled up to there */
+            lf_metrics second;
+            memset(&second, 0xab, sizeof second);
+            second.size = (uint32_t)offsetof(lf_metrics, divergence_interior_ratio);
+            CHECK_OK(lf_measure_loop(decoded, s, 0, 4 + K - 1, 1, &second));
+            CHECK(second.input_step_rms_max == m.input_step_rms_max);
+            CHECK(memcmp(&second.divergence_interior_ratio, "\xab\xab\xab\xab\xab\xab\xab\xab", 8) == 0);
+        }
         CHECK_RESULT(lf_measure_loop(decoded, s, 0, 99, 1, &m), LF_ERROR_INVALID_ARGUMENT);
         m.size = 1;
         CHECK_RESULT(lf_measure_loop(decoded, s, 0, 0, 1, &m), LF_ERROR_STRUCT_SIZE);

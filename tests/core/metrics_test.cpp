@@ -256,6 +256,32 @@ TEST(Metrics, EnergyAndDivergence) {
     const LoopMetrics m = measure_loop(in.grid, frame_pointers(half), frame_pointers(in));
     EXPECT_DOUBLE_EQ(m.energy_retention, 0.25);
     EXPECT_DOUBLE_EQ(m.divergence_ratio, 0.5);
+    EXPECT_DOUBLE_EQ(m.divergence_faces_ratio, 0.5);
+    EXPECT_DOUBLE_EQ(m.divergence_interior_ratio, 1.0);  // one voxel thick: every voxel is on a face
+}
+
+// The divergence by place: on a 5 x 5 x 5 grid, the outermost layer is the 98 voxels with a
+// coordinate 0 or 4, the interior the other 27. A loop whose only change from the input is one
+// face voxel's x velocity has the input's divergence inside, and more in the outermost layer.
+TEST(Metrics, DivergenceAtTheFacesAndInside) {
+    Sequence in;
+    in.grid.dims = {5, 5, 5};
+    Frame f(in.grid.voxel_count());
+    for (int z = 0; z < 5; ++z)
+        for (int y = 0; y < 5; ++y)
+            for (int x = 0; x < 5; ++x) f[in.grid.index(x, y, z)] = glm::vec3(float(x * x), float(y), 0.0f);
+    in.frames = {f, f};
+    Sequence loop = in;
+    for (Frame& fr : loop.frames) fr[in.grid.index(0, 2, 2)].x -= 3.0f;  // on the -x face; its derivative reaches x = 1
+    const LoopMetrics m = measure_loop(in.grid, frame_pointers(loop), frame_pointers(in));
+    // Voxel (1, 2, 2) is inside: its central derivative grows by 3 / 2.
+    EXPECT_GT(m.divergence_interior_ratio, 1.0);
+    EXPECT_GT(m.divergence_faces_ratio, 1.0);
+    // Inside: d vx / dx = 2x is 2, 4, 6 at x = 1, 2, 3, d vy / dy = 1, over 27 voxels (9 per x);
+    // one of those 9 at x = 1 has 2 + 1 + 1.5 = 4.5 instead of 3.
+    const double in_inside = std::sqrt((9 * 9.0 + 9 * 25.0 + 9 * 49.0) / 27.0);
+    const double loop_inside = std::sqrt((8 * 9.0 + 4.5 * 4.5 + 9 * 25.0 + 9 * 49.0) / 27.0);
+    EXPECT_NEAR(m.divergence_interior_ratio, loop_inside / in_inside, 1e-12);
 }
 
 TEST(Metrics, RefusesBadInput) {

@@ -70,7 +70,8 @@ class Metrics(ctypes.Structure):
                 ("fluctuation_retention", c_double), ("fluctuation_retention_worst", c_double),
                 ("divergence_ratio", c_double), ("input_step_rms_median", c_double),
                 ("seam_excess", c_double), ("step_prominence", c_double), ("detail", c_double),
-                ("high_k", c_double), ("input_step_rms_max", c_double)]
+                ("high_k", c_double), ("input_step_rms_max", c_double),
+                ("divergence_interior_ratio", c_double), ("divergence_faces_ratio", c_double)]
 
 
 class FieldOptions(ctypes.Structure):

@@ -10,6 +10,7 @@
 #include <glm/geometric.hpp>
 #include <kiss_fftnd.h>
 
+#include "central_difference.hpp"
 #include "loopfield/error.hpp"
 #include "parallel.hpp"
 
@@ -115,25 +116,24 @@ Steps step_pass(Measured& frames, bool periodic, bool peaks, const std::function
     return out;
 }
 
-// Adds a frame's squared divergence, summed over voxels, to `sum`: central differences inside,
-// one-sided at the borders, nothing along an axis of one voxel.
-void add_divergence(const Grid& grid, const Frame& f, double& sum) {
+// Squared divergence summed over voxels, apart for the outermost layer (voxels on a face of the
+// grid) and the interior (all others), and the voxel counts of each.
+struct DivergenceSums {
+    double interior = 0.0, faces = 0.0;
+    std::size_t interior_voxels = 0, face_voxels = 0;
+    double all() const { return interior + faces; }
+};
+
+// Adds a frame's squared divergence (central_difference.hpp).
+void add_divergence(const Grid& grid, const Frame& f, DivergenceSums& sums) {
     const glm::ivec3 d = grid.dims;
-    const double h = grid.voxel_size;
-    auto derivative = [&](int x, int y, int z, int axis) -> double {
-        glm::ivec3 p(x, y, z), lo = p, hi = p;
-        if (d[axis] < 2) return 0.0;
-        lo[axis] = std::max(0, p[axis] - 1);
-        hi[axis] = std::min(d[axis] - 1, p[axis] + 1);
-        const double a = f[grid.index(lo.x, lo.y, lo.z)][axis];
-        const double b = f[grid.index(hi.x, hi.y, hi.z)][axis];
-        return (b - a) / (double(hi[axis] - lo[axis]) * h);
-    };
     for (int z = 0; z < d.z; ++z)
         for (int y = 0; y < d.y; ++y)
             for (int x = 0; x < d.x; ++x) {
-                const double div = derivative(x, y, z, 0) + derivative(x, y, z, 1) + derivative(x, y, z, 2);
-                sum += div * div;
+                const double div = detail::central_divergence(grid, f, x, y, z);
+                const bool face = x == 0 || y == 0 || z == 0 || x == d.x - 1 || y == d.y - 1 || z == d.z - 1;
+                (face ? sums.faces : sums.interior) += div * div;
+                ++(face ? sums.face_voxels : sums.interior_voxels);
             }
 }
 
@@ -355,7 +355,7 @@ LoopMetrics measure_loop(FrameSource& loop_source, FrameSource& input_source, bo
 
     // The first passes: steps, per-voxel peaks and divergence of both, and the input's temporal
     // mean m(x), the reference of the fluctuation energy.
-    double loop_divergence = 0.0, input_divergence = 0.0;
+    DivergenceSums loop_divergence, input_divergence;
     const Steps out_steps = step_pass(loop, periodic, true, [&](const Frame& f) { add_divergence(grid, f, loop_divergence); });
     stage_done();
     std::vector<glm::dvec3> mean(n, glm::dvec3(0.0));
@@ -400,10 +400,13 @@ LoopMetrics measure_loop(FrameSource& loop_source, FrameSource& input_source, bo
     m.energy_retention = ratio(out_energy.total, in_energy.total);
     m.fluctuation_retention = ratio(out_energy.fluctuation, in_energy.fluctuation);
     m.fluctuation_retention_worst = ratio(out_energy.fluctuation_worst, in_energy.fluctuation);
-    auto divergence_rms = [&](double sum, const Measured& frames) {
-        return std::sqrt(sum / (double(frames.size()) * double(n)));
-    };
-    m.divergence_ratio = ratio(divergence_rms(loop_divergence, loop), divergence_rms(input_divergence, input));
+    // RMS over the voxels counted; each sequence's voxels were counted once per frame.
+    auto rms = [](double sum, std::size_t count) { return count ? std::sqrt(sum / double(count)) : 0.0; };
+    const DivergenceSums& lo = loop_divergence;
+    const DivergenceSums& in = input_divergence;
+    m.divergence_ratio = ratio(rms(lo.all(), lo.interior_voxels + lo.face_voxels), rms(in.all(), in.interior_voxels + in.face_voxels));
+    m.divergence_interior_ratio = ratio(rms(lo.interior, lo.interior_voxels), rms(in.interior, in.interior_voxels));
+    m.divergence_faces_ratio = ratio(rms(lo.faces, lo.face_voxels), rms(in.faces, in.face_voxels));
 
     // The second list. A non-periodic loop takes exactly the input's definitions.
     m.input_step_rms_max = largest(in_steps.rms);

@@ -12,7 +12,8 @@ namespace loopfield {
 /// and the Python Metrics are all made from it. X(type, name, what it measures).
 /// A loop out(0..K-1), taken periodically, against the input frames the bake used; the first
 /// list says how smooth the loop is and what it kept, the second (from seam_excess) the loop's
-/// own artefacts apart from the input's drift, each loop over input (1: as the input).
+/// own artefacts apart from the input's drift, each loop over input (1: as the input); the last two
+/// split the divergence ratio by where it is: the outermost layer of voxels, and all the others.
 #define LOOPFIELD_LOOP_METRICS(X)                                                                               \
     X(double, seam_ratio, "max_t RMS_x |out(t+1) - out(t)| over the median RMS step of the input")               \
     X(int, worst_step, "the t of that max (the step t -> t+1 mod K)")                                             \
@@ -26,7 +27,9 @@ namespace loopfield {
     X(double, step_prominence, "p99 over moving voxels of (largest step / median step), over the input's")        \
     X(double, detail, "mean |f(t) - (9-frame sliding mean)(t)|^2, over the input's")                              \
     X(double, high_k, "mean spatial energy at |k| > 0.25 cycles per voxel, over the input's")                     \
-    X(double, input_step_rms_max, "the seam excess's denominator, in velocity units")
+    X(double, input_step_rms_max, "the seam excess's denominator, in velocity units")                            \
+    X(double, divergence_interior_ratio, "divergence_ratio over the voxels off the grid's faces alone")           \
+    X(double, divergence_faces_ratio, "divergence_ratio over the outermost layer of voxels alone")
 
 struct LoopMetrics {
 #define LOOPFIELD_DECLARE_METRIC(type, name, what) type name = 0;
