@@ -36,6 +36,8 @@ class Metrics:
     detail: float
     high_k: float
     input_step_rms_max: float
+    divergence_interior_ratio: float
+    divergence_faces_ratio: float
     def as_dict(self) -> dict: ...
     def __repr__(self) -> str: ...
 
@@ -97,6 +99,7 @@ def bake(
     seam_blend: int = ...,
     keep_variance: bool = ...,
     project: bool = ...,
+    project_faces: str = ...,
     phase: str = ...,
     placement: str = ...,
     start: Union[int, str] = ...,
@@ -127,6 +130,7 @@ def plan(
     seam_blend: int = ...,
     keep_variance: bool = ...,
     project: bool = ...,
+    project_faces: str = ...,
     phase: str = ...,
     placement: str = ...,
     start: Union[int, str] = ...,
@@ -157,6 +161,7 @@ def bake_frames(
     seam_blend: int = ...,
     keep_variance: bool = ...,
     project: bool = ...,
+    project_faces: str = ...,
     phase: str = ...,
     placement: str = ...,
     start: Union[int, str] = ...,

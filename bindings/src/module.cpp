@@ -485,6 +485,7 @@ BakeOptions bake_options(const Args& a) {
     o.overlap = parse_overlap(a.s("overlap"));
     o.keep_variance = a.b("keep_variance");
     o.project = a.b("project");
+    o.projection.faces = face_flows_from_string(a.s("project_faces"));
     const py::object flowline = a["flowline"];
     if (PyUnicode_Check(flowline.ptr())) {
         if (flowline.cast<std::string>() != "auto") throw Error("flowline: a string must be 'auto'");
@@ -929,6 +930,7 @@ PYBIND11_MODULE(_loopfield, m) {
         optional("seam_blend", "int", sd.seam_blend),
         optional("keep_variance", "bool", bd.keep_variance),
         optional("project", "bool", bd.project),
+        optional("project_faces", "str", describe(bd.projection.faces)),
         optional("phase", "str", std::string(to_string(bd.phase))),
         optional("placement", "str", std::string(to_string(bd.placement))),
         optional("start", "int | str", sd.start),

@@ -87,6 +87,7 @@ struct BakeArgs {
     std::string loop = std::to_string(ScheduleOptions{}.loop);
     std::string phase = to_string(BakeOptions{}.phase);
     std::string placement = to_string(BakeOptions{}.placement);
+    std::string project_faces;  // given: --project with these faces
     std::string flowline;
     std::string flowline_file;
     std::string flowline_node;
@@ -164,6 +165,10 @@ BakeOptions parse_options(const BakeArgs& a) {
         options.placement = parse_placement(a.placement);
         parse_start(a.start, options);
         parse_loop(a.loop, options);
+        if (!a.project_faces.empty()) {
+            options.project = true;
+            options.projection.faces = face_flows_from_string(a.project_faces);
+        }
         return options;
     } catch (const UsageError&) {
         throw;
@@ -332,8 +337,11 @@ void add_bake_command(CLI::App& app) {
                                   ->check(whole_number_at_least(1))
                                   ->capture_default_str();
     cmd->add_flag("--project,!--no-project", args->options.project,
-                  "Make each looped frame divergence-free (pressure projection, all faces open)")
+                  "Make each looped frame divergence-free (pressure projection; each face keeps its flux)")
         ->capture_default_str();
+    cmd->add_option("--project-faces", args->project_faces,
+                    "--project with these faces: keep (the flux each face carries) | open (the pressure sets it) | "
+                    "closed (none), one for all or six for -x,+x,-y,+y,-z,+z");
     cmd->add_option("--fill", args->fill, "Voxels no block covers: zero | simple | nearest | blend")->capture_default_str();
     cmd->add_option("--flowline", args->flowline,
                     "Flow line, world coordinates: \"x,y,z x,y,z ...\", or auto: up the centre of the flow's kinetic "

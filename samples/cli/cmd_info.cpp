@@ -152,6 +152,7 @@ void print_provenance(const Field& f, const std::string& path) {
                     p.overlap.c_str(), p.fill.c_str(), p.seam_blend, p.keep_variance ? ", keeping variance" : "",
                     static_cast<unsigned long long>(p.uncovered_voxels), share);
     }
+    if (!p.projection.empty()) std::printf("projection  divergence-free frames, faces %s\n", p.projection.c_str());
     std::printf("            every block's box and phase: loopfield info %s --json\n", path.c_str());
 }
 

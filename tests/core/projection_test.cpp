@@ -1,13 +1,15 @@
-// The pressure solver and the divergence-free projection: the operator on a hand-solved case, the
-// residual it reports against an independent stencil, fields that are already divergence-free,
-// fields that are not, thread-count independence, and the refusals.
+// The pressure solver and the divergence-free projection: the solver's operator on a hand-solved
+// case and its residual against an independent stencil; the projection's divergence against an
+// independent central-difference stencil on every face condition, what it keeps at the faces,
+// fields it leaves alone, the smallest correction, thread-count independence, and the refusals.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <numeric>
 #include <random>
 #include <vector>
 
-#include <glm/vector_relational.hpp>
+#include <glm/geometric.hpp>
 
 #include "loopfield/projection.hpp"
 #include "test_util.hpp"
@@ -55,30 +57,44 @@ double rms(const Frame& f) {
     return std::sqrt(s / double(f.size()));
 }
 
-double rms_difference(const Frame& a, const Frame& b) {
-    double s = 0;
-    for (std::size_t c = 0; c < a.size(); ++c) {
-        const glm::dvec3 d = glm::dvec3(a[c]) - glm::dvec3(b[c]);
-        s += d.x * d.x + d.y * d.y + d.z * d.z;
-    }
-    return std::sqrt(s / double(a.size()));
+/// The divergence DESIGN.md measures at each voxel, written out independently of the library:
+/// central differences inside, one-sided at the faces.
+std::vector<double> measured_divergence(const Grid& g, const Frame& f) {
+    std::vector<double> div(g.voxel_count(), 0.0);
+    for (int k = 0; k < g.dims.z; ++k)
+        for (int j = 0; j < g.dims.y; ++j)
+            for (int i = 0; i < g.dims.x; ++i) {
+                const glm::ivec3 p(i, j, k);
+                for (int axis = 0; axis < 3; ++axis) {
+                    glm::ivec3 lo = p, hi = p;
+                    lo[axis] = std::max(0, p[axis] - 1);
+                    hi[axis] = std::min(g.dims[axis] - 1, p[axis] + 1);
+                    if (lo == hi) continue;
+                    div[g.index(i, j, k)] += (double(f[g.index(hi.x, hi.y, hi.z)][axis]) - f[g.index(lo.x, lo.y, lo.z)][axis]) /
+                                             (double(hi[axis] - lo[axis]) * g.voxel_size);
+                }
+            }
+    return div;
 }
 
-/// RMS over interior voxels of the central-difference divergence (DESIGN.md's measure inside).
-double central_divergence(const Grid& g, const Frame& f) {
+/// RMS of that divergence over the voxels on the grid's faces (faces = true) or off them.
+double divergence_rms(const Grid& g, const Frame& f, bool faces) {
+    const std::vector<double> div = measured_divergence(g, f);
     double s = 0, count = 0;
-    const double inv_2h = 0.5 / g.voxel_size;
-    for (int k = 1; k < g.dims.z - 1; ++k)
-        for (int j = 1; j < g.dims.y - 1; ++j)
-            for (int i = 1; i < g.dims.x - 1; ++i) {
-                const double div = (double(f[g.index(i + 1, j, k)].x) - f[g.index(i - 1, j, k)].x +
-                                    double(f[g.index(i, j + 1, k)].y) - f[g.index(i, j - 1, k)].y +
-                                    double(f[g.index(i, j, k + 1)].z) - f[g.index(i, j, k - 1)].z) *
-                                   inv_2h;
-                s += div * div;
+    for (int k = 0; k < g.dims.z; ++k)
+        for (int j = 0; j < g.dims.y; ++j)
+            for (int i = 0; i < g.dims.x; ++i) {
+                const bool on_face = i == 0 || j == 0 || k == 0 || i == g.dims.x - 1 || j == g.dims.y - 1 || k == g.dims.z - 1;
+                if (on_face != faces) continue;
+                s += div[g.index(i, j, k)] * div[g.index(i, j, k)];
                 ++count;
             }
     return std::sqrt(s / count);
+}
+
+double divergence_rms(const Grid& g, const Frame& f) {
+    const std::vector<double> div = measured_divergence(g, f);
+    return std::sqrt(std::inner_product(div.begin(), div.end(), div.begin(), 0.0) / double(div.size()));
 }
 
 /// A x for the documented operator, written out independently of the library's stencil.
@@ -196,177 +212,193 @@ TEST(PressureSolver, RefusesBadSetupsByName) {
     EXPECT_ERROR_WITH(solver.solve(phi, b, 1e-6, 0), "max_iterations");
 }
 
-// u = (f(y, z), g(x, z), h(x, y)): each face average along its own axis is the same value, so the
-// MAC divergence is exactly zero and the projection returns the frame bit for bit.
-TEST(Projection, SeparableFieldIsReturnedExactly) {
-    const Grid g = make_grid({20, 16, 12});
+
+namespace {
+
+/// The plume's faces: closed walls and floor, an open top.
+FaceFlows plume_flows() {
+    FaceFlows f = FaceFlows::all(FaceFlow::closed);
+    f[Face::z_max] = FaceFlow::open;
+    return f;
+}
+
+/// u = (f(y, z), g(x, z), h(x, y)): no component changes along its own axis, so every derivative
+/// the divergence takes is exactly zero.
+Frame separable_frame(const Grid& g) {
     Frame f(g.voxel_count());
     for (int k = 0; k < g.dims.z; ++k)
         for (int j = 0; j < g.dims.y; ++j)
             for (int i = 0; i < g.dims.x; ++i)
                 f[g.index(i, j, k)] = glm::vec3(std::sin(0.3f * j + 0.2f * k), std::cos(0.5f * i - 0.1f * k),
                                                 std::sin(0.7f * i) * std::cos(0.4f * j));
-    const Frame before = f;
-    const ProjectionResult r = project_divergence_free(g, f);
-    EXPECT_EQ(r.mac_divergence_before, 0.0);
-    EXPECT_EQ(r.iterations, 0);
-    EXPECT_TRUE(r.converged);
-    EXPECT_TRUE(identical(f, before));
+    return f;
 }
 
-// The central-difference curl of a smooth vector potential that vanishes near the border: inside,
-// averaging to faces turns the MAC divergence into the central one, and div curl = 0 exactly for
-// central differences, so the field is divergence-free up to float rounding. The projection may
-// change it only at that level.
-TEST(Projection, CurlOfAPotentialIsLeftAlone) {
-    const Grid g = make_grid({28, 24, 20}, 0.05);
-    const glm::ivec3 n = g.dims;
-    std::vector<glm::dvec3> a(g.voxel_count(), glm::dvec3(0.0));
-    for (int k = 0; k < n.z; ++k)
-        for (int j = 0; j < n.y; ++j)
-            for (int i = 0; i < n.x; ++i) {
-                // A bump in each component, zero within 3 voxels of every face.
-                const glm::dvec3 s((i - 3.0) / (n.x - 7.0), (j - 3.0) / (n.y - 7.0), (k - 3.0) / (n.z - 7.0));
-                if (glm::any(glm::lessThan(s, glm::dvec3(0.0))) || glm::any(glm::greaterThan(s, glm::dvec3(1.0))))
-                    continue;
-                const double bump = std::pow(std::sin(M_PI * s.x) * std::sin(M_PI * s.y) * std::sin(M_PI * s.z), 2);
-                a[g.index(i, j, k)] = bump * glm::dvec3(std::cos(5 * s.y), std::sin(4 * s.z + s.x), s.x * s.y);
+}  // namespace
+
+/// A frame whose divergence a correction can remove whatever the faces keep: a separable frame (no
+/// divergence, and any flux through the faces) plus noise with no normal velocity at a face that
+/// is not open.
+Frame removable_divergence(const Grid& g, const FaceFlows& faces, unsigned seed) {
+    Frame f = random_frame(g, seed);
+    const Frame base = separable_frame(g);
+    for (int k = 0; k < g.dims.z; ++k)
+        for (int j = 0; j < g.dims.y; ++j)
+            for (int i = 0; i < g.dims.x; ++i) {
+                const glm::ivec3 at(i, j, k);
+                glm::vec3& v = f[g.index(i, j, k)];
+                for (int axis = 0; axis < 3; ++axis)
+                    if ((at[axis] == 0 && faces.faces[std::size_t(2 * axis)] != FaceFlow::open) ||
+                        (at[axis] == g.dims[axis] - 1 && faces.faces[std::size_t(2 * axis + 1)] != FaceFlow::open))
+                        v[axis] = 0.0f;
+                v += base[g.index(i, j, k)];
             }
-    Frame f(g.voxel_count(), glm::vec3(0.0f));
-    const double inv_2h = 0.5 / g.voxel_size;
-    for (int k = 1; k < n.z - 1; ++k)
-        for (int j = 1; j < n.y - 1; ++j)
-            for (int i = 1; i < n.x - 1; ++i) {
-                const glm::dvec3 dx = (a[g.index(i + 1, j, k)] - a[g.index(i - 1, j, k)]) * inv_2h;
-                const glm::dvec3 dy = (a[g.index(i, j + 1, k)] - a[g.index(i, j - 1, k)]) * inv_2h;
-                const glm::dvec3 dz = (a[g.index(i, j, k + 1)] - a[g.index(i, j, k - 1)]) * inv_2h;
-                f[g.index(i, j, k)] = glm::vec3(dy.z - dz.y, dz.x - dx.z, dx.y - dy.x);
-            }
-    ASSERT_GT(rms(f), 1.0);
-    const Frame before = f;
-    const ProjectionResult r = project_divergence_free(g, f);
-    // Float rounding of velocities of order 10 gives MAC divergence of order 1e-6 / h.
-    EXPECT_LT(r.mac_divergence_before, 1e-5 * rms(before) / g.voxel_size);
-    EXPECT_TRUE(r.converged);
-    EXPECT_LT(rms_difference(f, before), 1e-6 * rms(before));
+    return f;
 }
 
-TEST(Projection, DivergentFieldsReachTheTolerance) {
+TEST(FaceFlows, DescribeAndReadBack) {
+    EXPECT_EQ(describe(FaceFlows{}), "keep");
+    EXPECT_EQ(describe(plume_flows()), "-x closed, +x closed, -y closed, +y closed, -z closed, +z open");
+    EXPECT_EQ(face_flows_from_string("keep"), FaceFlows{});
+    EXPECT_EQ(face_flows_from_string(describe(plume_flows())), plume_flows());
+    EXPECT_EQ(face_flows_from_string("closed,closed,closed,closed,closed,open"), plume_flows());
+    EXPECT_ERROR_WITH(face_flows_from_string("shut"), "face condition 'shut' is not keep, open or closed");
+    EXPECT_ERROR_WITH(face_flows_from_string("open,open"), "give one for all faces or six");
+}
+
+TEST(Projection, DivergenceFreeFramesAreReturnedExactly) {
+    const Grid g = make_grid({20, 16, 12});
+    for (const FaceFlows& faces : {FaceFlows{}, FaceFlows::all(FaceFlow::open)}) {
+        Frame f = separable_frame(g);
+        const Frame before = f;
+        ProjectionOptions o;
+        o.faces = faces;
+        const ProjectionResult r = project_divergence_free(g, f, o);
+        EXPECT_EQ(r.divergence_before, 0.0);
+        EXPECT_EQ(r.iterations, 0);
+        EXPECT_TRUE(r.converged);
+        EXPECT_TRUE(identical(f, before)) << describe(faces);
+    }
+}
+
+// On every face condition, random and smooth frames, odd and flat grids: the divergence the
+// measures see, recomputed here from the float output, falls to the tolerance at the faces and off them.
+TEST(Projection, RemovesTheMeasuredDivergenceAtTheFacesAndInside) {
+    const Grid odd = make_grid({17, 13, 11}), large = make_grid({40, 36, 48}, 0.05), flat = make_grid({9, 1, 30});
+    FaceFlows mixed = FaceFlows::all(FaceFlow::open);
+    mixed[Face::x_max] = FaceFlow::keep;
+    mixed[Face::z_min] = FaceFlow::closed;
     struct Case {
         Grid grid;
         Frame frame;
-        PressureBoundaries boundaries;
+        FaceFlows faces;
     };
-    const Grid odd = make_grid({17, 13, 11}), large = make_grid({40, 36, 48}, 0.05);
-    std::vector<Case> cases = {{odd, random_frame(odd, 1), PressureBoundaries{}},
-                               {odd, random_frame(odd, 2), plume_boundaries()},
-                               {large, random_frame(large, 3), PressureBoundaries{}},
-                               {large, smooth_divergent_frame(large), PressureBoundaries{}}};
-    for (Case& c : cases) {
-        SCOPED_TRACE(describe(c.grid) + ", " + describe(c.boundaries));
+    const FaceFlows open = FaceFlows::all(FaceFlow::open);
+    const std::vector<Case> cases = {{odd, random_frame(odd, 1), open},
+                                     {odd, removable_divergence(odd, plume_flows(), 2), plume_flows()},
+                                     {odd, removable_divergence(odd, mixed, 3), mixed},
+                                     {odd, removable_divergence(odd, FaceFlows{}, 6), FaceFlows{}},
+                                     {flat, random_frame(flat, 4), open},
+                                     {large, smooth_divergent_frame(large), open},
+                                     {large, removable_divergence(large, FaceFlows{}, 7), FaceFlows{}}};
+    for (const Case& c : cases) {
+        SCOPED_TRACE(describe(c.grid) + ", " + describe(c.faces));
+        Frame f = c.frame;
         ProjectionOptions o;
-        o.boundaries = c.boundaries;
+        o.faces = c.faces;
         o.threads = 2;
-        const double central_before = central_divergence(c.grid, c.frame);
-        const ProjectionResult r = project_divergence_free(c.grid, c.frame, o);
+        const double inside = divergence_rms(c.grid, f, false), faces = divergence_rms(c.grid, f, true);
+        const ProjectionResult r = project_divergence_free(c.grid, f, o);
         EXPECT_TRUE(r.converged);
         EXPECT_GT(r.iterations, 0);
         EXPECT_LE(r.relative_residual, o.tolerance);
-        EXPECT_GT(r.mac_divergence_before, 1.0);
-        // The corrected faces' divergence is the residual (in double, so up to rounding only).
-        EXPECT_NEAR(r.mac_divergence_after, r.relative_residual * r.mac_divergence_before,
-                    1e-6 * r.mac_divergence_after + 1e-12 * r.mac_divergence_before);
-        EXPECT_LE(r.mac_divergence_after, 1.0001 * o.tolerance * r.mac_divergence_before);
-        // The central-difference divergence of the cell-centred result is reduced but not zero
-        // (measured: to 0.68 of its value on voxel noise).
-        const double central_after = central_divergence(c.grid, c.frame);
-        EXPECT_LT(central_after, 0.8 * central_before);
-        EXPECT_GT(central_after, 1e3 * r.mac_divergence_after);
-        EXPECT_NO_THROW(validate_frame(c.grid, c.frame, "projected"));
+        EXPECT_NEAR(r.divergence_after, r.relative_residual * r.divergence_before, 1e-9 * r.divergence_before);
+        // Float rounding of the output adds about 1e-7 of the velocities over h.
+        const double rounding = 1e-6 * rms(c.frame) / c.grid.voxel_size;
+        EXPECT_NEAR(divergence_rms(c.grid, f), r.divergence_after, rounding + 1e-6 * r.divergence_before);
+        if (c.grid.dims.y > 2) EXPECT_LT(divergence_rms(c.grid, f, false), 2 * o.tolerance * inside + rounding);
+        EXPECT_LT(divergence_rms(c.grid, f, true), 2 * o.tolerance * faces + rounding);
+        EXPECT_NO_THROW(validate_frame(c.grid, f, "projected"));
     }
-    // On the smooth field the central divergence falls to a few percent (measured 2.9 %).
-    Frame smooth = smooth_divergent_frame(large);
-    const double before = central_divergence(large, smooth);
-    project_divergence_free(large, smooth);
-    EXPECT_LT(central_divergence(large, smooth), 0.05 * before);
 }
 
-// With walls all round but the top (the plume's faces), the face corrections can be rebuilt from
-// the change of the output: each cell's change on an axis is minus the mean of its two faces'
-// corrections, and a wall is not corrected, so starting from the -x wall the next face's correction
-// is 2 (u - u') - the previous one; the same along y, and along z from the floor. The rebuilt
-// corrections must vanish at the +x and +y walls too, and the faces of step 1 minus them must have
-// (almost) no divergence.
-TEST(Projection, WallsAreNotCorrectedAndTheCorrectedFacesHaveNoDivergence) {
+// Kept faces keep their flux (the sum of their voxels' normal velocity, up to float rounding) while
+// its spread over the face changes; closed faces set each voxel's normal velocity to 0; open faces
+// let the flux change; the tangential components at every face may change.
+TEST(Projection, KeepsWhatEachFaceConditionSays) {
     const Grid g = make_grid({14, 11, 9});
     const glm::ivec3 n = g.dims;
-    const Frame input = random_frame(g, 21);
+    FaceFlows faces;
+    faces[Face::x_max] = FaceFlow::open;
+    faces[Face::y_min] = FaceFlow::closed;
+    // No y flux through the y faces but what the closed one drops: the rest can be balanced.
+    Frame input = removable_divergence(g, faces, 21);
+    const Frame base = separable_frame(g);
+    for (std::size_t v = 0; v < input.size(); ++v) input[v].y -= base[v].y;
+    for (int k = 0; k < n.z; ++k)
+        for (int i = 0; i < n.x; ++i) input[g.index(i, 0, k)].y = 1.0f;
     Frame f = input;
     ProjectionOptions o;
-    o.boundaries = plume_boundaries();
-    o.tolerance = 1e-10;
-    const ProjectionResult r = project_divergence_free(g, f, o);
-    ASSERT_TRUE(r.converged);
-    std::vector<double> u(std::size_t(n.x + 1) * n.y * n.z), v(std::size_t(n.x) * (n.y + 1) * n.z),
-        w(std::size_t(n.x) * n.y * (n.z + 1));
-    const auto iu = [&](int i, int j, int k) { return std::size_t(i + (n.x + 1) * (j + n.y * k)); };
-    const auto iv = [&](int i, int j, int k) { return std::size_t(i + n.x * (j + (n.y + 1) * k)); };
-    const auto iw = [&](int i, int j, int k) { return std::size_t(i + n.x * (j + n.y * k)); };
-    const auto in = [&](int i, int j, int k) { return glm::dvec3(input[g.index(i, j, k)]); };
-    // Corrections, rebuilt face by face.
-    std::vector<double> gu(u.size(), 0.0), gv(v.size(), 0.0), gw(w.size(), 0.0);
+    o.faces = faces;
+    ASSERT_TRUE(project_divergence_free(g, f, o).converged);
+    // The flux through the -x, +x, +y, -z and +z faces before and after, and whether any voxel's changed.
+    double before[6] = {}, after[6] = {};
+    bool spread_changed = false, closed = true, tangential_changed = false;
+    const auto add = [&](int face, std::size_t v, int axis) {
+        before[face] += input[v][axis];
+        after[face] += f[v][axis];
+        spread_changed |= face == 0 && f[v][axis] != input[v][axis];
+    };
     for (int k = 0; k < n.z; ++k)
-        for (int j = 0; j < n.y; ++j)
-            for (int i = 0; i < n.x; ++i) {
-                const glm::dvec3 change = in(i, j, k) - glm::dvec3(f[g.index(i, j, k)]);
-                gu[iu(i + 1, j, k)] = 2.0 * change.x - gu[iu(i, j, k)];
-                gv[iv(i, j + 1, k)] = 2.0 * change.y - gv[iv(i, j, k)];
-                gw[iw(i, j, k + 1)] = 2.0 * change.z - gw[iw(i, j, k)];
-            }
-    // Step 1's faces (walls carry 0, the open top its border cell's value), minus the corrections.
+        for (int j = 0; j < n.y; ++j) {
+            add(0, g.index(0, j, k), 0);
+            add(1, g.index(n.x - 1, j, k), 0);
+            tangential_changed |= f[g.index(0, j, k)].y != input[g.index(0, j, k)].y;
+        }
     for (int k = 0; k < n.z; ++k)
-        for (int j = 0; j < n.y; ++j)
-            for (int i = 0; i < n.x; ++i) {
-                if (i > 0) u[iu(i, j, k)] = 0.5 * (in(i - 1, j, k).x + in(i, j, k).x) - gu[iu(i, j, k)];
-                if (j > 0) v[iv(i, j, k)] = 0.5 * (in(i, j - 1, k).y + in(i, j, k).y) - gv[iv(i, j, k)];
-                if (k > 0) w[iw(i, j, k)] = 0.5 * (in(i, j, k - 1).z + in(i, j, k).z) - gw[iw(i, j, k)];
-                if (k == n.z - 1) w[iw(i, j, n.z)] = in(i, j, k).z - gw[iw(i, j, n.z)];
-            }
-    double wall = 0, div2 = 0, top = 0;
-    for (int k = 0; k < n.z; ++k) {
-        for (int j = 0; j < n.y; ++j) wall = std::max(wall, std::abs(gu[iu(n.x, j, k)]));
-        for (int i = 0; i < n.x; ++i) wall = std::max(wall, std::abs(gv[iv(i, n.y, k)]));
-        for (int j = 0; j < n.y; ++j)
-            for (int i = 0; i < n.x; ++i) {
-                const double div = (u[iu(i + 1, j, k)] - u[iu(i, j, k)] + v[iv(i, j + 1, k)] - v[iv(i, j, k)] +
-                                    w[iw(i, j, k + 1)] - w[iw(i, j, k)]) /
-                                   g.voxel_size;
-                div2 += div * div;
-            }
-    }
+        for (int i = 0; i < n.x; ++i) {
+            closed &= f[g.index(i, 0, k)].y == 0.0f;
+            add(3, g.index(i, n.y - 1, k), 1);
+        }
     for (int j = 0; j < n.y; ++j)
-        for (int i = 0; i < n.x; ++i) top += std::abs(gw[iw(i, j, n.z)]);
-    // Float rounding of the output (about 1e-7 of velocities of order 1), carried along a row.
-    EXPECT_LT(wall, 1e-5);
-    EXPECT_LT(std::sqrt(div2 / double(g.voxel_count())), 1e-5 * r.mac_divergence_before);
-    EXPECT_GT(top, 0.1);  // the open top is corrected
+        for (int i = 0; i < n.x; ++i) {
+            add(4, g.index(i, j, 0), 2);
+            add(5, g.index(i, j, n.z - 1), 2);
+        }
+    for (int face : {0, 3, 4, 5}) EXPECT_NEAR(after[face], before[face], 1e-5) << to_string(Face(face));
+    EXPECT_GT(std::abs(after[1] - before[1]), 1e-3);  // the open +x face
+    EXPECT_TRUE(spread_changed);
+    EXPECT_TRUE(closed);
+    EXPECT_TRUE(tangential_changed);
 }
 
-TEST(Projection, UniformFlowThroughOpenFacesIsUnchanged) {
-    const Grid g = make_grid({12, 6, 6});
-    Frame f(g.voxel_count(), glm::vec3(1.0f, -2.0f, 0.5f));
-    const Frame uniform = f;
-    const ProjectionResult r = project_divergence_free(g, f);
-    EXPECT_EQ(r.iterations, 0);
-    EXPECT_EQ(r.mac_divergence_before, 0.0);
-    EXPECT_TRUE(identical(f, uniform));
+// The correction is the smallest that removes the divergence: it is orthogonal to every change
+// that has none (here the separable fields, on open faces where every component is free).
+TEST(Projection, TheCorrectionIsTheSmallest) {
+    const Grid g = make_grid({16, 12, 10});
+    const Frame input = random_frame(g, 5);
+    Frame f = input;
+    ProjectionOptions o;
+    o.faces = FaceFlows::all(FaceFlow::open);
+    o.tolerance = 1e-8;
+    o.max_iterations = 2000;
+    ASSERT_TRUE(project_divergence_free(g, f, o).converged);
+    const Frame free_of_divergence = separable_frame(g);
+    double dot = 0, correction = 0;
+    for (std::size_t v = 0; v < f.size(); ++v) {
+        const glm::dvec3 c = glm::dvec3(input[v]) - glm::dvec3(f[v]);
+        dot += glm::dot(c, glm::dvec3(free_of_divergence[v]));
+        correction += glm::dot(c, c);
+    }
+    ASSERT_GT(correction, 1.0);
+    EXPECT_LT(std::abs(dot), 1e-5 * std::sqrt(correction) * rms(free_of_divergence) * std::sqrt(double(f.size())));
 }
 
 TEST(Projection, BitIdenticalForAnyThreadCount) {
     const Grid g = make_grid({32, 24, 20});  // large enough for the slice loops to run in parallel
     const Frame input = random_frame(g, 11);
     ProjectionOptions o;
-    o.boundaries[Face::z_min] = Boundary::neumann;
+    o.faces[Face::z_min] = FaceFlow::closed;
     std::vector<Frame> out;
     std::vector<ProjectionResult> results;
     for (int threads : {1, 2, 3, 2}) {
@@ -379,8 +411,8 @@ TEST(Projection, BitIdenticalForAnyThreadCount) {
         EXPECT_TRUE(identical(out[0], out[t])) << t;
         EXPECT_EQ(results[0].iterations, results[t].iterations);
         EXPECT_EQ(results[0].relative_residual, results[t].relative_residual);
-        EXPECT_EQ(results[0].mac_divergence_before, results[t].mac_divergence_before);
-        EXPECT_EQ(results[0].mac_divergence_after, results[t].mac_divergence_after);
+        EXPECT_EQ(results[0].divergence_before, results[t].divergence_before);
+        EXPECT_EQ(results[0].divergence_after, results[t].divergence_after);
     }
     EXPECT_FALSE(identical(out[0], input));
 }
@@ -406,10 +438,10 @@ TEST(Projection, ProjectorMatchesTheOneShotCallFrameByFrame) {
     EXPECT_ERROR_WITH(projector.project(wrong), "has 7681 voxels, the grid has 7680");
     EXPECT_ERROR_WITH(DivergenceProjector(g, [] {
                           ProjectionOptions bad;
-                          bad.boundaries = PressureBoundaries::all(Boundary::neumann);
+                          bad.faces[Face::y_max] = FaceFlow(7);
                           return bad;
                       }()),
-                      "no open (Dirichlet) face");
+                      "face +y has condition 7, not keep, open or closed");
 }
 
 TEST(Projection, ReportsWhenTheIterationLimitStopsIt) {
@@ -417,12 +449,12 @@ TEST(Projection, ReportsWhenTheIterationLimitStopsIt) {
     Frame f = random_frame(g, 5);
     ProjectionOptions o;
     o.max_iterations = 1;
-    o.tolerance = 1e-12;
+    o.tolerance = 1e-9;
     const ProjectionResult r = project_divergence_free(g, f, o);
     EXPECT_EQ(r.iterations, 1);
     EXPECT_FALSE(r.converged);
     EXPECT_GT(r.relative_residual, o.tolerance);
-    EXPECT_LT(r.mac_divergence_after, r.mac_divergence_before);
+    EXPECT_LT(r.divergence_after, r.divergence_before);
 }
 
 TEST(Projection, RefusesBadInputsByNameAndLeavesTheFrame) {
@@ -448,8 +480,8 @@ TEST(Projection, RefusesBadInputsByNameAndLeavesTheFrame) {
     o.threads = -2;
     EXPECT_ERROR_WITH(project_divergence_free(g, f, o), "thread count is -2");
     o = {};
-    o.boundaries = PressureBoundaries::all(Boundary::neumann);
-    EXPECT_ERROR_WITH(project_divergence_free(g, f, o), "no open (Dirichlet) face");
+    o.faces[Face::x_min] = FaceFlow(-1);
+    EXPECT_ERROR_WITH(project_divergence_free(g, f, o), "face -x has condition -1");
     Grid bad_grid = g;
     bad_grid.voxel_size = -1.0;
     EXPECT_THROW(project_divergence_free(bad_grid, f), Error);

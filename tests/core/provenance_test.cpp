@@ -57,6 +57,14 @@ TEST(Provenance, RoundTripsWhatTheBakeRecords) {
     const Provenance s = parse_provenance(to_json(provenance_of(BakePlan(in.grid, simple, 20), source)), "b.lfld");
     EXPECT_FALSE(s.staggered());
     EXPECT_EQ(s.schedule, "simple");
+    EXPECT_EQ(s.projection, "");
+    EXPECT_FALSE(nlohmann::json::parse(json).contains("projection"));
+
+    // A projected bake records its faces.
+    simple.project = true;
+    simple.projection.faces[Face::z_max] = FaceFlow::open;
+    const Provenance projected = parse_provenance(to_json(provenance_of(BakePlan(in.grid, simple, 20), source)), "c.lfld");
+    EXPECT_EQ(projected.projection, "-x keep, +x keep, -y keep, +y keep, -z keep, +z open");
 }
 
 TEST(Provenance, OtherToolsKeysAreIgnoredWrongTypesNamed) {

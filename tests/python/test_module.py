@@ -300,6 +300,15 @@ def test_metrics(field, frames):
     assert a.input_step_rms_max >= a.input_step_rms_median > 0
     assert {"seam_excess", "step_prominence", "detail", "high_k", "input_step_rms_max"} <= a.as_dict().keys()
     assert " seam_excess=" in repr(a) and " high_k=" in repr(a)
+    # Projected, no voxel has more divergence than the input's, at the faces or off them; and the
+    # faces' conditions are the projection's, named.
+    for faces in ("keep", "open", "closed,closed,closed,closed,closed,open"):
+        projected = loopfield.bake_frames(frames, flowline=FLOWLINE, project=True, project_faces=faces, **BAKE, **PLACE)
+        m = loopfield.metrics(projected, frames, count=11, **PLACE)
+        assert m.divergence_interior_ratio < 0.01 and m.divergence_faces_ratio < 0.01, faces
+    assert a.divergence_interior_ratio > 0.01 and a.divergence_faces_ratio > 0.01
+    with pytest.raises(loopfield.Error, match="face condition 'shut' is not keep, open or closed"):
+        loopfield.bake_frames(frames, flowline=FLOWLINE, project=True, project_faces="shut", **BAKE, **PLACE)
     own = loopfield.metrics(frames, frames, periodic=False, **PLACE)
     assert own.energy_retention == pytest.approx(1.0)
     # The input against itself as a plain sequence: the second list's ratios are exactly 1.

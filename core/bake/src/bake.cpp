@@ -5,6 +5,7 @@
 #include <cstring>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -484,6 +485,12 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
         return schedule.phase_recipe(double(voxel_phase[v]), t, parts);
     };
 
+    std::optional<DivergenceProjector> projector;
+    if (plan.options().project) {
+        ProjectionOptions projection = plan.options().projection;
+        projection.threads = plan.options().threads;
+        projector.emplace(plan.grid(), projection);
+    }
     for (int t = 0; t < K; ++t) {
         if (control.cancel && control.cancel->load()) throw Cancelled("bake cancelled");
         const BakePlan::FrameRecipes recipes = plan.recipes(t);
@@ -545,11 +552,7 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
                 for (std::size_t v = run.begin; v < run.end; ++v) out[v] = blend(ts.data(), int(ts.size()), v, slot_value);
             }
         });
-        if (plan.options().project) {
-            ProjectionOptions projection = plan.options().projection;
-            projection.threads = plan.options().threads;
-            project_divergence_free(plan.grid(), out, projection);
-        }
+        if (projector) projector->project(out);
         sink(t, out);
         if (control.progress) control.progress(t + 1, K);
     }

@@ -144,7 +144,7 @@ BakeMemory estimate_bake_memory(const BakePlan& plan, int frames_per_group) {
     // The mean is made as double sums (24 bytes a voxel) with one frame loaded, then kept as float.
     if (keep_variance) m.mean_bytes = std::max(voxels * 3 * sizeof(float), voxels * 3 * sizeof(double));
     m.plan_bytes = voxels * sizeof(std::uint32_t) + plan.voxel_phases().size() * sizeof(float);
-    if (plan.options().project) m.projection_bytes = voxels * 10 * sizeof(double);
+    if (plan.options().project) m.projection_bytes = voxels * 15 * sizeof(double);
     if (frames_per_group > 0) m.encoder_bytes = std::size_t(std::min(frames_per_group, K)) * m.frame_bytes;
     m.total_bytes = m.input_bytes + m.output_bytes + m.mean_bytes + m.plan_bytes + m.projection_bytes + m.encoder_bytes;
     return m;

@@ -75,6 +75,7 @@ Provenance provenance_of(const BakePlan& plan, const FrameSource& input, const s
     p.blend = s.blend;
     p.step = s.step;
     p.required_frames = plan.required_frames();
+    if (o.project) p.projection = describe(o.projection.faces);
     if (s.kind != ScheduleKind::staggered) return p;
     p.flowline = o.flowline;
     p.block_count = o.blocks;
@@ -99,6 +100,7 @@ std::string to_json(const Provenance& p) {
                   {"dims", point(g.dims)}, {"origin", point(g.origin)}, {"voxel_size", g.voxel_size}};
     j["schedule"] = {{"kind", p.schedule}, {"loop", p.loop}, {"start", p.start}, {"blend", p.blend},
                      {"step", p.step},     {"required_frames", p.required_frames}};
+    if (!p.projection.empty()) j["projection"] = p.projection;
     if (p.staggered()) {
         json line = json::array(), blocks = json::array();
         for (const glm::dvec3& q : p.flowline.points) line.push_back(point(q));
@@ -145,6 +147,7 @@ Provenance parse_provenance(const std::string& text, const std::string& where) {
         r.read(*s, "step", p.step);
         r.read(*s, "required_frames", p.required_frames);
     }
+    r.read(j, "projection", p.projection);
     const json* line = r.find(j, "flowline");
     if (!line) return p;
     if (!line->is_array()) throw Error(where + ": provenance flowline is not a list of [x, y, z] points");

@@ -65,7 +65,7 @@ struct BakeMemory {
     std::size_t output_bytes = 0;      // the output frame being made
     std::size_t mean_bytes = 0;        // keep_variance's temporal mean (its double-precision sum while made)
     std::size_t plan_bytes = 0;        // the plan's per-voxel cover groups and phases
-    std::size_t projection_bytes = 0;  // --project: the pressure solve's workspace, about 10 doubles a voxel
+    std::size_t projection_bytes = 0;  // --project: the projection's workspace, about 15 doubles a voxel
     std::size_t encoder_bytes = 0;     // encoding: one group of frames_per_group dense frames
     std::size_t total_bytes = 0;       // the sum, the peak of the bake (the compressed output not included)
 };

@@ -1,5 +1,6 @@
-// loopfield — pressure projection: the Poisson solver (multigrid-preconditioned conjugate gradients)
-// and a divergence-free projection of a cell-centred velocity frame.
+// loopfield — the pressure Poisson solver of MAC-grid simulations (multigrid-preconditioned
+// conjugate gradients), and the projection that makes a cell-centred velocity frame free of the
+// divergence the loop measures see.
 #pragma once
 
 #include <array>
@@ -94,57 +95,81 @@ private:
     std::unique_ptr<Impl> impl_;
 };
 
+/// What a projection does at one face of the grid.
+enum class FaceFlow {
+    keep,    // the flux through the face, the sum of its voxels' normal velocity, is kept; the
+             // correction may spread it differently over the face
+    open,    // the correction may change the flux through the face
+    closed,  // a wall: the border voxels' normal velocity is set to 0, and kept
+};
+/// "keep", "open", "closed".
+const char* to_string(FaceFlow flow);
+/// The inverse of to_string; throws Error naming the text and the choices.
+FaceFlow face_flow_from_string(const std::string& text);
+
+/// The condition of each of the six faces, indexed by Face (-x, +x, -y, +y, -z, +z).
+struct FaceFlows {
+    std::array<FaceFlow, 6> faces{FaceFlow::keep, FaceFlow::keep, FaceFlow::keep,
+                                  FaceFlow::keep, FaceFlow::keep, FaceFlow::keep};
+
+    static FaceFlows all(FaceFlow flow) {
+        FaceFlows f;
+        f.faces.fill(flow);
+        return f;
+    }
+    FaceFlow& operator[](Face face) { return faces[std::size_t(face)]; }
+    FaceFlow operator[](Face face) const { return faces[std::size_t(face)]; }
+    bool operator==(const FaceFlows& o) const { return faces == o.faces; }
+    bool operator!=(const FaceFlows& o) const { return faces != o.faces; }
+};
+
+/// "keep" when all six agree, else "-x keep, +x open, ..." — for messages and provenance.
+std::string describe(const FaceFlows& flows);
+/// The inverse of describe, and six words in Face order ("closed,closed,closed,closed,closed,open");
+/// throws Error naming what it cannot read.
+FaceFlows face_flows_from_string(const std::string& text);
+
 struct ProjectionOptions {
-    double tolerance = 1e-6;   // relative residual of the pressure solve, in (0, 1)
-    int max_iterations = 200;  // PCG gives up here; the result says how far it got
+    double tolerance = 1e-3;   // the divergence left, over the divergence before; in (0, 1)
+    int max_iterations = 400;  // the solve gives up here; the result says how far it got
     int threads = 0;           // 0: all hardware threads; results are bit-identical for any count
-    // All faces open by default: a loop's domain is a window into a larger flow, so fluid may cross
-    // any face. A Neumann face is a wall: the flux through it is set to zero.
-    PressureBoundaries boundaries;
+    // Every face keeps its flux by default: a loop's frames are blends of the input's, and what
+    // crossed the input's faces (a wall's nothing, an inflow's wind) should cross the loop's.
+    FaceFlows faces;
 };
 
 struct ProjectionResult {
-    int iterations = 0;                // PCG iterations
-    double relative_residual = 0.0;    // ||b - A phi||2 / ||b||2 (0 when the field had no MAC divergence)
-    bool converged = true;             // relative_residual <= tolerance
-    double mac_divergence_before = 0;  // RMS over cells of the MAC face divergence, 1/s (velocity / length)
-    double mac_divergence_after = 0;   // the same after the correction: relative_residual x the above
+    int iterations = 0;              // CGLS iterations
+    double relative_residual = 0.0;  // divergence_after / divergence_before (0 when there was none)
+    bool converged = true;           // relative_residual <= tolerance
+    double divergence_before = 0.0;  // RMS over voxels of the central-difference divergence, 1/s
+    double divergence_after = 0.0;   // the same after the correction (before rounding to float)
 };
 
-/// Makes a cell-centred frame divergence-free in the MAC sense, by a pressure projection:
-///   1. velocities are averaged to the MAC faces: an interior face takes the mean of its two cells'
-///      normal components; a boundary face takes its border cell's (on an open face), or 0 (a wall);
-///   2. each cell's divergence is (sum of outward face velocities) / h;
-///   3. the Poisson system of PressureSolver is solved for phi with that as right-hand side;
-///   4. each face's velocity loses the pressure difference across it (phi_hi - phi_lo, with 0 in
-///      the ghost layer beyond an open face; walls are not corrected);
-///   5. each cell's velocity loses the mean of its two faces' corrections on each axis.
-/// Step 5 averages the faces' corrections back to the cells rather than the corrected faces
-/// themselves: averaging cells to faces and back is a (1/4, 1/2, 1/4) filter of each component
-/// along its own axis, which would blur a field that is already divergence-free (and remove its
-/// voxel-scale detail entirely). So a frame with no MAC divergence is returned unchanged, and the
-/// change made is only the pressure gradient.
-///
-/// What is zeroed, to the solve's tolerance, is the MAC face divergence of the corrected faces of
-/// step 4: mac_divergence_after = relative_residual x mac_divergence_before. The cell-centred frame
-/// written back is not itself MAC-divergence-free when averaged to faces again, and the
-/// central-difference divergence that DESIGN.md's "divergence" measure uses (metrics) is then small
-/// but not zero: inside the grid it equals the MAC divergence of the re-averaged faces, which differs
-/// from the zeroed one by the part of the correction that the averaging smooths away (mostly
-/// voxel-scale content). Projecting again therefore changes the frame again: much less on a smooth
-/// field, nearly as much on voxel-scale noise.
+/// Makes a cell-centred frame free of the divergence DESIGN.md measures: the central-difference
+/// divergence D v, one-sided at the grid's faces, that `loopfield metrics` reports. The correction
+/// is the smallest (in the sum of squares over voxels) that removes it, v - P D^T lambda with
+/// D P D^T lambda = D v, where P takes from the correction's normal component on each kept face its
+/// mean over the face (so the face's flux stays) and zeroes it on each closed face (whose voxels'
+/// normal velocity is set to 0 first). lambda is found by conjugate gradients, preconditioned with a
+/// multigrid V-cycle on each parity class of cells; it keeps the lowest divergence it reaches, and
+/// stops when that no longer falls (float rounding) or at max_iterations. Because the operator is the measure's own, the
+/// divergence left is `tolerance` of what it was everywhere, the voxels at the faces included; a
+/// pressure projection on a staggered grid lowers the central divergence only to a fraction and
+/// moves it to the faces. A frame with no divergence is returned unchanged.
 ///
 /// Per frame and linear (up to the solve's tolerance), with no state carried between calls, so
-/// applying it to each frame of a periodic loop keeps the loop periodic.
+/// applying it to each frame of a periodic loop keeps the loop periodic. Deterministic: every sum is
+/// taken per z-slice, then in slice order, so results are bit-identical for any thread count.
 /// Validates the grid, the options (tolerance finite in (0, 1), max_iterations >= 1, threads >= 0,
-/// at least one open face) and the frame (one vector per voxel, all finite), throwing Error naming
-/// the problem; the frame is unchanged when it throws.
+/// each face keep, open or closed) and the frame (one vector per voxel, all finite), throwing Error
+/// naming the problem; the frame is unchanged when it throws.
 ProjectionResult project_divergence_free(const Grid& grid, Frame& frame, const ProjectionOptions& options = {});
 
-/// project_divergence_free for many frames on one grid: keeps its threads and its buffers (about
-/// 100 bytes per voxel) between frames, where the one-shot call allocates them each time. Every
-/// frame starts from zero pressure, so each result depends on its own frame only (bit-identical to
-/// the one-shot call). Not thread-safe: one frame at a time per projector.
+/// project_divergence_free for many frames on one grid: keeps its threads and its buffers (about 120
+/// bytes per voxel) between frames, where the one-shot call allocates them each time. Every frame
+/// starts from no correction, so each result depends on its own frame only (bit-identical to the
+/// one-shot call). Not thread-safe: one frame at a time per projector.
 class DivergenceProjector {
 public:
     /// Validates the grid and the options as project_divergence_free does.

@@ -24,6 +24,7 @@ struct Provenance {
     int loop = 0, start = 0, blend = 0;
     double step = 0.0;
     int required_frames = 0;
+    std::string projection;  // projected frames: their faces ("keep", "open", ...); empty when not projected
 
     // Staggered bakes only: empty flow line otherwise.
     FlowLine flowline;
@@ -41,7 +42,8 @@ struct Provenance {
 /// What baking `plan` from `input` (named `input_name`) records.
 Provenance provenance_of(const BakePlan& plan, const FrameSource& input, const std::string& input_name = {});
 
-/// The JSON object an asset stores: {"tool", "input": {...}, "schedule": {...}} and, for staggered
+/// The JSON object an asset stores: {"tool", "input": {...}, "schedule": {...}}, "projection" when the
+/// frames were projected, and, for staggered
 /// bakes, "flowline", "block_count", "block_size", "blocks": [{"center", "begin", "end", "phase"}],
 /// "phase", "placement", "overlap", "fill", "seam_blend", "keep_variance", "uncovered_voxels".
 std::string to_json(const Provenance& provenance);
