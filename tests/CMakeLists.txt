@@ -18,7 +18,7 @@ function(loopfield_add_gtest name)
 endfunction()
 
 # One folder per area, each with its own CMakeLists.txt.
-foreach(area core cli headers field io vdb plume capi csharp python install platform faults godot)
+foreach(area core cli headers field loops io vdb plume capi csharp python install platform faults godot)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

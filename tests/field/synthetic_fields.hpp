@@ -137,37 +137,51 @@ inline std::vector<Frame> scaled(const Grid& g, int K, float scale) {
     return frames;
 }
 
-/// A statistically stationary turbulent flow, not periodic in time: a mean upward wind plus
-/// random divergence-free Fourier modes (amplitude perpendicular to the wave vector, energy
-/// ~ k^-5/3) with continuous wavenumbers (wavelengths of 4 to 50 voxels) and continuous
-/// temporal frequencies, advected by the wind. Frames are made on demand, so any length and
-/// size can be measured; the same seed gives the same frames.
+/// The spectrum and motion of a StationaryTurbulence field.
+struct TurbulenceParams {
+    double wavelength_min = 4.0, wavelength_max = 50.0;  // voxels
+    double energy_slope = -5.0 / 3.0;                    // E(k) ~ k^slope
+    glm::dvec3 stretch{1.0, 1.0, 1.0};  // structures this many times longer along each axis
+    glm::dvec3 wind{0.0, 0.0, 0.25};    // mean flow, voxels per frame; the modes are carried with it
+    double intensity = 1.0;             // RMS speed of the fluctuation
+    double time_scale = 1.0;            // multiplies every mode's own frequency
+    int modes = 96;
+    std::uint32_t seed = 11;
+};
+
+/// A statistically stationary turbulent flow, not periodic in time: a mean wind plus random
+/// divergence-free Fourier modes (amplitude perpendicular to the wave vector) with continuous
+/// wavenumbers, log-uniform between the params' wavelengths, and continuous temporal frequencies,
+/// advected by the wind. Frames are made on demand, so any length and size can be measured; the
+/// same params give the same frames.
 class StationaryTurbulence final : public FrameSource {
 public:
-    StationaryTurbulence(const Grid& grid, int frames, int modes = 96, std::uint32_t seed = 11)
-        : grid_(grid), frames_(frames) {
+    StationaryTurbulence(const Grid& grid, int frames, const TurbulenceParams& params = {})
+        : grid_(grid), frames_(frames), wind_(params.wind) {
         grid_.validate();
-        std::mt19937 rng(seed);
+        std::mt19937 rng(params.seed);
         std::uniform_real_distribution<double> uni(0.0, 1.0);
-        const double k_min = 1.0 / 50.0, k_max = 1.0 / 4.0;  // cycles per voxel
+        const double k_min = 1.0 / params.wavelength_max, k_max = 1.0 / params.wavelength_min;  // cycles per voxel
+        // Log-uniform sampling weights modes by 1/k, so an amplitude ~ k^e gives E(k) ~ k^(2e - 1).
+        const double amplitude_exponent = 0.5 * (params.energy_slope + 1.0);
         double energy = 0.0;
-        for (int m = 0; m < modes; ++m) {
+        for (int m = 0; m < params.modes; ++m) {
             Mode md;
-            const double kmag = k_min * std::pow(k_max / k_min, uni(rng));  // log-uniform
+            const double kmag = k_min * std::pow(k_max / k_min, uni(rng));
             const double th = std::acos(2.0 * uni(rng) - 1.0), ph = two_pi * uni(rng);
             const glm::dvec3 dir(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
-            md.k = two_pi * kmag * dir;
+            md.k = two_pi * kmag * dir / params.stretch;
             // A random amplitude direction perpendicular to k: divergence-free.
+            const glm::dvec3 normal = glm::normalize(md.k);
             glm::dvec3 a(uni(rng) - 0.5, uni(rng) - 0.5, uni(rng) - 0.5);
-            a -= glm::dot(a, dir) * dir;
-            // Log-uniform sampling already weights modes by 1/k; energy per mode ~ k^-2/3 gives E(k) ~ k^-5/3.
-            md.amp = a / std::max(1e-9, glm::length(a)) * std::pow(kmag / k_min, -1.0 / 3.0);
-            md.omega = two_pi * (0.01 + 0.04 * uni(rng)) * std::pow(kmag / k_min, 2.0 / 3.0) / 3.0;
+            a -= glm::dot(a, normal) * normal;
+            md.amp = a / std::max(1e-9, glm::length(a)) * std::pow(kmag / k_min, amplitude_exponent);
+            md.omega = params.time_scale * two_pi * (0.01 + 0.04 * uni(rng)) * std::pow(kmag / k_min, 2.0 / 3.0) / 3.0;
             md.phase = two_pi * uni(rng);
             energy += 0.5 * glm::dot(md.amp, md.amp);
             modes_.push_back(md);
         }
-        const double scale = 1.0 / std::sqrt(energy);  // unit RMS speed of the fluctuation
+        const double scale = params.intensity / std::sqrt(energy);
         for (Mode& md : modes_) md.amp *= scale;
     }
 
@@ -177,22 +191,21 @@ public:
 
     std::shared_ptr<const Frame> load(int index) override {
         if (index < 0 || index >= frames_) throw Error("stationary turbulence: frame " + std::to_string(index) + " out of range");
-        auto frame = std::make_shared<Frame>(grid_.voxel_count(), glm::vec3(0.0f, 0.0f, float(wind_)));
+        auto frame = std::make_shared<Frame>(grid_.voxel_count(), glm::vec3(wind_));
         const glm::ivec3 n = grid_.dims;
         std::vector<double> cx(std::size_t(n.x) * 2), cy(std::size_t(n.y) * 2), cz(std::size_t(n.z) * 2);
+        const double t = double(index);
         for (const Mode& md : modes_) {
             // e^{i (k . (x - wind t) + omega t + phase)} factored per axis.
-            const double t = double(index);
-            const double shift = md.phase + md.omega * t - md.k.z * wind_ * t;
             auto axis = [](std::vector<double>& c, int count, double k, double offset) {
                 for (int i = 0; i < count; ++i) {
                     c[2 * std::size_t(i)] = std::cos(k * i + offset);
                     c[2 * std::size_t(i) + 1] = std::sin(k * i + offset);
                 }
             };
-            axis(cx, n.x, md.k.x, shift);
-            axis(cy, n.y, md.k.y, 0.0);
-            axis(cz, n.z, md.k.z, 0.0);
+            axis(cx, n.x, md.k.x, md.phase + md.omega * t - md.k.x * wind_.x * t);
+            axis(cy, n.y, md.k.y, -md.k.y * wind_.y * t);
+            axis(cz, n.z, md.k.z, -md.k.z * wind_.z * t);
             const glm::vec3 amp(md.amp);
             for (int z = 0; z < n.z; ++z)
                 for (int y = 0; y < n.y; ++y) {
@@ -215,7 +228,7 @@ private:
     };
     Grid grid_;
     int frames_;
-    double wind_ = 0.25;  // voxels per frame, up z
+    glm::dvec3 wind_;
     std::vector<Mode> modes_;
 };
 
