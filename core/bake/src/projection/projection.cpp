@@ -339,9 +339,7 @@ ProjectionResult DivergenceProjector::Impl::project(Frame& frame) {
             for (int x = 0; x < n.x; ++x) {
                 const glm::ivec3 at(x, y, z);
                 for (int axis = 0; axis < 3; ++axis)
-                    if ((at[axis] == 0 && options.faces.faces[std::size_t(2 * axis)] == FaceFlow::closed) ||
-                        (at[axis] == n[axis] - 1 && options.faces.faces[std::size_t(2 * axis + 1)] == FaceFlow::closed))
-                        frame[grid.index(x, y, z)][axis] = 0.0f;
+                    if (!free(axis, at[axis])) frame[grid.index(x, y, z)][axis] = 0.0f;
             }
     // b = D v, the divergence to remove, kept in r (the residual of lambda = 0).
     for (std::size_t v = 0; v < voxels; ++v)
