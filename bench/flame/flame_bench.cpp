@@ -1,5 +1,6 @@
 // The flame a loop drives, timed against the bake of the same loop in the same run, and measured:
-// the simple and the default loop's flames against the input's.
+// the simple loop's, the crossfade's, the default's and the default's without a staircase of
+// phases (step 0) flames against the input's.
 //
 //   loopfield_flame_bench [--input frames.npy --voxel-size H] [--dims 50,50,100] [--frames 110]
 //                         [--loop 60] [--blocks 50] [--periods 3] [--threads 1]
@@ -84,9 +85,18 @@ int main(int argc, char** argv) try {
     const FlameMetrics own = measure_flame(reference, reference);
     std::printf("%-10s %8s %8s %12s %8.3f %8s %8.3f %8.3f\n", "input", "", "", "", own.flame_jerk_prominence, "",
                 own.flame_brightness_drift, own.flame_height_drift);
-    for (const ScheduleKind kind : {ScheduleKind::simple, ScheduleKind::staggered}) {
+    struct Row {
+        const char* name;
+        ScheduleKind kind;
+        double step;
+    };
+    for (const Row& row : {Row{"simple", ScheduleKind::simple, ScheduleOptions::fit_step},
+                           Row{"crossfade", ScheduleKind::crossfade, ScheduleOptions::fit_step},
+                           Row{"default", ScheduleKind::staggered, ScheduleOptions::fit_step},
+                           Row{"step 0", ScheduleKind::staggered, 0.0}}) {
         BakeOptions o;
-        o.schedule.kind = kind;
+        o.schedule.kind = row.kind;
+        o.schedule.step = row.step;
         o.schedule.loop = K;
         o.blocks = a.blocks;
         o.block_size = line.block_size;
@@ -101,8 +111,7 @@ int main(int argc, char** argv) try {
         const FlameRecord r = record_flame(loop, true, flame, {K, a.periods * K}, K);
         const double flame_s = seconds_since(t0);
         const FlameMetrics m = measure_flame(r, reference);
-        std::printf("%-10s %8.2f %8.2f %11.2fx %8.3f %8.3f %8.3f %8.3f\n",
-                    kind == ScheduleKind::simple ? "simple" : "default", bake_s, flame_s, flame_s / bake_s,
+        std::printf("%-10s %8.2f %8.2f %11.2fx %8.3f %8.3f %8.3f %8.3f\n", row.name, bake_s, flame_s, flame_s / bake_s,
                     m.flame_jerk_prominence, m.flame_seam_jerk, m.flame_brightness_drift, m.flame_height_drift);
     }
     std::printf("\nflame: one period of warm-up and %d recorded, advected and rendered (%d x %d x %d voxels, %d substeps a "

@@ -354,7 +354,7 @@ ProjectionResult DivergenceProjector::Impl::project(Frame& frame) {
 
     // Preconditioned CG from lambda = 0. CG's residual need not fall at every step, so the best
     // lambda seen is kept, and the solve stops once it has not improved for a while (rounding).
-    constexpr int kPatience = 10;
+    constexpr int kPatience = 50;
     std::fill(lambda.begin(), lambda.end(), 0.0);
     std::fill(best.begin(), best.end(), 0.0);
     double best_r2 = b2, r2 = b2;
