@@ -140,7 +140,9 @@ typedef struct lf_bake_options {
     int32_t seam_blend;        /* frames over which each voxel passes from frame f to f - K at its own
                                   loop instant, in [0, K], or LF_SEAM_BLEND_DEFAULT (2K/3) */
     int32_t keep_variance;     /* nonzero: seam blends keep the fluctuation's energy; default 1 */
-    int32_t project;           /* nonzero: each looped frame made divergence-free; default 0 */
+    int32_t project;           /* nonzero: each looped frame made free of the divergence the metrics
+                                  measure, every face keeping its flux (loopfield/projection.hpp);
+                                  default 0 */
     /* Added in the second release; a caller with the earlier sizes gets the defaults. The
        choices below read the input's frames once before the bake (lf_bake_plan too). */
     int32_t phase;             /* lf_phase; default LF_PHASE_LINEAR */

@@ -87,7 +87,7 @@ struct BakeArgs {
     std::string loop = std::to_string(ScheduleOptions{}.loop);
     std::string phase = to_string(BakeOptions{}.phase);
     std::string placement = to_string(BakeOptions{}.placement);
-    std::string project_faces;  // given: --project with these faces
+    std::string project_faces;
     std::string flowline;
     std::string flowline_file;
     std::string flowline_node;
@@ -165,8 +165,8 @@ BakeOptions parse_options(const BakeArgs& a) {
         options.placement = parse_placement(a.placement);
         parse_start(a.start, options);
         parse_loop(a.loop, options);
-        if (!a.project_faces.empty()) {
-            options.project = true;
+        if (a.command->count("--project-faces") > 0) {
+            if (!options.project) throw UsageError("bake: --project-faces applies with --project");
             options.projection.faces = face_flows_from_string(a.project_faces);
         }
         return options;
@@ -340,8 +340,9 @@ void add_bake_command(CLI::App& app) {
                   "Make each looped frame divergence-free (pressure projection; each face keeps its flux)")
         ->capture_default_str();
     cmd->add_option("--project-faces", args->project_faces,
-                    "--project with these faces: keep (the flux each face carries) | open (the pressure sets it) | "
-                    "closed (none), one for all or six for -x,+x,-y,+y,-z,+z");
+                    "With --project, each face: keep (its flux) | open (the correction may change it) | closed "
+                    "(a wall), one for all or six for -x,+x,-y,+y,-z,+z")
+        ->default_str(describe(FaceFlows{}));
     cmd->add_option("--fill", args->fill, "Voxels no block covers: zero | simple | nearest | blend")->capture_default_str();
     cmd->add_option("--flowline", args->flowline,
                     "Flow line, world coordinates: \"x,y,z x,y,z ...\", or auto: up the centre of the flow's kinetic "

@@ -182,7 +182,7 @@ TEST(CliBake, InfoReportsTheFilesOwnFormatVersion) {
     EXPECT_NE(log.find("format 1.0)"), std::string::npos) << log;
 }
 
-// --project-faces projects with those faces: the asset says which, and metrics shows the divergence
+// --project with --project-faces: the asset says which faces, and metrics shows the divergence
 // by place (a third table) at a small fraction of the input's; a word that names no condition is
 // the command line's error.
 TEST(CliBake, ProjectedBakeRecordsItsFacesAndMetricsShowsWhereTheDivergenceIs) {
@@ -190,7 +190,7 @@ TEST(CliBake, ProjectedBakeRecordsItsFacesAndMetricsShowsWhereTheDivergenceIs) {
     const std::string asset = test_tmp("cli_projected.lfld");
     std::string log;
     ASSERT_EQ(0, run_cli("bake " + input + " --out " + asset + " --loop 4 --schedule simple --codec raw"
-                             " --project-faces closed,closed,closed,closed,keep,open",
+                             " --project --project-faces closed,closed,closed,closed,keep,open",
                          &log))
         << log;
     ASSERT_EQ(0, run_cli("info " + asset, &log)) << log;
@@ -200,6 +200,9 @@ TEST(CliBake, ProjectedBakeRecordsItsFacesAndMetricsShowsWhereTheDivergenceIs) {
     ASSERT_EQ(0, run_cli("metrics " + asset + " --input " + input + " --used 4", &log)) << log;
     EXPECT_NE(log.find("divergence, over input"), std::string::npos) << log;
     EXPECT_NE(log.find("interior"), std::string::npos) << log;
-    EXPECT_EQ(2, run_cli("bake " + input + " --out " + asset + " --loop 4 --schedule simple --project-faces shut", &log));
+    EXPECT_EQ(2, run_cli("bake " + input + " --out " + asset + " --loop 4 --schedule simple --project --project-faces shut",
+                         &log));
     EXPECT_NE(log.find("face condition 'shut' is not keep, open or closed"), std::string::npos) << log;
+    EXPECT_EQ(2, run_cli("bake " + input + " --out " + asset + " --loop 4 --schedule simple --project-faces open", &log));
+    EXPECT_NE(log.find("--project-faces applies with --project"), std::string::npos) << log;
 }

@@ -256,8 +256,8 @@ TEST(Metrics, EnergyAndDivergence) {
     const LoopMetrics m = measure_loop(in.grid, frame_pointers(half), frame_pointers(in));
     EXPECT_DOUBLE_EQ(m.energy_retention, 0.25);
     EXPECT_DOUBLE_EQ(m.divergence_ratio, 0.5);
-    EXPECT_DOUBLE_EQ(m.divergence_faces_ratio, 0.5);
-    EXPECT_DOUBLE_EQ(m.divergence_interior_ratio, 1.0);  // one voxel thick: every voxel is on a face
+    EXPECT_DOUBLE_EQ(m.divergence_faces_ratio, 0.5);     // x = 0 and 3: the axes of one voxel have no faces
+    EXPECT_DOUBLE_EQ(m.divergence_interior_ratio, 0.5);  // x = 1 and 2
 }
 
 // The divergence by place: on a 5 x 5 x 5 grid, the outermost layer is the 98 voxels with a

@@ -264,6 +264,10 @@ TEST(FaceFlows, DescribeAndReadBack) {
     EXPECT_EQ(face_flows_from_string("closed,closed,closed,closed,closed,open"), plume_flows());
     EXPECT_ERROR_WITH(face_flows_from_string("shut"), "face condition 'shut' is not keep, open or closed");
     EXPECT_ERROR_WITH(face_flows_from_string("open,open"), "give one for all faces or six");
+    EXPECT_EQ(face_flows_from_string(" closed , closed,closed,closed, closed,open "), plume_flows());
+    EXPECT_ERROR_WITH(face_flows_from_string("+x closed, -x closed, -y closed, +y closed, -z closed, +z open"),
+                      "item 1 is not '-x keep|open|closed'");
+    EXPECT_ERROR_WITH(face_flows_from_string("open,,open,open,open,open"), "item 2 is not '+x keep|open|closed'");
 }
 
 TEST(Projection, DivergenceFreeFramesAreReturnedExactly) {

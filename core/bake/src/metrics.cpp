@@ -131,7 +131,9 @@ void add_divergence(const Grid& grid, const Frame& f, DivergenceSums& sums) {
         for (int y = 0; y < d.y; ++y)
             for (int x = 0; x < d.x; ++x) {
                 const double div = detail::central_divergence(grid, f, x, y, z);
-                const bool face = x == 0 || y == 0 || z == 0 || x == d.x - 1 || y == d.y - 1 || z == d.z - 1;
+                // An axis of one voxel takes no derivative and has no faces (as the projection has it).
+                const bool face = (d.x > 1 && (x == 0 || x == d.x - 1)) || (d.y > 1 && (y == 0 || y == d.y - 1)) ||
+                                  (d.z > 1 && (z == 0 || z == d.z - 1));
                 (face ? sums.faces : sums.interior) += div * div;
                 ++(face ? sums.face_voxels : sums.interior_voxels);
             }

@@ -139,7 +139,7 @@ struct ProjectionOptions {
 };
 
 struct ProjectionResult {
-    int iterations = 0;              // CGLS iterations
+    int iterations = 0;              // conjugate-gradient iterations
     double relative_residual = 0.0;  // divergence_after / divergence_before (0 when there was none)
     bool converged = true;           // relative_residual <= tolerance
     double divergence_before = 0.0;  // RMS over voxels of the central-difference divergence, 1/s

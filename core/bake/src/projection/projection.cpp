@@ -60,25 +60,33 @@ std::string describe(const FaceFlows& flows) {
 }
 
 FaceFlows face_flows_from_string(const std::string& text) {
-    std::vector<std::string> words;
+    // Comma-separated items, each "condition" or describe()'s "face condition".
+    std::vector<std::vector<std::string>> items(1);
     std::string word;
     for (char c : text + ",") {
-        if (c == ',') {
-            // "-x keep" (describe's form) or "keep": the last space-separated word is the condition.
-            const std::size_t space = word.find_last_of(' ');
-            words.push_back(space == std::string::npos ? word : word.substr(space + 1));
+        if (c == ',' || c == ' ') {
+            if (!word.empty()) items.back().push_back(word);
             word.clear();
+            if (c == ',') items.emplace_back();
         } else {
             word += c;
         }
     }
-    if (words.size() == 1) return FaceFlows::all(face_flow_from_string(words[0]));
-    if (words.size() != 6)
+    items.pop_back();
+    if (items.size() != 1 && items.size() != 6)
         throw Error("face conditions '" + text + "': give one for all faces or six, for -x, +x, -y, +y, -z, +z; got " +
-                    std::to_string(words.size()));
+                    std::to_string(items.size()));
     FaceFlows flows;
-    for (std::size_t f = 0; f < 6; ++f) flows.faces[f] = face_flow_from_string(words[f]);
-    return flows;
+    for (std::size_t f = 0; f < items.size(); ++f) {
+        const std::vector<std::string>& item = items[f];
+        const bool labelled = item.size() == 2;
+        if (item.empty() || item.size() > 2 || (labelled && (items.size() != 6 || item[0] != to_string(Face(f)))))
+            throw Error("face conditions '" + text + "': item " + std::to_string(f + 1) + " is not '" +
+                        (items.size() == 6 ? std::string(to_string(Face(f))) + " " : std::string()) +
+                        "keep|open|closed'");
+        flows.faces[f] = face_flow_from_string(item.back());
+    }
+    return items.size() == 1 ? FaceFlows::all(flows.faces[0]) : flows;
 }
 
 // The projection solves A lambda = D v with A = D P D^T (projection.hpp) by conjugate gradients.
