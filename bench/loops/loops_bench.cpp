@@ -21,6 +21,7 @@
 #include "loopfield/bake.hpp"
 #include "loopfield/choose.hpp"
 #include "loopfield/error.hpp"
+#include "loopfield/io/file_source.hpp"
 #include "loopfield/io/npy.hpp"
 #include "loopfield/metrics.hpp"
 #include "plume_field.hpp"
@@ -225,14 +226,6 @@ void print_family_extremes(const std::vector<std::string>& fields, const std::ve
     }
 }
 
-Sequence read_all(FrameSource& source) {
-    Sequence s;
-    s.grid = source.grid();
-    s.fps = source.fps();
-    for (int f = 0; f < source.frame_count(); ++f) s.frames.push_back(*source.load(f));
-    return s;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) try {
@@ -250,7 +243,7 @@ int main(int argc, char** argv) try {
     for (const stationary::Field& field : stationary::family_with_plume()) {
         if (!a.family && field.name != a.field) continue;
         std::unique_ptr<FrameSource> source = field.make(grid, a.frames);
-        const Sequence input = read_all(*source);
+        const Sequence input = io::read_all(*source);
         std::printf("\ninput: %s (%s), %s, %d frames\n", field.name.c_str(), field.what.c_str(),
                     describe(input.grid).c_str(), input.frame_count());
         const FlowLine line = a.flowline.empty() ? field.flowline(input.grid) : parse_line(a.flowline);

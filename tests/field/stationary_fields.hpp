@@ -170,62 +170,49 @@ inline FlowLine centre_line(const Grid& g, int axis) {
     return line;
 }
 
-inline std::unique_ptr<FrameSource> turbulence(const Grid& g, int frames, const synthetic::TurbulenceParams& p) {
-    return std::make_unique<synthetic::StationaryTurbulence>(g, frames, p);
+/// Makes the StationaryTurbulence of `params` on a grid.
+inline std::function<std::unique_ptr<FrameSource>(const Grid&, int)> turbulence(const synthetic::TurbulenceParams& params) {
+    return [params](const Grid& g, int frames) { return std::make_unique<synthetic::StationaryTurbulence>(g, frames, params); };
 }
 
 /// The analytic members. The demo plume's quasi-stationary part joins them where the plume
-/// simulator is linked (tests/core/family_test.cpp, bench/loops).
+/// simulator is linked (plume_field.hpp: tests/loops, bench/loops).
 inline std::vector<Field> family() {
     using P = synthetic::TurbulenceParams;
+    P smooth;
+    smooth.wavelength_min = 12.0;
+    smooth.wavelength_max = 100.0;
+    smooth.energy_slope = -3.0;
+    smooth.time_scale = 4.0;  // else its largest eddies barely change over a loop
+    smooth.seed = 12;
+    P rough;
+    rough.wavelength_min = 2.5;
+    rough.wavelength_max = 20.0;
+    rough.energy_slope = -1.0;
+    rough.time_scale = 0.5;
+    rough.seed = 13;
+    P anisotropic;
+    anisotropic.stretch = {1.0, 1.0, 4.0};
+    anisotropic.seed = 14;
+    P tunnel;
+    tunnel.wind = {1.0, 0.0, 0.0};
+    tunnel.intensity = 0.3;
+    tunnel.seed = 15;
+
     const auto along_z = [](const Grid& g) { return centre_line(g, 2); };
-    std::vector<Field> fields;
-    fields.push_back({"kolmogorov", "k^-5/3 over wavelengths 4-50 voxels, a light wind up z",
-                      [](const Grid& g, int f) { return turbulence(g, f, P{}); }, along_z});
-    fields.push_back({"smooth", "k^-3 over wavelengths 12-100 voxels: large, smooth eddies, turning 4 times faster",
-                      [](const Grid& g, int f) {
-                          P p;
-                          p.wavelength_min = 12.0;
-                          p.wavelength_max = 100.0;
-                          p.energy_slope = -3.0;
-                          p.time_scale = 4.0;  // else its largest eddies barely change over a loop
-                          p.seed = 12;
-                          return turbulence(g, f, p);
-                      },
-                      along_z});
-    fields.push_back({"rough", "k^-1 over wavelengths 2.5-20 voxels: most energy at the voxel scale",
-                      [](const Grid& g, int f) {
-                          P p;
-                          p.wavelength_min = 2.5;
-                          p.wavelength_max = 20.0;
-                          p.energy_slope = -1.0;
-                          p.time_scale = 0.5;
-                          p.seed = 13;
-                          return turbulence(g, f, p);
-                      },
-                      along_z});
-    fields.push_back({"anisotropic", "k^-5/3, structures 4 times longer along z than across",
-                      [](const Grid& g, int f) {
-                          P p;
-                          p.stretch = {1.0, 1.0, 4.0};
-                          p.seed = 14;
-                          return turbulence(g, f, p);
-                      },
-                      along_z});
-    fields.push_back({"wind tunnel", "a mean flow of 1 voxel a frame in through -x and out through +x, 30 % turbulence",
-                      [](const Grid& g, int f) {
-                          P p;
-                          p.wind = {1.0, 0.0, 0.0};
-                          p.intensity = 0.3;
-                          p.seed = 15;
-                          return turbulence(g, f, p);
-                      },
-                      [](const Grid& g) { return centre_line(g, 0); }});
-    fields.push_back({"closed box", "standing modes with no flow through any wall",
-                      [](const Grid& g, int f) { return std::make_unique<ClosedBox>(g, f); }, along_z});
-    fields.push_back({"vortex", "a breathing vortex tube circling the axis, over weak turbulence",
-                      [](const Grid& g, int f) { return std::make_unique<RotatingVortex>(g, f); }, along_z});
-    return fields;
+    return {
+        {"kolmogorov", "k^-5/3 over wavelengths 4-50 voxels, a light wind up z", turbulence(P{}), along_z},
+        {"smooth", "k^-3 over wavelengths 12-100 voxels: large, smooth eddies, turning 4 times faster", turbulence(smooth),
+         along_z},
+        {"rough", "k^-1 over wavelengths 2.5-20 voxels: most energy at the voxel scale", turbulence(rough), along_z},
+        {"anisotropic", "k^-5/3, structures 4 times longer along z than across", turbulence(anisotropic), along_z},
+        {"wind tunnel", "a mean flow of 1 voxel a frame in through -x and out through +x, 30 % turbulence",
+         turbulence(tunnel), [](const Grid& g) { return centre_line(g, 0); }},
+        {"closed box", "standing modes with no flow through any wall",
+         [](const Grid& g, int f) { return std::make_unique<ClosedBox>(g, f); }, along_z},
+        {"vortex", "a breathing vortex tube circling the axis, over weak turbulence",
+         [](const Grid& g, int f) { return std::make_unique<RotatingVortex>(g, f); }, along_z},
+    };
 }
 
 }  // namespace loopfield::stationary

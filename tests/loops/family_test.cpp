@@ -8,6 +8,7 @@
 
 #include "loopfield/bake.hpp"
 #include "loopfield/choose.hpp"
+#include "loopfield/io/file_source.hpp"
 #include "loopfield/metrics.hpp"
 #include "plume_field.hpp"
 #include "test_util.hpp"
@@ -29,10 +30,7 @@ const Baked& baked(const std::string& name) {
     for (const stationary::Field& field : stationary::family_with_plume()) {
         if (field.name != name) continue;
         const Grid grid{{24, 24, 48}, {0, 0, 0}, 1.0};
-        std::unique_ptr<FrameSource> made = field.make(grid, kFrames);
-        Sequence input;
-        input.grid = made->grid();
-        for (int f = 0; f < kFrames; ++f) input.frames.push_back(*made->load(f));
+        const Sequence input = io::read_all(*field.make(grid, kFrames));
         auto measure = [&](bool project, FaceFlow faces) {
             BakeOptions o;
             o.schedule.loop = kLoop;
