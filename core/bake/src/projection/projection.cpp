@@ -138,6 +138,15 @@ struct DivergenceProjector::Impl {
         const FaceFlow* face = face_at(axis, i);
         return !face || *face != FaceFlow::closed;
     }
+    /// Calls f(voxel index) for every voxel at coordinate i of `axis` (the layer of a face).
+    template <class F>
+    void each_in_layer(int axis, int i, F&& f) const {
+        const int u = (axis + 1) % 3, w = (axis + 2) % 3;  // the layer's own two axes
+        glm::ivec3 p;
+        p[axis] = i;
+        for (p[w] = 0; p[w] < grid.dims[w]; ++p[w])
+            for (p[u] = 0; p[u] < grid.dims[u]; ++p[u]) f(grid.index(p.x, p.y, p.z));
+    }
     /// Removes from each kept face's normal component of `out` (a correction) its mean over the
     /// face, so that the correction leaves the face's flux as it was.
     void keep_face_fluxes(std::vector<double>& out) const;
@@ -244,27 +253,17 @@ void DivergenceProjector::Impl::transpose(const std::vector<double>& in, std::ve
 
 void DivergenceProjector::Impl::keep_face_fluxes(std::vector<double>& out) const {
     const glm::ivec3 n = grid.dims;
-    for (int axis = 0; axis < 3; ++axis) {
-        const int u = (axis + 1) % 3, w = (axis + 2) % 3;  // the face's own two axes
+    for (int axis = 0; axis < 3; ++axis)
         for (int side = 0; side < 2; ++side) {
             const int i = side ? n[axis] - 1 : 0;
             const FaceFlow* face = face_at(axis, i);
             if (!face || *face != FaceFlow::keep) continue;
-            const auto component = [&](int a, int b) -> double& {
-                glm::ivec3 p;
-                p[axis] = i;
-                p[u] = a;
-                p[w] = b;
-                return out[3 * grid.index(p.x, p.y, p.z) + std::size_t(axis)];
-            };
+            const std::size_t c = std::size_t(axis);
             double sum = 0.0;
-            for (int b = 0; b < n[w]; ++b)
-                for (int a = 0; a < n[u]; ++a) sum += component(a, b);
-            const double mean = sum / (double(n[u]) * double(n[w]));
-            for (int b = 0; b < n[w]; ++b)
-                for (int a = 0; a < n[u]; ++a) component(a, b) -= mean;
+            each_in_layer(axis, i, [&](std::size_t v) { sum += out[3 * v + c]; });
+            const double mean = sum / (double(n[(axis + 1) % 3]) * double(n[(axis + 2) % 3]));
+            each_in_layer(axis, i, [&](std::size_t v) { out[3 * v + c] -= mean; });
         }
-    }
 }
 
 double DivergenceProjector::Impl::apply(const std::vector<double>& x, std::vector<double>& out) {
@@ -342,13 +341,9 @@ ProjectionResult DivergenceProjector::Impl::project(Frame& frame) {
     const glm::ivec3 n = grid.dims;
     const std::size_t voxels = grid.voxel_count();
     // A closed face carries nothing: its border voxels' normal component is 0 before and after.
-    for (int z = 0; z < n.z; ++z)
-        for (int y = 0; y < n.y; ++y)
-            for (int x = 0; x < n.x; ++x) {
-                const glm::ivec3 at(x, y, z);
-                for (int axis = 0; axis < 3; ++axis)
-                    if (!free(axis, at[axis])) frame[grid.index(x, y, z)][axis] = 0.0f;
-            }
+    for (int axis = 0; axis < 3; ++axis)
+        for (const int i : {0, n[axis] - 1})
+            if (!free(axis, i)) each_in_layer(axis, i, [&](std::size_t v) { frame[v][axis] = 0.0f; });
     // b = D v, the divergence to remove, kept in r (the residual of lambda = 0).
     for (std::size_t v = 0; v < voxels; ++v)
         for (int a = 0; a < 3; ++a) t[3 * v + std::size_t(a)] = double(frame[v][a]);
