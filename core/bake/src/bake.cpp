@@ -1,6 +1,7 @@
 #include "loopfield/bake.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -8,9 +9,11 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <type_traits>
 
 #include <glm/geometric.hpp>
 
+#include "loopfield/channels.hpp"
 #include "loopfield/choose.hpp"
 #include "loopfield/error.hpp"
 #include "finite.hpp"
@@ -368,158 +371,137 @@ std::string BakePlan::summary() const {
 
 namespace {
 
-// Per voxel, the mean over the input frames the plan reads: the centre about which
-// keep_variance scales blended fluctuations.
-std::vector<glm::vec3> temporal_mean(FrameSource& input, const BakePlan& plan, const BakeControl& control,
-                                     const std::function<void(int, const Frame&)>& validate, detail::ThreadPool& pool) {
-    const std::size_t voxels = plan.grid().voxel_count();
-    const int first = plan.schedule().options().start, count = plan.schedule().span();
-    std::vector<glm::dvec3> sum(voxels, glm::dvec3(0.0));
-    for (int f = first; f < first + count; ++f) {
-        if (control.cancel && control.cancel->load()) throw Cancelled("bake cancelled");
-        const std::shared_ptr<const Frame> frame = input.load(f);
-        validate(f, *frame);
-        pool.for_chunks(voxels, [&](std::size_t v0, std::size_t v1) {
-            for (std::size_t v = v0; v < v1; ++v) sum[v] += glm::dvec3((*frame)[v]);
+// The floats of a channel's values: three per velocity voxel, one per scalar voxel.
+template <class Value>
+constexpr std::size_t components = sizeof(Value) / sizeof(float);
+const float* floats(const glm::vec3* v) { return &v->x; }
+const float* floats(const float* v) { return v; }
+float* floats(glm::vec3* v) { return &v->x; }
+float* floats(float* v) { return v; }
+
+void validate_values(detail::ThreadPool& pool, const Grid& grid, const Frame& frame, const std::string& what) {
+    detail::validate_frame(pool, grid, frame, what);
+}
+void validate_values(detail::ThreadPool& pool, const Grid& grid, const ScalarFrame& frame, const std::string& what) {
+    std::atomic<bool> valid{frame.size() == grid.voxel_count()};
+    if (valid)
+        pool.for_chunks(frame.size(), [&](std::size_t v0, std::size_t v1) {
+            if (!detail::all_finite(frame.data() + v0, v1 - v0)) valid = false;
         });
-    }
-    std::vector<glm::vec3> mean(voxels);
-    for (std::size_t v = 0; v < voxels; ++v) mean[v] = glm::vec3(sum[v] / double(count));
-    return mean;
+    if (!valid) validate_scalar_frame(grid, frame, what);
 }
 
 // One output voxel from its recipe's input values: the weighted sum, or with keep_variance the
-// mean plus the weighted sum of fluctuations over sqrt(sum of squared weights).
+// mean plus the weighted sum of fluctuations over sqrt(sum of squared weights). A scalar keeps the
+// sign of inputs that are all non-negative (the weights are, so only keeping the variance can cross 0).
+template <class Value>
 struct Blender {
-    const glm::vec3* mean;  // null: plain weighted sum
+    const Value* mean;  // null: plain weighted sum
 
-    template <class Term, class Value>
-    glm::vec3 operator()(const Term* terms, int count, std::size_t v, const Value& value) const {
-        glm::vec3 acc(0.0f);
+    template <class Term, class Read>
+    Value operator()(const Term* terms, int count, std::size_t v, const Read& value) const {
+        Value acc(0.0f);
         if (!mean) {
             for (int i = 0; i < count; ++i) acc += terms[i].weight * value(terms[i], v);
             return acc;
         }
         if (count == 0) return acc;
         float w2 = 0.0f;
+        bool nonnegative = true;
         for (int i = 0; i < count; ++i) {
-            acc += terms[i].weight * (value(terms[i], v) - mean[v]);
+            const Value x = value(terms[i], v);
+            if constexpr (std::is_same_v<Value, float>) nonnegative = nonnegative && x >= 0.0f;
+            acc += terms[i].weight * (x - mean[v]);
             w2 += terms[i].weight * terms[i].weight;
         }
-        return mean[v] + acc / std::sqrt(w2);
+        const Value out = mean[v] + acc / std::sqrt(w2);
+        if constexpr (std::is_same_v<Value, float>)
+            if (nonnegative) return std::max(out, 0.0f);
+        return out;
     }
 };
 
 // Blender's plain weighted sum over voxels [begin, end) of one cover group, term by term over the
 // run's floats: the same operations in the same order per value (0 + w0 a + w1 b ...), in loops the
 // compiler vectorizes.
-template <class Term>
-void weighted_sum(const Term* terms, std::size_t count, const glm::vec3* const* frames, std::size_t begin,
-                  std::size_t end, float* out) {
-    const std::size_t n = 3 * (end - begin);
-    const float* first = &frames[terms[0].slot][begin].x;
+template <class Term, class Value>
+void weighted_sum(const Term* terms, std::size_t count, const Value* const* frames, std::size_t begin,
+                  std::size_t end, Value* out_values) {
+    const std::size_t n = components<Value> * (end - begin);
+    float* out = floats(out_values + begin);
+    const float* first = floats(frames[terms[0].slot] + begin);
     const float w0 = terms[0].weight;
     for (std::size_t i = 0; i < n; ++i) out[i] = 0.0f + w0 * first[i];
     for (std::size_t k = 1; k < count; ++k) {
-        const float* in = &frames[terms[k].slot][begin].x;
+        const float* in = floats(frames[terms[k].slot] + begin);
         const float w = terms[k].weight;
         for (std::size_t i = 0; i < n; ++i) out[i] += w * in[i];
     }
 }
 
-}  // namespace
+// A cover group's voxels lie in runs along x, copied whole where the blocks agree. Runs are cut
+// at max_run voxels, so that threads share a grid that is one group (every voxel on its own
+// smooth phase) as evenly as one of many small groups; a thread takes runs_per_task at a time.
+struct Run {
+    std::size_t begin, end;
+    std::uint32_t group;
+};
+constexpr std::size_t max_run = 4096, runs_per_task = 16;
 
-void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const BakeControl& control) {
-    if (input.grid() != plan.grid())
-        throw Error("bake: input grid (" + describe(input.grid()) + ") differs from the plan's (" + describe(plan.grid()) + ")");
-    if (input.frame_count() < plan.required_frames())
-        throw Error("bake: the plan needs " + std::to_string(plan.required_frames()) + " input frames (start " +
-                    std::to_string(plan.schedule().options().start) + " + span " + std::to_string(plan.schedule().span()) +
-                    "), the input has " + std::to_string(input.frame_count()));
-    if (!sink) throw Error("bake: no frame sink given");
-
-    const int K = plan.frame_count();
-    const Schedule& schedule = plan.schedule();
-    const std::size_t voxels = plan.grid().voxel_count();
+std::vector<Run> cover_runs(const BakePlan& plan) {
     const std::vector<std::uint32_t>& voxel_group = plan.voxel_groups();
-    const std::vector<float>& voxel_phase = plan.voxel_phases();
-    const std::uint32_t phase_group = plan.phase_group();
-    detail::ThreadPool pool(plan.options().threads);  // one set of threads for every output frame
-    // Each input frame is validated the first time it is read (a frame is read again when an output
-    // frame needs it after others did not), on the pool's threads.
-    std::vector<bool> validated(std::size_t(plan.required_frames()), false);
-    const auto validate = [&](int index, const Frame& frame) {
-        if (validated[std::size_t(index)]) return;
-        detail::validate_frame(pool, plan.grid(), frame, "input frame " + std::to_string(index));
-        validated[std::size_t(index)] = true;
-    };
-    const bool keep_variance = plan.options().keep_variance && schedule.options().seam_blend > 0;
-    const std::vector<glm::vec3> mean =
-        keep_variance ? temporal_mean(input, plan, control, validate, pool) : std::vector<glm::vec3>();
-    const Blender blend{mean.empty() ? nullptr : mean.data()};
-
-    // Per group, the recipe terms as (slot in `frames`, weight).
-    struct Term {
-        std::uint32_t slot;
-        float weight;
-    };
-    std::vector<std::vector<Term>> terms(plan.group_count());
-    std::map<int, std::shared_ptr<const Frame>> loaded;  // input frames the current output frame reads
-    Frame out(voxels);
-
-    // A cover group's voxels lie in runs along x, copied whole where the blocks agree. Runs are cut
-    // at max_run voxels, so that threads share a grid that is one group (every voxel on its own
-    // smooth phase) as evenly as one of many small groups; a thread takes runs_per_task at a time.
-    struct Run {
-        std::size_t begin, end;
-        std::uint32_t group;
-    };
-    constexpr std::size_t max_run = 4096, runs_per_task = 16;
     std::vector<Run> runs;
-    for (std::size_t v = 0; v < voxels; ++v) {
+    for (std::size_t v = 0; v < voxel_group.size(); ++v) {
         if (runs.empty() || runs.back().group != voxel_group[v] || runs.back().end - runs.back().begin == max_run)
             runs.push_back({v, v, voxel_group[v]});
         runs.back().end = v + 1;
     }
-    auto phase_recipe = [&](std::size_t v, int t, FrameWeight parts[2]) {
-        return schedule.phase_recipe(double(voxel_phase[v]), t, parts);
-    };
+    return runs;
+}
 
-    std::optional<DivergenceProjector> projector;
-    if (plan.options().project) {
-        ProjectionOptions projection = plan.options().projection;
-        projection.threads = plan.options().threads;
-        projector.emplace(plan.grid(), projection);
+// Makes one channel's output frames from its source, in order of t: holds the input frames the
+// current output frame reads, and (with keep_variance) the channel's per-voxel temporal mean.
+template <class Source, class Value>
+class ChannelBaker {
+public:
+    using Values = std::vector<Value>;
+
+    // `what` names the channel's input frames in messages ("input frame", "density frame").
+    ChannelBaker(Source& input, const BakePlan& plan, const std::vector<Run>& runs, detail::ThreadPool& pool,
+                 const BakeControl& control, std::string what)
+        : input_(input), plan_(plan), runs_(runs), pool_(pool), what_(std::move(what)),
+          validated_(std::size_t(plan.required_frames()), false), terms_(plan.group_count()),
+          out_(plan.grid().voxel_count()) {
+        if (plan.options().keep_variance && plan.schedule().options().seam_blend > 0) mean_ = temporal_mean(control);
     }
-    for (int t = 0; t < K; ++t) {
-        if (control.cancel && control.cancel->load()) throw Cancelled("bake cancelled");
-        const BakePlan::FrameRecipes recipes = plan.recipes(t);
-        const std::vector<int>& frames_read = recipes.frames_read;
+
+    // Output frame t, by the recipes plan.recipes(t) gave; valid until the next call.
+    Values& make(int t, const BakePlan::FrameRecipes& recipes) {
+        const Schedule& schedule = plan_.schedule();
+        const std::vector<float>& voxel_phase = plan_.voxel_phases();
+        const std::uint32_t phase_group = plan_.phase_group();
+        const Blender<Value> blend{mean_.empty() ? nullptr : mean_.data()};
         std::map<int, std::uint32_t> slot_of_frame;
-        for (int frame : frames_read) slot_of_frame.emplace(frame, 0);
+        for (int frame : recipes.frames_read) slot_of_frame.emplace(frame, 0);
         const int first_frame = schedule.options().start + t;
         // Keep the frames still needed, drop the others, load the new ones.
-        for (auto it = loaded.begin(); it != loaded.end();)
-            it = slot_of_frame.count(it->first) ? std::next(it) : loaded.erase(it);
-        std::vector<const glm::vec3*> frames;
+        for (auto it = loaded_.begin(); it != loaded_.end();)
+            it = slot_of_frame.count(it->first) ? std::next(it) : loaded_.erase(it);
+        std::vector<const Value*> frames;
         for (auto& [frame, slot] : slot_of_frame) {
-            auto it = loaded.find(frame);
-            if (it == loaded.end()) {
-                std::shared_ptr<const Frame> f = input.load(frame);
-                validate(frame, *f);
-                it = loaded.emplace(frame, std::move(f)).first;
-            }
+            auto it = loaded_.find(frame);
+            if (it == loaded_.end()) it = loaded_.emplace(frame, load(frame)).first;
             slot = std::uint32_t(frames.size());
             frames.push_back(it->second->data());
         }
-        for (std::size_t g = 0; g < terms.size(); ++g) {
-            terms[g].clear();
-            for (const FrameWeight& fw : recipes.groups[g]) terms[g].push_back({slot_of_frame[fw.frame], fw.weight});
+        for (std::size_t g = 0; g < terms_.size(); ++g) {
+            terms_[g].clear();
+            for (const FrameWeight& fw : recipes.groups[g]) terms_[g].push_back({slot_of_frame[fw.frame], fw.weight});
         }
         const auto slot_value = [&](const Term& term, std::size_t v) { return frames[term.slot][v]; };
         // by_offset[f - first_frame]: input frame f, for the phase voxels, which read first_frame + jK
         // (a table, so a voxel's frame costs no division by K).
-        std::vector<const glm::vec3*> by_offset;
+        std::vector<const Value*> by_offset;
         for (const auto& [frame, slot] : slot_of_frame)
             if (frame >= first_frame) {
                 by_offset.resize(std::size_t(frame - first_frame) + 1, nullptr);
@@ -529,35 +511,162 @@ void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const
             return by_offset[std::size_t(fw.frame - first_frame)][v];
         };
 
-        pool.for_each((runs.size() + runs_per_task - 1) / runs_per_task, [&](std::size_t task) {
-            for (std::size_t r = task * runs_per_task; r < std::min(runs.size(), (task + 1) * runs_per_task); ++r) {
-                const Run& run = runs[r];
+        pool_.for_each((runs_.size() + runs_per_task - 1) / runs_per_task, [&](std::size_t task) {
+            for (std::size_t r = task * runs_per_task; r < std::min(runs_.size(), (task + 1) * runs_per_task); ++r) {
+                const Run& run = runs_[r];
                 if (run.group == phase_group) {
                     for (std::size_t v = run.begin; v < run.end; ++v) {
                         FrameWeight parts[2];
-                        const int count = phase_recipe(v, t, parts);
-                        out[v] = count == 1 ? frame_value(parts[0], v) : blend(parts, count, v, frame_value);
+                        const int count = schedule.phase_recipe(double(voxel_phase[v]), t, parts);
+                        out_[v] = count == 1 ? frame_value(parts[0], v) : blend(parts, count, v, frame_value);
                     }
                     continue;
                 }
-                const std::vector<Term>& ts = terms[run.group];
+                const std::vector<Term>& ts = terms_[run.group];
                 if (ts.size() == 1 && ts[0].weight == 1.0f) {  // the blocks agree: an exact copy
-                    std::memcpy(&out[run.begin], frames[ts[0].slot] + run.begin, (run.end - run.begin) * sizeof(glm::vec3));
+                    std::memcpy(&out_[run.begin], frames[ts[0].slot] + run.begin, (run.end - run.begin) * sizeof(Value));
                     continue;
                 }
-                if (mean.empty() && !ts.empty()) {
-                    weighted_sum(ts.data(), ts.size(), frames.data(), run.begin, run.end, &out[run.begin].x);
+                if (mean_.empty() && !ts.empty()) {
+                    weighted_sum(ts.data(), ts.size(), frames.data(), run.begin, run.end, out_.data());
                     continue;
                 }
-                for (std::size_t v = run.begin; v < run.end; ++v) out[v] = blend(ts.data(), int(ts.size()), v, slot_value);
+                for (std::size_t v = run.begin; v < run.end; ++v) out_[v] = blend(ts.data(), int(ts.size()), v, slot_value);
             }
         });
+        return out_;
+    }
+
+private:
+    // A recipe term as (slot in the frames read, weight).
+    struct Term {
+        std::uint32_t slot;
+        float weight;
+    };
+
+    // Each input frame is validated the first time it is read (a frame is read again when an output
+    // frame needs it after others did not), on the pool's threads.
+    std::shared_ptr<const Values> load(int index) {
+        std::shared_ptr<const Values> frame = input_.load(index);
+        if (!validated_[std::size_t(index)]) {
+            validate_values(pool_, plan_.grid(), *frame, what_ + " " + std::to_string(index));
+            validated_[std::size_t(index)] = true;
+        }
+        return frame;
+    }
+
+    // Per voxel, the mean over the input frames the plan reads: the centre about which
+    // keep_variance scales blended fluctuations.
+    Values temporal_mean(const BakeControl& control) {
+        const std::size_t voxels = plan_.grid().voxel_count();
+        const int first = plan_.schedule().options().start, count = plan_.schedule().span();
+        using Sum = std::conditional_t<std::is_same_v<Value, float>, double, glm::dvec3>;
+        std::vector<Sum> sum(voxels, Sum(0.0));
+        for (int f = first; f < first + count; ++f) {
+            if (control.cancel && control.cancel->load()) throw Cancelled("bake cancelled");
+            const std::shared_ptr<const Values> frame = load(f);
+            pool_.for_chunks(voxels, [&](std::size_t v0, std::size_t v1) {
+                for (std::size_t v = v0; v < v1; ++v) sum[v] += Sum((*frame)[v]);
+            });
+        }
+        Values mean(voxels);
+        for (std::size_t v = 0; v < voxels; ++v) mean[v] = Value(sum[v] / double(count));
+        return mean;
+    }
+
+    Source& input_;
+    const BakePlan& plan_;
+    const std::vector<Run>& runs_;
+    detail::ThreadPool& pool_;
+    std::string what_;
+    std::vector<bool> validated_;
+    Values mean_;
+    std::vector<std::vector<Term>> terms_;
+    std::map<int, std::shared_ptr<const Values>> loaded_;  // input frames the current output frame reads
+    Values out_;
+};
+
+// `what`: "input", or "channel density".
+void check_input(const std::string& what, const Grid& grid, int frame_count, const BakePlan& plan) {
+    if (grid != plan.grid())
+        throw Error("bake: " + what + " grid (" + describe(grid) + ") differs from the plan's (" + describe(plan.grid()) + ")");
+    if (frame_count < plan.required_frames())
+        throw Error("bake: the plan needs " + std::to_string(plan.required_frames()) + " input frames (start " +
+                    std::to_string(plan.schedule().options().start) + " + span " + std::to_string(plan.schedule().span()) +
+                    "), the " + what + " has " + std::to_string(frame_count));
+}
+
+}  // namespace
+
+void validate_scalar_frame(const Grid& grid, const ScalarFrame& frame, const std::string& what) {
+    if (frame.size() != grid.voxel_count())
+        throw Error(what + ": has " + std::to_string(frame.size()) + " voxels, the grid has " +
+                    std::to_string(grid.voxel_count()) + " (" + describe(grid) + ")");
+    for (std::size_t i = 0; i < frame.size(); ++i) {
+        if (std::isfinite(frame[i])) continue;
+        const std::size_t nx = std::size_t(grid.dims.x), ny = std::size_t(grid.dims.y);
+        std::ostringstream s;
+        s << what << ": voxel (" << i % nx << ", " << (i / nx) % ny << ", " << i / (nx * ny) << ") is " << frame[i]
+          << "; values must be finite";
+        throw Error(s.str());
+    }
+}
+
+ScalarFramesSource::ScalarFramesSource(std::string name, const Grid& grid, std::vector<ScalarFrame> frames)
+    : name_(std::move(name)), grid_(grid), frames_(std::make_shared<const std::vector<ScalarFrame>>(std::move(frames))) {
+    grid_.validate();
+    if (frames_->empty()) throw Error("channel " + name_ + ": no frames");
+}
+
+std::shared_ptr<const ScalarFrame> ScalarFramesSource::load(int index) {
+    if (index < 0 || index >= frame_count())
+        throw Error("channel " + name_ + ": frame " + std::to_string(index) + " is outside [0, " +
+                    std::to_string(frame_count()) + ")");
+    return {frames_, &(*frames_)[std::size_t(index)]};  // shares ownership of all the frames
+}
+
+void bake(FrameSource& velocity, const std::vector<ScalarSource*>& scalars, const BakePlan& plan,
+          const ChannelSink& sink, const BakeControl& control) {
+    check_input("input", velocity.grid(), velocity.frame_count(), plan);
+    for (const ScalarSource* s : scalars) {
+        if (!s) throw Error("bake: a scalar channel is null");
+        check_input("channel " + s->name(), s->grid(), s->frame_count(), plan);
+    }
+    if (!sink) throw Error("bake: no frame sink given");
+
+    const int K = plan.frame_count();
+    detail::ThreadPool pool(plan.options().threads);  // one set of threads for every output frame
+    const std::vector<Run> runs = cover_runs(plan);
+    ChannelBaker<FrameSource, glm::vec3> velocity_baker(velocity, plan, runs, pool, control, "input frame");
+    std::vector<std::unique_ptr<ChannelBaker<ScalarSource, float>>> scalar_bakers;
+    for (ScalarSource* s : scalars)
+        scalar_bakers.push_back(
+            std::make_unique<ChannelBaker<ScalarSource, float>>(*s, plan, runs, pool, control, s->name() + " frame"));
+
+    std::optional<DivergenceProjector> projector;
+    if (plan.options().project) {
+        ProjectionOptions projection = plan.options().projection;
+        projection.threads = plan.options().threads;
+        projector.emplace(plan.grid(), projection);
+    }
+    std::vector<const ScalarFrame*> scalar_frames(scalars.size());
+    for (int t = 0; t < K; ++t) {
+        if (control.cancel && control.cancel->load()) throw Cancelled("bake cancelled");
+        const BakePlan::FrameRecipes recipes = plan.recipes(t);
+        Frame& out = velocity_baker.make(t, recipes);
         if (projector) projector->project(out);
-        sink(t, out);
+        for (std::size_t c = 0; c < scalar_bakers.size(); ++c) scalar_frames[c] = &scalar_bakers[c]->make(t, recipes);
+        sink(t, out, scalar_frames);
         if (control.progress) control.progress(t + 1, K);
     }
     // A stop asked for during the last frame's progress call is honoured too.
     if (control.cancel && control.cancel->load()) throw Cancelled("bake cancelled");
+}
+
+void bake(FrameSource& input, const BakePlan& plan, const FrameSink& sink, const BakeControl& control) {
+    if (!sink) throw Error("bake: no frame sink given");
+    bake(input, {}, plan, [&](int t, const Frame& frame, const std::vector<const ScalarFrame*>&) { sink(t, frame); },
+         control);
 }
 
 Sequence bake_sequence(FrameSource& input, const BakePlan& plan, const BakeControl& control) {
