@@ -115,6 +115,21 @@ OpenedInput open_input(const std::string& path, const InputOptions& options) {
     return opener(path, options);
 }
 
+std::vector<std::unique_ptr<ScalarSource>> open_channels(const OpenedInput& input, const std::string& path,
+                                                         const std::vector<std::string>& names) {
+    std::vector<std::unique_ptr<ScalarSource>> channels;
+    if (names.empty()) return channels;
+    if (!input.open_channel)
+        throw Error(path + ": this input carries no scalar grids to loop (channels are read from VDB caches)");
+    for (std::size_t i = 0; i < names.size(); ++i) {
+        if (names[i].empty()) throw Error(path + ": channel " + std::to_string(i + 1) + " has an empty name");
+        if (std::find(names.begin(), names.begin() + std::ptrdiff_t(i), names[i]) != names.begin() + std::ptrdiff_t(i))
+            throw Error(path + ": channel '" + names[i] + "' is named twice");
+        channels.push_back(input.open_channel(names[i]));
+    }
+    return channels;
+}
+
 Sequence load_input(const std::string& path, const InputOptions& options, std::string* report) {
     if (input_format(path, options) == "npy") {  // already whole in memory: no copy
         if (report) report->clear();

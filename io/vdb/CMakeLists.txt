@@ -25,6 +25,7 @@ loopfield_add_library(vdb SOURCES
   src/vdb_input.cpp
   src/vdb_read.cpp
   src/vdb_report.cpp
+  src/vdb_sequence.cpp
   src/vdb_write.cpp
 )
 # OpenVDB stays private: the public header is plain C++, so users never compile OpenVDB's headers.

@@ -2,18 +2,23 @@
 #include <algorithm>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "commands.hpp"
 #include "input.hpp"
 #include "interrupt.hpp"
 #include "loopfield/bake.hpp"
+#include "loopfield/channels.hpp"
 #include "loopfield/choose.hpp"
 #include "loopfield/coverage.hpp"
 #include "loopfield/error.hpp"
 #include "loopfield/io/frame_files.hpp"
 #include "loopfield/io/gltf.hpp"
 #include "loopfield/io/npy.hpp"
+#ifdef LOOPFIELD_HAVE_OPENVDB
+#include "loopfield/io/vdb.hpp"
+#endif
 #include "loopfield/pipeline.hpp"
 #include "option_checks.hpp"
 #include "plan_report.hpp"
@@ -78,7 +83,8 @@ void parse_loop(const std::string& text, BakeOptions& o) {
 
 struct BakeArgs {
     InputOptions input;
-    std::string out;
+    std::vector<std::string> outs;
+    std::string channels;
     std::string schedule = "staggered";
     std::string overlap = to_string(BakeOptions{}.overlap);
     std::string fill = to_string(BakeOptions{}.fill);
@@ -177,8 +183,53 @@ BakeOptions parse_options(const BakeArgs& a) {
     }
 }
 
+// Where the bake writes: each --out by its form, at most one of each.
+struct Outputs {
+    std::string asset;     // .lfld
+    std::string npy;       // .npy, dense frames
+    std::string vdb;       // a directory (DIR/, or a name without extension): the looped VDB sequence
+    std::vector<std::string> channels;  // --channels, written into the VDB sequence
+
+    bool empty() const { return asset.empty() && npy.empty() && vdb.empty(); }
+    std::string first() const { return !asset.empty() ? asset : !npy.empty() ? npy : vdb; }
+};
+
+std::vector<std::string> split_channels(const std::string& text) {
+    std::vector<std::string> names;
+    std::istringstream in(text);
+    for (std::string name; std::getline(in, name, ',');) {
+        if (name.empty()) throw UsageError("bake: --channels '" + text + "' has an empty name");
+        names.push_back(name);
+    }
+    return names;
+}
+
+Outputs parse_outputs(const BakeArgs& a) {
+    Outputs o;
+    for (const std::string& out : a.outs) {
+        const std::string ext = io::lower_extension(out);
+        const bool directory = out.back() == '/' || ext.empty();
+        std::string& slot = ext == "lfld" ? o.asset : ext == "npy" ? o.npy : directory ? o.vdb : o.asset;
+        if (!directory && ext != "lfld" && ext != "npy")
+            throw UsageError("bake: --out " + out + " must end in .lfld (compressed asset), .npy (dense frames) or / "
+                             "(a directory for the looped VDB sequence)");
+        if (!slot.empty()) throw UsageError("bake: --out " + slot + " and --out " + out + " are the same kind of output");
+        slot = out;
+    }
+#ifndef LOOPFIELD_HAVE_OPENVDB
+    if (!o.vdb.empty()) throw UsageError("bake: this loopfield was built without OpenVDB; --out " + o.vdb + " is not available");
+#endif
+    if (!a.channels.empty()) {
+        o.channels = split_channels(a.channels);
+        if (o.vdb.empty())
+            throw UsageError("bake: --channels are written into a looped VDB sequence: add --out DIR/");
+    }
+    return o;
+}
+
 void run_bake(const BakeArgs& a) {
-    if (a.out.empty() && !a.dry_run) throw UsageError("bake: --out is required (or --dry-run to see the plan)");
+    const Outputs outputs = parse_outputs(a);
+    if (outputs.empty() && !a.dry_run) throw UsageError("bake: --out is required (or --dry-run to see the plan)");
     if (a.json && !a.dry_run) throw UsageError("bake: --json applies to --dry-run");
     BakeOptions options = parse_options(a);
     check_options_apply_to_the_schedule(a, options.schedule.kind);
@@ -198,16 +249,15 @@ void run_bake(const BakeArgs& a) {
             options.flowline = a.flowline_file.empty() ? parse_flowline(a.flowline)
                                                        : io::read_gltf_flowline(a.flowline_file, a.flowline_node);
     }
-    const std::string out_format = io::lower_extension(a.out);
-    const bool to_asset = out_format == "lfld" || (a.out.empty() && (!a.codec.empty() || a.tolerance_given()));
-    if (!a.out.empty() && !to_asset && out_format != "npy")
-        throw UsageError("bake: --out " + a.out + " must end in .lfld (compressed asset) or .npy (dense frames)");
+    const bool to_asset = !outputs.asset.empty() || (outputs.empty() && (!a.codec.empty() || a.tolerance_given()));
     if (!to_asset && (!a.codec.empty() || a.tolerance_given()))
-        throw UsageError("bake: --codec and --tolerance apply to .lfld output, not " + a.out);
+        throw UsageError("bake: --codec and --tolerance apply to .lfld output, not " + outputs.first());
     const EncodeOptions encode = to_asset ? encode_options(a) : EncodeOptions{};
     const InterruptScope interrupt;  // Ctrl-C: the bake stops at its next frame and writes nothing
     // Read on demand: the bake holds only the input frames the current output frame reads.
-    const std::unique_ptr<FrameSource> source = open_input(a.input);
+    io::OpenedInput opened = open_input(a.input);
+    const std::unique_ptr<FrameSource>& source = opened.source;
+    const std::vector<std::unique_ptr<ScalarSource>> channels = io::open_channels(opened, a.input.path, outputs.channels);
     if (options.schedule.kind == ScheduleKind::staggered && a.flowline == "auto") {
         options.auto_flowline = true;
         if (a.block_size_option->count() == 0) options.block_size = 0;  // picked to cover the flow
@@ -247,7 +297,7 @@ void run_bake(const BakeArgs& a) {
             DryRun d;
             d.input_path = a.input.path;
             d.input_frames = source->frame_count();
-            d.out_path = a.out;
+            d.out_path = outputs.first();
             d.encode = to_asset ? &encode : nullptr;
             d.choices = choices;
             d.plan = &plan;
@@ -262,21 +312,52 @@ void run_bake(const BakeArgs& a) {
 
     auto progress = std::make_unique<Progress>("bake");
     const BakeControl control{[&](int done, int total) { progress->update(done, total); }, InterruptScope::flag()};
-    if (to_asset) {
-        const std::shared_ptr<const Field> field = bake_field(*source, plan, encode, control, a.input.path);
-        progress.reset();
-        field->save(a.out);
-        std::printf("wrote   %s: %d frames, codec %s, %.1fx smaller than float32, max error %.3g%% of the top speed\n",
-                    a.out.c_str(), field->frame_count(), codec_name(field->codec()), field->compression_ratio(),
-                    100.0 * field->max_rel_error());
-        return;
+    std::vector<ScalarSource*> scalars;
+    for (const auto& c : channels) scalars.push_back(c.get());
+#ifdef LOOPFIELD_HAVE_OPENVDB
+    std::optional<io::VdbSequenceWriter> vdb;
+    if (!outputs.vdb.empty()) {
+        io::VdbWriteOptions o;
+        o.fps = source->fps();
+        o.loop_length = plan.frame_count();
+        vdb.emplace(outputs.vdb, source->grid(), o);
     }
-    // Each output frame straight into the file: memory is the bake's, not K frames.
-    io::write_npy_frames(a.out, source->grid(), plan.frame_count(), [&](const std::function<void(const Frame&)>& add) {
-        bake(*source, plan, [&](int, const Frame& frame) { add(frame); }, control);
-    });
+#endif
+    // One bake feeds every output, each output frame straight into its file: memory is the bake's,
+    // not K frames. Files appear only once the whole loop is made.
+    std::shared_ptr<const Field> field;
+    const auto bake_to = [&](const FrameSink& dense) {
+        const ChannelSink sink = [&](int t, const Frame& frame, const std::vector<const ScalarFrame*>& values) {
+#ifdef LOOPFIELD_HAVE_OPENVDB
+            if (vdb) vdb->add(t, frame, outputs.channels, values);
+#endif
+            if (dense) dense(t, frame);
+        };
+        if (to_asset) field = bake_field(*source, scalars, plan, encode, control, a.input.path, sink);
+        else bake(*source, scalars, plan, sink, control);
+    };
+    if (!outputs.npy.empty())
+        io::write_npy_frames(outputs.npy, source->grid(), plan.frame_count(),
+                             [&](const std::function<void(const Frame&)>& add) { bake_to([&](int, const Frame& f) { add(f); }); });
+    else
+        bake_to({});
     progress.reset();
-    std::printf("wrote   %s (%d frames)\n", a.out.c_str(), plan.frame_count());
+    if (field) {
+        field->save(outputs.asset);
+        std::printf("wrote   %s: %d frames, codec %s, %.1fx smaller than float32, max error %.3g%% of the top speed\n",
+                    outputs.asset.c_str(), field->frame_count(), codec_name(field->codec()), field->compression_ratio(),
+                    100.0 * field->max_rel_error());
+    }
+    if (!outputs.npy.empty()) std::printf("wrote   %s (%d frames)\n", outputs.npy.c_str(), plan.frame_count());
+#ifdef LOOPFIELD_HAVE_OPENVDB
+    if (vdb) {
+        const std::vector<std::string> files = vdb->commit();
+        std::string grids = "vel";
+        for (const std::string& c : outputs.channels) grids += ", " + c;
+        std::printf("wrote   %zu files %s .. %s (grids %s)\n", files.size(), files.front().c_str(), files.back().c_str(),
+                    grids.c_str());
+    }
+#endif
 }
 
 void add_bake_command(CLI::App& app) {
@@ -290,7 +371,12 @@ void add_bake_command(CLI::App& app) {
                 "Warns (stderr) when the blocks cover less than 50 % of the flow's kinetic energy or more than a "
                 "quarter of them sit at the grid's edge.");
     add_input_options(*cmd, args->input);
-    cmd->add_option("--out", args->out, "Output: .lfld (compressed asset) or .npy (dense frames); required unless --dry-run");
+    cmd->add_option("--out", args->outs,
+                    "Output: .lfld (compressed asset), .npy (dense frames) or DIR/ (the looped VDB sequence, "
+                    "DIR/loop.0000.vdb ...); repeat it to write several from one bake; required unless --dry-run");
+    cmd->add_option("--channels", args->channels,
+                    "Scalar grids of a VDB cache to loop with the velocity into the VDB sequence, e.g. "
+                    "density,temperature,flame");
     cmd->add_flag("--dry-run", args->dry_run,
                   "Print the plan (frames, blocks and their coverage, memory, a measured time estimate) and write nothing");
     cmd->add_flag("--json", args->json, "With --dry-run: print the plan as one JSON object (docs/cli.md)");

@@ -67,7 +67,7 @@ void print_grids(const VdbGrids& listing) {
 
 // An input sequence: its grid, frames, rate and the speeds it holds (every frame read once).
 void run_input_info(const InfoArgs& a) {
-    const std::unique_ptr<FrameSource> source = open_input(a.input);
+    const std::unique_ptr<FrameSource> source = open_input(a.input).source;
     const Grid& g = source->grid();
     double lo = INFINITY, hi = 0.0, sum2 = 0.0;
     auto progress = std::make_unique<Progress>("read");

@@ -44,10 +44,10 @@ std::pair<FlameMetrics, FlameMetrics> measure_flames(const MetricsArgs& a, Frame
 
 void run_metrics(const MetricsArgs& a) {
     // Both streamed, a few frames at a time: a loop and its input may be far larger than memory.
-    const std::unique_ptr<FrameSource> looped = open_input(a.looped);
+    const std::unique_ptr<FrameSource> looped = open_input(a.looped).source;
     InputOptions in = a.looped;
     in.path = a.input;
-    const std::unique_ptr<FrameSource> input = open_input(in);
+    const std::unique_ptr<FrameSource> input = open_input(in).source;
     if (input->grid().dims != looped->grid().dims)
         throw Error("metrics: " + a.input + " has a different grid (" + describe(input->grid()) + ") than " +
                     a.looped.path + " (" + describe(looped->grid()) + ")");

@@ -36,7 +36,7 @@ std::shared_ptr<const Field> open_loop(const PreviewArgs& a) {
     if (io::lower_extension(a.asset) == "lfld") return open_asset("preview", a.asset);
     InputOptions looped = a.input;
     looped.path = a.asset;
-    const std::unique_ptr<FrameSource> frames = open_input(looped);
+    const std::unique_ptr<FrameSource> frames = open_input(looped).source;
     EncodeOptions lossless;
     lossless.codec = Codec::raw;
     lossless.threads = a.options.threads;
@@ -115,7 +115,7 @@ void run_preview(PreviewArgs a) {
     if (a.input.path.empty()) {
         files.push_back(write_jump_plot(plot, loops, nullptr, K, median(loop_steps), "the loop's median"));
     } else {
-        input = open_input(a.input);
+        input = open_input(a.input).source;
         if (input->grid().dims != field->grid().dims)
             throw Error("preview: " + a.input.path + " (" + describe(input->grid()) + ") has a different grid than " +
                         a.asset + " (" + describe(field->grid()) + ")");

@@ -95,10 +95,10 @@ Sequence load_input(const InputOptions& o) {
     return s;
 }
 
-std::unique_ptr<FrameSource> open_input(const InputOptions& o) {
+io::OpenedInput open_input(const InputOptions& o) {
     io::OpenedInput in = io::open_input(o.path, read_options(o));
     print_report(in.report);
-    return std::move(in.source);
+    return in;
 }
 
 }  // namespace loopfield::cli

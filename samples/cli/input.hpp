@@ -27,7 +27,8 @@ void add_input_options(CLI::App& command, InputOptions& options, const std::stri
 /// file and problem.
 Sequence load_input(const InputOptions& options);
 
-/// The same input as a FrameSource for the bake, reading frames on demand.
-std::unique_ptr<FrameSource> open_input(const InputOptions& options);
+/// The same input as a FrameSource for the bake, reading frames on demand (and, for a VDB cache,
+/// its scalar grids as channels: io::open_channels).
+io::OpenedInput open_input(const InputOptions& options);
 
 }  // namespace loopfield::cli

@@ -12,7 +12,9 @@ void add_vdb_input() {
         if (o.fps_given) vdb.fps = o.fps;
         auto source = std::make_unique<VdbFrameSource>(path, vdb);
         std::string report = source->report().describe() + "\nvdb: " + describe(source->grid());
-        return OpenedInput{std::move(source), std::move(report)};
+        const VdbFrameSource* velocity = source.get();
+        auto open_channel = [velocity](const std::string& name) { return velocity->scalar_channel(name); };
+        return OpenedInput{std::move(source), std::move(report), std::move(open_channel)};
     });
 }
 

@@ -11,6 +11,7 @@
 #include <openvdb/openvdb.h>
 #include <tbb/parallel_for.h>
 
+#include "loopfield/channels.hpp"
 #include "loopfield/error.hpp"
 #include "loopfield/io/frame_files.hpp"
 #include "vdb_check.hpp"
@@ -340,8 +341,59 @@ Frame read_frame(const FrameHeader& h, const VoxelBox& domain, bool staggered) {
     }
 }
 
-Frame interpolate(const Frame& a, const Frame& b, float w) {
-    Frame out(a.size());
+// One scalar grid's voxels (cell-centred) on `domain`; inactive voxels take the background.
+ScalarFrame densify_scalar(const openvdb::FloatGrid& grid, const VoxelBox& domain) {
+    const glm::ivec3 d = domain.dims();
+    ScalarFrame out(std::size_t(d.x) * d.y * d.z, grid.background());
+    const openvdb::CoordBBox box(openvdb::Coord(domain.min.x, domain.min.y, domain.min.z),
+                                 openvdb::Coord(domain.max.x, domain.max.y, domain.max.z));
+    auto at = [&](int x, int y, int z) -> float& {
+        return out[std::size_t(x - domain.min.x) +
+                   std::size_t(d.x) * (std::size_t(y - domain.min.y) + std::size_t(d.y) * std::size_t(z - domain.min.z))];
+    };
+    for (auto it = grid.cbeginValueOn(); it; ++it) {
+        openvdb::CoordBBox cells;
+        it.getBoundingBox(cells);  // a voxel's box is itself
+        cells.intersect(box);
+        if (cells.empty()) continue;
+        for (int z = cells.min().z(); z <= cells.max().z(); ++z)
+            for (int y = cells.min().y(); y <= cells.max().y(); ++y)
+                for (int x = cells.min().x(); x <= cells.max().x(); ++x) at(x, y, z) = *it;
+    }
+    return out;
+}
+
+// The float grid `name` of one file, on the velocity's domain; refuses a missing grid, another
+// value type, or a transform other than the velocity's.
+ScalarFrame read_scalar_frame(const FrameHeader& h, const std::string& name, const VoxelBox& domain) {
+    auto file = open_vdb(h.path);
+    try {
+        const openvdb::GridPtrVecPtr grids = file->readAllGridMetadata();
+        const auto named = std::find_if(grids->begin(), grids->end(), [&](const auto& g) { return g->getName() == name; });
+        if (named == grids->end())
+            throw Error(h.path + ": no grid named '" + name + "' to loop; the file has " + list_grids(*grids));
+        if ((*named)->valueType() != "float")
+            throw Error(h.path + ": grid '" + name + "' holds " + (*named)->valueType() +
+                        " values; a looped channel must be a float grid");
+        const Placement p = placement_of(h.path, **named);
+        const double tol = 1e-6 * h.placement.voxel_size;
+        if (std::abs(p.voxel_size - h.placement.voxel_size) > tol ||
+            glm::any(glm::greaterThan(glm::abs(p.translation - h.placement.translation), glm::dvec3(tol))))
+            throw Error(h.path + ": grid '" + name + "' is placed differently from the velocity grid '" + h.grid_name +
+                        "' (voxel size or translation); a looped channel must share the velocity's voxels");
+        const openvdb::GridBase::Ptr base = file->readGrid(name);
+        if (auto g = openvdb::gridPtrCast<openvdb::FloatGrid>(base)) return densify_scalar(*g, domain);
+        throw Error(h.path + ": grid '" + name + "' has tree type " + base->type() + ", not a standard float grid");
+    } catch (const Error&) {
+        throw;
+    } catch (const std::exception& e) {
+        throw Error(vdb_error(h.path, e));
+    }
+}
+
+template <class Values>
+Values interpolate(const Values& a, const Values& b, float w) {
+    Values out(a.size());
     for (std::size_t i = 0; i < a.size(); ++i) out[i] = (1.0f - w) * a[i] + w * b[i];
     return out;
 }
@@ -363,6 +415,27 @@ std::vector<VdbGridInfo> list_vdb_grids(const std::string& path) {
     return out;
 }
 
+namespace {
+
+// The two most recently read files of one channel: a filled gap and its neighbours read each file once.
+template <class Values>
+class RecentFiles {
+public:
+    template <class Read>
+    std::shared_ptr<const Values> get(int file, const Read& read_file) {
+        for (const auto& r : recent_)
+            if (r.first == file) return r.second;
+        recent_[1] = recent_[0];
+        recent_[0] = {file, read_file(file)};
+        return recent_[0].second;
+    }
+
+private:
+    std::pair<int, std::shared_ptr<const Values>> recent_[2] = {{-1, nullptr}, {-1, nullptr}};
+};
+
+}  // namespace
+
 // Everything the metadata pass decides: files, domain, grid, and which files make each frame.
 struct VdbFrameSource::Plan {
     std::vector<FrameHeader> headers;
@@ -377,18 +450,50 @@ struct VdbFrameSource::Plan {
         float weight = 0;   // of `next` in the interpolation
     };
     std::vector<Slot> slots;  // one per output frame
-    // The two most recently read files: a filled gap and its neighbours read each file once.
-    std::pair<int, std::shared_ptr<const Frame>> recent[2] = {{-1, nullptr}, {-1, nullptr}};
 
-    std::shared_ptr<const Frame> file_frame(int file) {
-        for (const auto& r : recent)
-            if (r.first == file) return r.second;
-        auto frame = std::make_shared<Frame>(read_frame(headers[file], domain, staggered));
-        validate_frame(grid, *frame, headers[file].path);
-        recent[1] = recent[0];
-        recent[0] = {file, frame};
+    // Frame `index` of a channel read by `read_file` (a filled gap interpolates its two files).
+    template <class Values, class Read>
+    std::shared_ptr<const Values> slot_frame(int index, RecentFiles<Values>& recent, const Read& read_file) const {
+        if (index < 0 || index >= int(slots.size()))
+            throw Error("vdb: frame " + std::to_string(index) + " requested; the sequence has " +
+                        std::to_string(slots.size()) + " frames");
+        const Slot& slot = slots[std::size_t(index)];
+        const std::shared_ptr<const Values> a = recent.get(slot.file, read_file);
+        if (slot.next < 0) return a;
+        const std::shared_ptr<const Values> b = recent.get(slot.next, read_file);
+        return std::make_shared<const Values>(interpolate(*a, *b, slot.weight));
+    }
+};
+
+// The velocity's recently read files.
+struct VdbFrameSource::Recent {
+    RecentFiles<Frame> files;
+};
+
+// A float grid of the cache, on the velocity's domain, frame for frame with it.
+class VdbFrameSource::ScalarChannel final : public ScalarSource {
+public:
+    ScalarChannel(std::shared_ptr<const Plan> plan, std::string name) : plan_(std::move(plan)), name_(std::move(name)) {
+        read(0);  // a grid missing from the first file is named now, not at the bake's first frame
+    }
+    const std::string& name() const override { return name_; }
+    const Grid& grid() const override { return plan_->grid; }
+    int frame_count() const override { return int(plan_->slots.size()); }
+    std::shared_ptr<const ScalarFrame> load(int index) override {
+        return plan_->slot_frame(index, recent_, [this](int file) { return read(file); });
+    }
+
+private:
+    std::shared_ptr<const ScalarFrame> read(int file) const {
+        const FrameHeader& h = plan_->headers[std::size_t(file)];
+        auto frame = std::make_shared<const ScalarFrame>(read_scalar_frame(h, name_, plan_->domain));
+        validate_scalar_frame(plan_->grid, *frame, h.path + ": grid '" + name_ + "'");
         return frame;
     }
+
+    std::shared_ptr<const Plan> plan_;
+    std::string name_;
+    RecentFiles<ScalarFrame> recent_;
 };
 
 namespace {
@@ -402,7 +507,7 @@ std::string number_text(double v) {
 }  // namespace
 
 VdbFrameSource::VdbFrameSource(const std::string& input, const VdbReadOptions& options)
-    : plan_(std::make_unique<Plan>()) {
+    : plan_(std::make_shared<Plan>()), recent_(std::make_unique<Recent>()) {
     if (options.fps != 0.0 && !(std::isfinite(options.fps) && options.fps > 0.0))
         throw Error(input + ": frame rate " + number_text(options.fps) + " must be > 0 (or 0 for the files' own)");
     FrameFileOptions find;
@@ -474,14 +579,16 @@ int VdbFrameSource::frame_count() const { return int(plan_->slots.size()); }
 const VdbReadReport& VdbFrameSource::report() const { return plan_->report; }
 
 std::shared_ptr<const Frame> VdbFrameSource::load(int index) {
-    if (index < 0 || index >= frame_count())
-        throw Error("vdb: frame " + std::to_string(index) + " requested; the sequence has " +
-                    std::to_string(frame_count()) + " frames");
-    const Plan::Slot& slot = plan_->slots[std::size_t(index)];
-    const std::shared_ptr<const Frame> a = plan_->file_frame(slot.file);
-    if (slot.next < 0) return a;
-    const std::shared_ptr<const Frame> b = plan_->file_frame(slot.next);
-    return std::make_shared<const Frame>(interpolate(*a, *b, slot.weight));
+    return plan_->slot_frame(index, recent_->files, [this](int file) {
+        const FrameHeader& h = plan_->headers[std::size_t(file)];
+        auto frame = std::make_shared<const Frame>(read_frame(h, plan_->domain, plan_->staggered));
+        validate_frame(plan_->grid, *frame, h.path);
+        return frame;
+    });
+}
+
+std::unique_ptr<ScalarSource> VdbFrameSource::scalar_channel(const std::string& name) const {
+    return std::make_unique<ScalarChannel>(plan_, name);
 }
 
 VdbSequence read_vdb_sequence(const std::string& input, const VdbReadOptions& options) {

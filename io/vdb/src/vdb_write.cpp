@@ -7,6 +7,7 @@
 #include <openvdb/openvdb.h>
 
 #include "loopfield/atomic_file.hpp"
+#include "loopfield/channels.hpp"
 #include "loopfield/error.hpp"
 
 namespace loopfield::io {
@@ -60,12 +61,42 @@ openvdb::Vec3SGrid::Ptr make_grid(const Grid& grid, const Frame& frame, const Vd
     return vdb;
 }
 
+// A scalar channel as a fog volume on the velocity's transform; voxels equal to 0 stay inactive.
+openvdb::FloatGrid::Ptr make_scalar_grid(const Grid& grid, const VdbScalarGrid& channel, const openvdb::GridBase& velocity,
+                                         const VdbWriteOptions& o) {
+    auto vdb = openvdb::FloatGrid::create(0.0f);
+    vdb->setName(channel.name);
+    vdb->setTransform(velocity.transform().copy());
+    vdb->setGridClass(openvdb::GRID_FOG_VOLUME);
+    vdb->setSaveFloatAsHalf(o.half_float);
+    auto acc = vdb->getAccessor();
+    std::size_t i = 0;
+    for (int z = 0; z < grid.dims.z; ++z)
+        for (int y = 0; y < grid.dims.y; ++y)
+            for (int x = 0; x < grid.dims.x; ++x, ++i)
+                if ((*channel.frame)[i] != 0.0f) acc.setValue(openvdb::Coord(x, y, z), (*channel.frame)[i]);
+    for (auto it = velocity.beginMeta(); it != velocity.endMeta(); ++it)
+        if (it->first != "name" && it->first != "class" && it->first != "vector_type" && it->first != "is_saved_as_half_float")
+            vdb->insertMeta(it->first, *it->second);
+    return vdb;
+}
+
 }  // namespace
 
-void write_vdb_frame(const std::string& path, const Grid& grid, const Frame& frame, const VdbWriteOptions& options) {
+void write_vdb_frame(const std::string& path, const Grid& grid, const Frame& frame, const VdbWriteOptions& options,
+                     const std::vector<VdbScalarGrid>& scalars) {
     validate(path, grid, frame, options);
+    for (std::size_t c = 0; c < scalars.size(); ++c) {
+        const VdbScalarGrid& s = scalars[c];
+        if (s.name.empty() || !s.frame) throw Error(path + ": scalar grid " + std::to_string(c) + " has no name or no frame");
+        if (s.name == options.grid_name) throw Error(path + ": scalar grid '" + s.name + "' has the velocity grid's name");
+        for (std::size_t d = 0; d < c; ++d)
+            if (scalars[d].name == s.name) throw Error(path + ": two scalar grids are named '" + s.name + "'");
+        validate_scalar_frame(grid, *s.frame, path + ": grid '" + s.name + "'");
+    }
     openvdb::initialize();
-    const openvdb::Vec3SGrid::Ptr vdb = make_grid(grid, frame, options);
+    openvdb::GridCPtrVec grids{make_grid(grid, frame, options)};
+    for (const VdbScalarGrid& s : scalars) grids.push_back(make_scalar_grid(grid, s, *grids.front(), options));
 
     // Through io::Stream on the atomic writer's stream, whose failures the writer sees (io::File
     // writes through an ofstream of its own and ignores them: a full disk left a truncated file).
@@ -75,7 +106,7 @@ void write_vdb_frame(const std::string& path, const Grid& grid, const Frame& fra
             const uint32_t codec = openvdb::io::Archive::hasBloscCompression() ? openvdb::io::COMPRESS_BLOSC
                                                                                : openvdb::io::COMPRESS_ZIP;
             file.setCompression(codec | openvdb::io::COMPRESS_ACTIVE_MASK);
-            file.write(openvdb::GridCPtrVec{vdb});
+            file.write(grids);
         } catch (const Error&) {
             throw;
         } catch (const std::exception& e) {

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "loopfield/bake.hpp"
+#include "loopfield/channels.hpp"
 #include "loopfield/codec.hpp"
 #include "loopfield/field.hpp"
 #include "loopfield/provenance.hpp"
@@ -17,5 +18,11 @@ namespace loopfield {
 std::shared_ptr<const Field> bake_field(FrameSource& input, const BakePlan& plan, const EncodeOptions& encode,
                                         const BakeControl& control = {}, const std::string& input_name = {},
                                         const FrameSink& also = {});
+
+/// The same, with scalar channels baked beside the velocity (channels.hpp): `also` sees each
+/// output frame's velocity and channels; the asset holds the velocity.
+std::shared_ptr<const Field> bake_field(FrameSource& input, const std::vector<ScalarSource*>& scalars,
+                                        const BakePlan& plan, const EncodeOptions& encode, const BakeControl& control,
+                                        const std::string& input_name, const ChannelSink& also);
 
 }  // namespace loopfield

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "loopfield/channels.hpp"
 #include "loopfield/grid.hpp"
 
 namespace loopfield::io {
@@ -27,7 +28,17 @@ struct InputOptions {
 struct OpenedInput {
     std::unique_ptr<FrameSource> source;
     std::string report;
+    /// The input's scalar grid `name` (density, temperature, flame) as a channel frame for frame with
+    /// `source` (loopfield/channels.hpp); empty for formats that carry none (of the built-in ones, only
+    /// VDB caches do). Call it while `source` lives.
+    std::function<std::unique_ptr<ScalarSource>(const std::string& name)> open_channel;
 };
+
+/// The named scalar channels of an opened input, in the order named. Throws Error naming `path` when
+/// its format carries no scalar grids, and when a name is empty or repeated; the reader names a grid
+/// the files lack.
+std::vector<std::unique_ptr<ScalarSource>> open_channels(const OpenedInput& input, const std::string& path,
+                                                         const std::vector<std::string>& names);
 
 /// Opens one format. The built-in ones are npy, exr, vf, fga and lfld (a baked loop, its frames
 /// decoded when asked for); loopfield::vdb adds vdb

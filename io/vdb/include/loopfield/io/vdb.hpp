@@ -14,6 +14,7 @@
 
 #include <glm/vec3.hpp>
 
+#include "loopfield/channels.hpp"
 #include "loopfield/grid.hpp"
 
 namespace loopfield::io {
@@ -129,10 +130,19 @@ public:
     /// Frame `index` in [0, frame_count()); throws Error naming the file on a bad read.
     std::shared_ptr<const Frame> load(int index) override;
     const VdbReadReport& report() const;
+    /// A float grid of the same cache (density, temperature, flame), frame for frame with this
+    /// source on its domain and filled gaps: a scalar channel for the bake (loopfield/channels.hpp).
+    /// Inactive voxels take the grid's background. Throws Error naming the file now when the first
+    /// file has no float grid of that name (listing its grids), and from load() for a later file that
+    /// lacks it or places it otherwise than the velocity. Independent of this source's own loads.
+    std::unique_ptr<ScalarSource> scalar_channel(const std::string& name) const;
 
 private:
     struct Plan;
-    std::unique_ptr<Plan> plan_;
+    struct Recent;
+    class ScalarChannel;
+    std::shared_ptr<Plan> plan_;
+    std::unique_ptr<Recent> recent_;
     friend VdbSequence read_vdb_sequence(const std::string&, const VdbReadOptions&);  // reads files in parallel
 };
 
@@ -151,6 +161,12 @@ struct VdbGridInfo {
 /// The grids in one .vdb file, in file order. Reads the metadata only, when the writer recorded
 /// the active voxels there (OpenVDB's file_voxel_count, file_bbox_min/max); else the grid's voxels.
 std::vector<VdbGridInfo> list_vdb_grids(const std::string& path);
+
+/// A scalar channel to write beside the velocity: its grid name and one frame on the same grid.
+struct VdbScalarGrid {
+    std::string name;
+    const ScalarFrame* frame = nullptr;
+};
 
 struct VdbWriteOptions {
     std::string grid_name = "vel";
@@ -173,7 +189,39 @@ struct VdbWriteOptions {
 /// The domain is recorded as `file_base_resolution`, so read_vdb_sequence
 /// restores the full grid however sparse the frame is. Blosc-compressed,
 /// written to a temporary file beside `path` and renamed.
+/// `scalars`, if any, are written beside it as float fog volumes on the same voxels (voxels equal to
+/// 0 inactive) carrying the same metadata, so Blender renders the loop as smoke and fire; names must
+/// differ from each other and from the velocity's.
 void write_vdb_frame(const std::string& path, const Grid& grid, const Frame& frame,
-                     const VdbWriteOptions& options = {});
+                     const VdbWriteOptions& options = {}, const std::vector<VdbScalarGrid>& scalars = {});
+
+/// A looped VDB sequence written frame by frame into a directory, all or nothing: frames go to a
+/// staging directory beside it, and commit() moves them in at once, replacing an earlier loop's
+/// files of the same stem (so no frame of a longer old loop is left behind). Destroyed without
+/// commit() (a cancelled or failed bake), it removes the staging directory and leaves the
+/// directory as it was.
+class VdbSequenceWriter {
+public:
+    /// Files `directory/stem.0000.vdb` ... for frames 0 .. K-1 of `grid`. Throws Error naming the
+    /// directory when it cannot be made or is a file.
+    VdbSequenceWriter(std::string directory, const Grid& grid, const VdbWriteOptions& options,
+                      std::string stem = "loop");
+    ~VdbSequenceWriter();
+    VdbSequenceWriter(const VdbSequenceWriter&) = delete;
+    VdbSequenceWriter& operator=(const VdbSequenceWriter&) = delete;
+
+    /// Frame t with its scalar channels (names as given at write, frames as the bake's sink gives them).
+    void add(int t, const Frame& velocity, const std::vector<std::string>& names,
+             const std::vector<const ScalarFrame*>& scalars);
+    /// Moves the frames written into the directory; returns their paths in frame order.
+    std::vector<std::string> commit();
+
+private:
+    std::string directory_, staging_, stem_;
+    Grid grid_;
+    VdbWriteOptions options_;
+    std::vector<std::string> names_;  // file names written, in frame order
+    bool committed_ = false;
+};
 
 }  // namespace loopfield::io
