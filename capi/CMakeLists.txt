@@ -4,17 +4,6 @@
 #   libloopfield_bake (target loopfield_capi_bake, header loopfield_bake.h too): the runtime and the
 #     offline bake (input files, bake, encode, metrics) for editors and tools.
 
-# What the bake's C ABI and the Python module share: frame sources over caller memory, callbacks
-# and fields, encoding and metrics over sources.
-add_library(loopfield_bridge STATIC
-  src/sources.cpp
-  src/source_pipeline.cpp
-)
-target_include_directories(loopfield_bridge PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)
-target_link_libraries(loopfield_bridge PUBLIC loopfield::bake)
-loopfield_warnings(loopfield_bridge)
-set_target_properties(loopfield_bridge PROPERTIES POSITION_INDEPENDENT_CODE ON)
-
 set(LOOPFIELD_CAPI_RUNTIME_SOURCES src/errors.cpp src/options.cpp src/api_field.cpp)
 set(LOOPFIELD_CAPI_BAKE_SOURCES src/bake_options.cpp src/api_sequence.cpp src/api_bake.cpp)
 
@@ -48,7 +37,7 @@ loopfield_capi_library(capi loopfield ${LOOPFIELD_CAPI_RUNTIME_SOURCES})
 target_link_libraries(loopfield_capi PRIVATE loopfield::runtime)
 
 loopfield_capi_library(capi_bake loopfield_bake ${LOOPFIELD_CAPI_RUNTIME_SOURCES} ${LOOPFIELD_CAPI_BAKE_SOURCES})
-target_link_libraries(loopfield_capi_bake PRIVATE loopfield_bridge loopfield::bake loopfield::io)
+target_link_libraries(loopfield_capi_bake PRIVATE loopfield::bake loopfield::io)
 
 if(SKBUILD)
   # In the Python wheel, beside the module, so ctypes users find the C ABI too.

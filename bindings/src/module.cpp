@@ -35,8 +35,7 @@
 #ifdef LOOPFIELD_HAVE_OPENVDB
 #include "loopfield/io/vdb.hpp"
 #endif
-#include "source_pipeline.hpp"
-#include "sources.hpp"
+#include "loopfield/frame_sources.hpp"
 
 namespace py = pybind11;
 using namespace loopfield;
@@ -395,8 +394,8 @@ FrameArray frame_array(const py::handle& frames, const std::string& what, const 
     return f;
 }
 
-bridge::BorrowedSource borrowed_source(const FrameArray& f, double fps) {
-    return bridge::BorrowedSource(f.grid, fps, f.array.data(), std::size_t(f.array.size()), f.frames);
+BorrowedSource borrowed_source(const FrameArray& f, double fps) {
+    return BorrowedSource(f.grid, fps, f.array.data(), std::size_t(f.array.size()), f.frames);
 }
 
 FlowLine flow_line_argument(const py::handle& flowline) {
@@ -444,7 +443,7 @@ Input input_argument(const Args& a) {
         return in;
     }
     in.array = frame_array(frames, "frames", "F", origin, voxel_size);
-    in.source = std::make_unique<bridge::BorrowedSource>(borrowed_source(in.array, fps));
+    in.source = std::make_unique<BorrowedSource>(borrowed_source(in.array, fps));
     return in;
 }
 
@@ -857,7 +856,7 @@ std::string repr_metrics(const LoopMetrics& m) {
 std::unique_ptr<FrameSource> loop_source(const py::object& loop, const Grid& grid, double fps, FrameArray& keep) {
     if (py::isinstance<PyField>(loop)) return std::make_unique<FieldFrameSource>(loop.cast<PyField&>().ptr());
     keep = frame_array(loop, "loop", "K", grid.origin, grid.voxel_size);
-    return std::make_unique<bridge::BorrowedSource>(borrowed_source(keep, fps));
+    return std::make_unique<BorrowedSource>(borrowed_source(keep, fps));
 }
 
 // ---- docstrings shared by several functions ----
@@ -1190,11 +1189,11 @@ PYBIND11_MODULE(_loopfield, m) {
             const EncodeOptions e = encode_options(a);
             const Border b = parse_border(a.s("border"));
             const FrameArray f = frame_array(a["frames"], "frames", "K", a.point("origin"), a.d("voxel_size"));
-            bridge::BorrowedSource source = borrowed_source(f, a.d("fps"));
+            BorrowedSource source = borrowed_source(f, a.d("fps"));
             std::shared_ptr<const Field> field;
             {
                 py::gil_scoped_release nogil;
-                field = bridge::encode_source(source, e);
+                field = encode_frames(source, e);
             }
             return std::make_shared<PyField>(std::move(field), b);
         },
@@ -1323,11 +1322,11 @@ PYBIND11_MODULE(_loopfield, m) {
             }
             const FrameArray in = frame_array(a["input"], "input", "F", place.origin, place.voxel_size);
             const double fps = qd.fps;  // metrics do not depend on the rate
-            bridge::BorrowedSource input_source = borrowed_source(in, fps);
+            BorrowedSource input_source = borrowed_source(in, fps);
             FrameArray keep;
             std::unique_ptr<FrameSource> loop_frames = loop_source(loop, in.grid, fps, keep);
             py::gil_scoped_release nogil;
-            return bridge::measure_sources(*loop_frames, input_source, start, count, periodic);
+            return measure_loop_from(*loop_frames, input_source, start, count, periodic);
         },
         metrics_sig
             .doc(std::string("Measures a loop (a Field or frames (K, nz, ny, nx, 3), K >= 2) against input frames "
@@ -1370,7 +1369,7 @@ PYBIND11_MODULE(_loopfield, m) {
             FrameArray keep;
             std::unique_ptr<FrameSource> loop_frames = loop_source(loop, place, fps, keep);
             std::optional<FrameArray> in;
-            std::optional<bridge::BorrowedSource> input_source;
+            std::optional<BorrowedSource> input_source;
             if (!a["input"].is_none()) {
                 in = frame_array(a["input"], "input", "F", loop_frames->grid().origin, loop_frames->grid().voxel_size);
                 if (in->grid.dims != loop_frames->grid().dims)

@@ -10,7 +10,6 @@
 #include "loopfield/error.hpp"
 #include "loopfield/pipeline.hpp"
 #include "bake_options.hpp"
-#include "source_pipeline.hpp"
 
 using namespace loopfield;
 using namespace loopfield::capi;
@@ -126,7 +125,7 @@ LF_API lf_result LF_CALL lf_encode(lf_sequence frames, const lf_encode_options* 
     lf_sequence_t& in = deref(frames, "frames");
     const EncodeOptions e = make_encode_options(encode);
     std::lock_guard<std::mutex> lock(in.mutex);
-    *out = new_field_handle(bridge::encode_source(*in.source, e), to_sampler_options(default_field_options()));
+    *out = new_field_handle(encode_frames(*in.source, e), to_sampler_options(default_field_options()));
     LF_ENTRY_END(LF_ERROR_INVALID_INPUT)
 }
 
@@ -148,10 +147,10 @@ LF_API lf_result LF_CALL lf_measure_loop(lf_sequence loop, lf_sequence input, in
     LoopMetrics m;
     if (&l == &in) {
         std::lock_guard<std::mutex> lock(l.mutex);
-        m = bridge::measure_sources(*l.source, *in.source, start, count, periodic != 0);
+        m = measure_loop_from(*l.source, *in.source, start, count, periodic != 0);
     } else {
         std::scoped_lock lock(l.mutex, in.mutex);
-        m = bridge::measure_sources(*l.source, *in.source, start, count, periodic != 0);
+        m = measure_loop_from(*l.source, *in.source, start, count, periodic != 0);
     }
     lf_metrics value = from_metrics(m);
     value.size = out->size;

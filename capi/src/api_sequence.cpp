@@ -9,7 +9,7 @@
 #include "loopfield/io/input.hpp"
 #include "loopfield/io/npy.hpp"
 #include "bake_options.hpp"
-#include "sources.hpp"
+#include "loopfield/frame_sources.hpp"
 
 using namespace loopfield;
 using namespace loopfield::capi;
@@ -81,7 +81,7 @@ LF_API lf_result LF_CALL lf_sequence_from_memory(uint32_t header_version, const 
     const BufferMode mode = to_buffer_mode(buffer_mode);
     // Grid, fps, frame count and float_count are checked by the source (float_count: BufferTooSmall).
     auto borrowed =
-        std::make_unique<bridge::BorrowedSource>(to_grid(grid), fps, data, std::size_t(float_count), frame_count);
+        std::make_unique<BorrowedSource>(to_grid(grid), fps, data, std::size_t(float_count), frame_count);
     if (mode == BufferMode::borrow) {
         *out = new_sequence(std::move(borrowed));
     } else {
@@ -116,7 +116,7 @@ LF_API lf_result LF_CALL lf_sequence_from_callback(uint32_t header_version, cons
             throw Failure(LF_ERROR_CALLBACK, "the frame callback returned " + std::to_string(status) + " for frame " +
                                                  std::to_string(index));
     };
-    *out = new_sequence(std::make_unique<bridge::CallbackSource>(g, fps, frame_count, loader));
+    *out = new_sequence(std::make_unique<CallbackSource>(g, fps, frame_count, loader));
     LF_ENTRY_END(LF_ERROR_INVALID_ARGUMENT)
 }
 
@@ -179,7 +179,7 @@ LF_API lf_result LF_CALL lf_sequence_save(lf_sequence sequence, const char* path
         std::lock_guard<std::mutex> lock(s.mutex);
         all.grid = s.source->grid();
         all.fps = s.source->fps();
-        for (const auto& frame : bridge::load_frames(*s.source)) all.frames.push_back(*frame);
+        for (const auto& frame : load_frames(*s.source)) all.frames.push_back(*frame);
     }
     io::write_npy(path, all);
     LF_ENTRY_END(LF_ERROR_IO)

@@ -8,6 +8,7 @@ loopfield_add_library(bake SOURCES
   src/coverage.cpp
   src/encoder.cpp
   src/flowline.cpp
+  src/frame_sources.cpp
   src/metrics.cpp
   src/pipeline.cpp
   src/projection/multigrid.cpp

@@ -85,6 +85,15 @@ void add_input_options(CLI::App& cmd, InputOptions& o, const std::string& path_n
                    "resolution, or an index box i0,j0,k0,i1,j1,k1")
         ->check(vdb_domain_check())
         ->capture_default_str();
+    cmd.add_option("--velocity-unit", o.read.vdb_velocity_unit,
+                   "VDB: the velocity's unit: auto (Mantaflow's for a Blender fluid cache, else world), world (world "
+                   "units per second) or mantaflow (grid cells per Mantaflow time unit, converted)")
+        ->check(CLI::IsMember({"auto", "world", "mantaflow"}))
+        ->capture_default_str();
+    cmd.add_option("--mantaflow-time-scale", o.read.vdb_mantaflow_time_scale,
+                   "VDB: the Blender fluid domain's Time Scale, which its cache does not record (Mantaflow units)")
+        ->check(number_above(0.0))
+        ->capture_default_str();
 #endif
 }
 

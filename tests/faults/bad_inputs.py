@@ -591,6 +591,19 @@ def o_out_extension(work):
     return Case(cli=bake_args(work, "--loop", "8", "--schedule", "simple", out="out.txt"))
 
 
+def o_channels_no_vdb_out(work):
+    return Case(cli=bake_args(work, "--loop", "8", "--schedule", "simple", "--channels", "density"))
+
+
+def o_channels_not_vdb(work):
+    return Case(cli=bake_args(work, "--loop", "8", "--schedule", "simple", "--channels", "density", out="loop/"))
+
+
+def o_channel_missing(work):
+    return Case(cli=["bake", KIT.exported["vdb"], "--loop", "8", "--schedule", "simple", "--channels", "density",
+                     "--out", os.path.join(work, "loop/"), "-q"])
+
+
 def o_schedule(work):
     return Case(cli=bake_args(work, "--loop", "8", "--schedule", "zigzag"))
 

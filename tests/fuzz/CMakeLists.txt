@@ -51,7 +51,7 @@ set(LOOPFIELD_FUZZ_LINK_FLAGS -fsanitize=address,undefined -fno-sanitize-recover
 # so that libFuzzer sees their branches. The shared C ABI libraries (loopfield_capi, _bake) cannot be
 # linked with a static sanitizer runtime (their --no-undefined): the C ABI target builds the
 # same sources into a static library of its own instead, and the shared ones are left out.
-foreach(_lf_target loopfield_runtime loopfield_bake loopfield_io loopfield_bridge loopfield_vdb)
+foreach(_lf_target loopfield_runtime loopfield_bake loopfield_io loopfield_vdb)
   if(TARGET ${_lf_target})
     target_compile_options(${_lf_target} PRIVATE ${LOOPFIELD_FUZZ_COMPILE_FLAGS} -fsanitize=fuzzer-no-link)
     target_link_options(${_lf_target} INTERFACE ${LOOPFIELD_FUZZ_LINK_FLAGS})
@@ -162,7 +162,7 @@ if(TARGET loopfield_vdb)
 endif()
 
 # The C ABI (all of it: libloopfield_bake's sources), from a static build of its own (see above).
-if(TARGET loopfield_capi_bake AND TARGET loopfield_bridge)
+if(TARGET loopfield_capi_bake)
   get_target_property(capi_sources loopfield_capi_bake SOURCES)
   get_target_property(capi_dir loopfield_capi_bake SOURCE_DIR)
   set(capi_paths "")
@@ -177,7 +177,7 @@ if(TARGET loopfield_capi_bake AND TARGET loopfield_bridge)
   target_include_directories(loopfield_fuzz_capi PUBLIC ${capi_dir}/include)
   target_compile_definitions(loopfield_fuzz_capi PRIVATE LOOPFIELD_CAPI_BUILD)
   target_compile_options(loopfield_fuzz_capi PRIVATE ${LOOPFIELD_FUZZ_COMPILE_FLAGS} -fsanitize=fuzzer-no-link)
-  target_link_libraries(loopfield_fuzz_capi PUBLIC loopfield_bridge loopfield::bake loopfield::io)
+  target_link_libraries(loopfield_fuzz_capi PUBLIC loopfield::bake loopfield::io)
   loopfield_add_fuzzer(capi SOURCES fuzz_capi.cpp LIBS loopfield_fuzz_capi ZLIB::ZLIB
     DICT lfld.dict CORPORA ${lfld_versions} ARGS -max_len=32768)
 endif()

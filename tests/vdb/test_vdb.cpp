@@ -755,3 +755,146 @@ TEST(VdbCheck, TheKeptCrashInputsAreRefusedByTheCheck) {
         expect_error_containing([&] { io::read_vdb_sequence(path); }, "(before it parsed it: ");
     }
 }
+
+namespace {
+
+// A density-like channel: >= 0, zero on part of the grid.
+ScalarFrame test_density(const Grid& g, float phase) {
+    ScalarFrame d(g.voxel_count());
+    for (int z = 0; z < g.dims.z; ++z)
+        for (int y = 0; y < g.dims.y; ++y)
+            for (int x = 0; x < g.dims.x; ++x)
+                d[g.index(x, y, z)] = std::max(0.0f, std::sin(0.7f * float(x + y) + phase)) * float(z);
+    return d;
+}
+
+}  // namespace
+
+TEST(VdbChannels, ScalarGridsRoundTripBesideTheVelocityAndFillGapsLikeIt) {
+    const Grid g = test_grid();
+    const std::string dir = scratch("channels");
+    io::VdbWriteOptions w;
+    for (int n : {1, 2, 4}) {  // frame 3 missing
+        const ScalarFrame density = test_density(g, float(n)), flame(g.voxel_count(), float(n));
+        io::write_vdb_frame(dir + "/c_000" + std::to_string(n) + ".vdb", g, test_frame(g, float(n)), w,
+                            {{"density", &density}, {"flame", &flame}});
+    }
+    VdbReadOptions o;
+    o.fill_gaps = true;
+    io::VdbFrameSource velocity(dir, o);
+    ASSERT_EQ(velocity.frame_count(), 4);
+    const auto density = velocity.scalar_channel("density");
+    const auto flame = velocity.scalar_channel("flame");
+    EXPECT_EQ(density->name(), "density");
+    EXPECT_EQ(density->grid(), velocity.grid());
+    EXPECT_EQ(*density->load(0), test_density(g, 1.0f));  // stored exactly, zeros as the background
+    EXPECT_EQ(*density->load(3), test_density(g, 4.0f));
+    const ScalarFrame filled = *flame->load(2);           // frame 3: halfway between frames 2 and 4
+    for (float v : filled) ASSERT_FLOAT_EQ(v, 3.0f);
+    const auto raw = read_raw(dir + "/c_0001.vdb", "density");
+    EXPECT_EQ(raw->getGridClass(), openvdb::GRID_FOG_VOLUME);
+    EXPECT_EQ(raw->metaValue<openvdb::Vec3i>("file_base_resolution"), openvdb::Vec3i(7, 5, 9));
+
+    expect_error_containing([&] { velocity.scalar_channel("temperature"); },
+                            "no grid named 'temperature' to loop; the file has vel (vec3s, unknown), density (float, fog "
+                            "volume), flame (float, fog volume)");
+    expect_error_containing([&] { velocity.scalar_channel("vel"); }, "grid 'vel' holds vec3s values; a looped channel "
+                                                                     "must be a float grid");
+    const ScalarFrame d = test_density(g, 0.0f);
+    expect_error_containing([&] { io::write_vdb_frame(dir + "/x.vdb", g, test_frame(g, 0.0f), w, {{"vel", &d}}); },
+                            "scalar grid 'vel' has the velocity grid's name");
+    expect_error_containing([&] { io::write_vdb_frame(dir + "/x.vdb", g, test_frame(g, 0.0f), w, {{"a", &d}, {"a", &d}}); },
+                            "two scalar grids are named 'a'");
+    EXPECT_FALSE(fs::exists(dir + "/x.vdb"));
+}
+
+TEST(VdbChannels, AChannelMissingFromALaterFileIsNamedWithTheFile) {
+    const Grid g = test_grid();
+    const std::string dir = scratch("channel_gone");
+    const ScalarFrame density = test_density(g, 0.0f);
+    io::write_vdb_frame(dir + "/c_0001.vdb", g, test_frame(g, 0.0f), {}, {{"density", &density}});
+    io::write_vdb_frame(dir + "/c_0002.vdb", g, test_frame(g, 1.0f), {});
+    io::VdbFrameSource velocity(dir);
+    const auto channel = velocity.scalar_channel("density");
+    expect_error_containing([&] { channel->load(1); }, "c_0002.vdb: no grid named 'density' to loop; the file has vel");
+}
+
+TEST(VdbSequenceWriter, CommitsAllFramesAtOnceAndAnAbandonedLoopLeavesNothing) {
+    const Grid g = test_grid();
+    const std::string dir = scratch("sequence") + "/loop";
+    const ScalarFrame density = test_density(g, 0.0f);
+    {
+        io::VdbSequenceWriter older(dir, g, {});
+        for (int t = 0; t < 5; ++t) older.add(t, test_frame(g, float(t)), {}, {});
+        older.commit();
+    }
+    fs::path unrelated = fs::path(dir) / "notes.txt";
+    std::ofstream(unrelated) << "kept";
+    {
+        io::VdbSequenceWriter abandoned(dir, g, {});
+        abandoned.add(0, test_frame(g, 9.0f), {"density"}, {&density});
+        // destroyed without commit: a cancelled bake
+    }
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(fs::path(dir).parent_path())) names.push_back(e.path().filename().string());
+    EXPECT_EQ(names, std::vector<std::string>{"loop"}) << "no staging directory is left beside the loop";
+    EXPECT_EQ(*io::VdbFrameSource(dir + "/loop.0000.vdb").load(0), test_frame(g, 0.0f)) << "the older loop is untouched";
+
+    io::VdbWriteOptions w;
+    w.loop_length = 3;
+    io::VdbSequenceWriter shorter(dir, g, w);
+    for (int t = 0; t < 3; ++t) shorter.add(t, test_frame(g, float(10 + t)), {"density"}, {&density});
+    expect_error_containing([&] { shorter.add(5, test_frame(g, 0.0f), {}, {}); }, "frame 5 added; the next is 3");
+    const std::vector<std::string> paths = shorter.commit();
+    ASSERT_EQ(paths.size(), 3u);
+    EXPECT_EQ(paths[2], (fs::path(dir) / "loop.0002.vdb").string());
+    EXPECT_FALSE(fs::exists(fs::path(dir) / "loop.0003.vdb")) << "the longer older loop's frames are gone";
+    EXPECT_TRUE(fs::exists(unrelated));
+    io::VdbFrameSource read(dir);
+    ASSERT_EQ(read.frame_count(), 3);
+    EXPECT_EQ(*read.load(1), test_frame(g, 11.0f));
+    EXPECT_EQ(read_raw(paths[1], "vel")->metaValue<int32_t>("frame_index"), 1);
+    EXPECT_EQ(*read.scalar_channel("density")->load(2), density);
+    expect_error_containing([&] { io::VdbSequenceWriter(unrelated.string(), g, {}); }, "is a file, not a directory");
+}
+
+TEST(VdbUnits, AMantaflowVelocityIsScaledToWorldUnitsPerSecond) {
+    const Grid g = test_grid();
+    const std::string dir = scratch("units");
+    io::write_vdb_frame(dir + "/u_0001.vdb", g, test_frame(g, 1.0f), {});
+    io::VdbFrameSource own(dir);  // loopfield's files carry no file_voxel_size: world units, as stored
+    EXPECT_EQ(own.report().velocity_unit, io::VdbVelocityUnit::world_per_second);
+    EXPECT_EQ(*own.load(0), test_frame(g, 1.0f));
+
+    VdbReadOptions o;
+    o.velocity_unit = io::VdbVelocityUnit::mantaflow;
+    o.mantaflow_time_scale = 0.5;
+    io::VdbFrameSource converted(dir, o);
+    const float scale = float(2.5 * g.voxel_size * 0.5);
+    EXPECT_FLOAT_EQ(float(converted.report().velocity_scale), scale);
+    EXPECT_NE(converted.report().describe().find("x 2.5 x voxel size x time scale 0.5"), std::string::npos)
+        << converted.report().describe();
+    const Frame in = test_frame(g, 1.0f), out = *converted.load(0);
+    for (std::size_t i = 0; i < in.size(); ++i) ASSERT_EQ(out[i], in[i] * scale);
+    o.mantaflow_time_scale = 0.0;
+    expect_error_containing([&] { io::VdbFrameSource(dir, o); }, "Mantaflow time scale 0 must be > 0");
+    EXPECT_EQ(io::parse_vdb_velocity_unit("mantaflow"), io::VdbVelocityUnit::mantaflow);
+    expect_error_containing([] { io::parse_vdb_velocity_unit("knots"); }, "'knots' is not one of auto, world, mantaflow");
+}
+
+TEST(VdbUnits, BlendersFireCacheIsReadInMantaflowUnits) {
+    if (!fs::exists(kFireDir)) GTEST_SKIP() << "Blender fire cache not found in " << kFireDir;
+    VdbReadOptions o;
+    o.fill_gaps = true;
+    io::VdbFrameSource automatic(kFireDir, o);
+    EXPECT_EQ(automatic.report().velocity_unit, io::VdbVelocityUnit::mantaflow);
+    EXPECT_NE(automatic.report().describe().find("Blender's fluid cache: file_voxel_size metadata"), std::string::npos);
+    o.velocity_unit = io::VdbVelocityUnit::world_per_second;
+    io::VdbFrameSource stored(kFireDir, o);
+    const float scale = float(2.5 * stored.grid().voxel_size);
+    EXPECT_FLOAT_EQ(float(automatic.report().velocity_scale), scale);
+    const Frame a = *automatic.load(4), s = *stored.load(4);
+    for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i], s[i] * scale);
+    const auto flame = automatic.scalar_channel("flame");  // the fire's own scalar grids are channels
+    EXPECT_GT(*std::max_element(flame->load(4)->begin(), flame->load(4)->end()), 0.0f);
+}

@@ -450,4 +450,12 @@ std::vector<const Frame*> frame_pointers(const Sequence& sequence, int first, in
     return out;
 }
 
+LoopMetrics measure_loop_from(FrameSource& loop, FrameSource& input, int start, int count, bool periodic) {
+    if (loop.grid() != input.grid())
+        throw Error("metrics: the loop's grid (" + describe(loop.grid()) + ") differs from the input's (" +
+                    describe(input.grid()) + ")");
+    FrameRange used(input, start, count > 0 ? count : input.frame_count() - start);
+    return measure_loop(loop, used, periodic);
+}
+
 }  // namespace loopfield

@@ -26,4 +26,10 @@ std::shared_ptr<const Field> bake_field(FrameSource& input, const BakePlan& plan
     return bake_field(input, {}, plan, encode, control, input_name, sink);
 }
 
+std::shared_ptr<const Field> encode_frames(FrameSource& frames, const EncodeOptions& encode) {
+    FieldEncoder encoder(frames.grid(), frames.frame_count(), frames.fps(), encode);
+    for (int i = 0; i < frames.frame_count(); ++i) encoder.add_frame(*frames.load(i));
+    return encoder.finish();
+}
+
 }  // namespace loopfield

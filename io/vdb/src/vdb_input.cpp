@@ -9,6 +9,8 @@ void add_vdb_input() {
         vdb.grid = o.vdb_grid;
         vdb.fill_gaps = o.vdb_fill_gaps;
         parse_vdb_domain(o.vdb_domain, vdb);
+        vdb.velocity_unit = parse_vdb_velocity_unit(o.vdb_velocity_unit);
+        vdb.mantaflow_time_scale = o.vdb_mantaflow_time_scale;
         if (o.fps_given) vdb.fps = o.fps;
         auto source = std::make_unique<VdbFrameSource>(path, vdb);
         std::string report = source->report().describe() + "\nvdb: " + describe(source->grid());

@@ -135,6 +135,7 @@ struct FrameHeader {
     bool has_base_resolution = false;
     glm::ivec3 base_resolution{0};
     double frame_rate = 0.0;    // 0: none recorded
+    bool mantaflow = false;     // Blender's fluid cache: the velocity grid carries file_voxel_size
 };
 
 struct ActiveVoxels {
@@ -172,6 +173,8 @@ FrameHeader read_header(const FrameFile& nf, const std::string& wanted) {
         h.has_base_resolution = vec3i_meta(*grid, "file_base_resolution", h.base_resolution);
         if (auto r = grid->getMetadata<openvdb::DoubleMetadata>("frame_rate")) h.frame_rate = r->value();
         else if (auto rf = grid->getMetadata<openvdb::FloatMetadata>("frame_rate")) h.frame_rate = rf->value();
+        h.mantaflow = bool(grid->getMetadata<openvdb::FloatMetadata>("file_voxel_size")) ||
+                      bool(grid->getMetadata<openvdb::DoubleMetadata>("file_voxel_size"));
         h.active = active_voxels_of(*file, *grid).box;
     } catch (const Error&) {
         throw;
@@ -326,12 +329,17 @@ Frame densify(const GridT& grid, const VoxelBox& domain, bool staggered) {
     return centres;
 }
 
-Frame read_frame(const FrameHeader& h, const VoxelBox& domain, bool staggered) {
+Frame read_frame(const FrameHeader& h, const VoxelBox& domain, bool staggered, float scale) {
     auto file = open_vdb(h.path);
+    const auto scaled = [scale](Frame frame) {
+        if (scale != 1.0f)
+            for (glm::vec3& v : frame) v *= scale;
+        return frame;
+    };
     try {
         const openvdb::GridBase::Ptr base = file->readGrid(h.grid_name);
-        if (auto g = openvdb::gridPtrCast<openvdb::Vec3SGrid>(base)) return densify(*g, domain, staggered);
-        if (auto g = openvdb::gridPtrCast<openvdb::Vec3DGrid>(base)) return densify(*g, domain, staggered);
+        if (auto g = openvdb::gridPtrCast<openvdb::Vec3SGrid>(base)) return scaled(densify(*g, domain, staggered));
+        if (auto g = openvdb::gridPtrCast<openvdb::Vec3DGrid>(base)) return scaled(densify(*g, domain, staggered));
         throw Error(h.path + ": grid '" + h.grid_name + "' has tree type " + base->type() +
                     ", not a standard Vec3f or Vec3d grid");
     } catch (const Error&) {
@@ -441,6 +449,7 @@ struct VdbFrameSource::Plan {
     std::vector<FrameHeader> headers;
     VoxelBox domain;
     bool staggered = false;
+    float velocity_scale = 1.0f;  // applied to every velocity read
     Grid grid;
     double fps = 24.0;
     VdbReadReport report;
@@ -556,6 +565,31 @@ VdbFrameSource::VdbFrameSource(const std::string& input, const VdbReadOptions& o
         r.fps_source = "the default, 24 (the files record none; set it with --fps)";
     }
 
+    if (!(std::isfinite(options.mantaflow_time_scale) && options.mantaflow_time_scale > 0.0))
+        throw Error(input + ": Mantaflow time scale " + number_text(options.mantaflow_time_scale) + " must be > 0");
+    const bool mantaflow = options.velocity_unit == VdbVelocityUnit::mantaflow ||
+                           (options.velocity_unit == VdbVelocityUnit::automatic && first.mantaflow);
+    if (mantaflow) {
+        p.velocity_scale = float(2.5 * h * options.mantaflow_time_scale);
+        r.velocity_unit = VdbVelocityUnit::mantaflow;
+        r.velocity_unit_reason =
+            "Mantaflow's grid cells per time unit (" +
+            std::string(options.velocity_unit == VdbVelocityUnit::mantaflow ? "the option"
+                                                                             : "Blender's fluid cache: file_voxel_size metadata") +
+            "), x 2.5 x voxel size x time scale " + number_text(options.mantaflow_time_scale) + " = " +
+            number_text(p.velocity_scale) + " to world units per second" +
+            (options.mantaflow_time_scale == 1.0
+                 ? "; the cache does not record the domain's Time Scale: 1 assumed, set it with --mantaflow-time-scale "
+                   "(mantaflow_time_scale)"
+                 : "");
+    } else {
+        r.velocity_unit = VdbVelocityUnit::world_per_second;
+        r.velocity_unit_reason = std::string("world units per second, as stored (") +
+                                 (options.velocity_unit == VdbVelocityUnit::world_per_second ? "the option" : "no Mantaflow metadata") +
+                                 ")";
+    }
+    r.velocity_scale = p.velocity_scale;
+
     for (std::size_t i = 0; i < p.headers.size(); ++i) {
         if (i > 0) {  // frames between two files exist only with fill_gaps (checked above)
             const long long prev = p.headers[i - 1].number, next = p.headers[i].number;
@@ -581,7 +615,7 @@ const VdbReadReport& VdbFrameSource::report() const { return plan_->report; }
 std::shared_ptr<const Frame> VdbFrameSource::load(int index) {
     return plan_->slot_frame(index, recent_->files, [this](int file) {
         const FrameHeader& h = plan_->headers[std::size_t(file)];
-        auto frame = std::make_shared<const Frame>(read_frame(h, plan_->domain, plan_->staggered));
+        auto frame = std::make_shared<const Frame>(read_frame(h, plan_->domain, plan_->staggered, plan_->velocity_scale));
         validate_frame(plan_->grid, *frame, h.path);
         return frame;
     });
@@ -597,7 +631,7 @@ VdbSequence read_vdb_sequence(const std::string& input, const VdbReadOptions& op
     // Files are independent: read them on all cores, then fill the gaps in order.
     std::vector<Frame> files(p.headers.size());
     tbb::parallel_for(std::size_t(0), files.size(), [&](std::size_t i) {
-        files[i] = read_frame(p.headers[i], p.domain, p.staggered);
+        files[i] = read_frame(p.headers[i], p.domain, p.staggered, p.velocity_scale);
         validate_frame(p.grid, files[i], p.headers[i].path);
     });
     VdbSequence out;

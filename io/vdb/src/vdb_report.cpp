@@ -44,6 +44,21 @@ const char* to_string(VdbDomainRule rule) {
     return "?";
 }
 
+const char* to_string(VdbVelocityUnit unit) {
+    switch (unit) {
+        case VdbVelocityUnit::automatic: return "auto";
+        case VdbVelocityUnit::world_per_second: return "world";
+        case VdbVelocityUnit::mantaflow: return "mantaflow";
+    }
+    return "?";
+}
+
+VdbVelocityUnit parse_vdb_velocity_unit(const std::string& text) {
+    for (VdbVelocityUnit u : {VdbVelocityUnit::automatic, VdbVelocityUnit::world_per_second, VdbVelocityUnit::mantaflow})
+        if (text == to_string(u)) return u;
+    throw Error("velocity unit: '" + text + "' is not one of auto, world, mantaflow");
+}
+
 void parse_vdb_domain(const std::string& text, VdbReadOptions& options) {
     if (text == "auto" || text == "automatic") {
         options.domain = VdbDomainRule::automatic;
@@ -105,6 +120,7 @@ std::string VdbReadReport::describe() const {
         s << " by linear interpolation of the nearest frames";
     }
     s << "\nvdb: frame rate from " << fps_source;
+    s << "\nvdb: velocity in " << velocity_unit_reason;
     return s.str();
 }
 

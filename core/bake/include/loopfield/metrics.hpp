@@ -65,6 +65,10 @@ LoopMetrics measure_loop(const Grid& grid, const std::vector<const Frame*>& loop
 LoopMetrics measure_loop(FrameSource& loop, FrameSource& input, bool periodic = true, int threads = 0,
                          const std::function<void(int done, int total)>& progress = {});
 
+/// measure_loop over the loop and input frames [start, start + count) (count <= 0: all from
+/// start), as front ends call it. Throws Error naming both grids if they differ in any way.
+LoopMetrics measure_loop_from(FrameSource& loop, FrameSource& input, int start, int count, bool periodic);
+
 /// RMS_x |f(t+1) - f(t)| for each t: K values if periodic (the last is K-1 -> 0), else K-1.
 std::vector<double> step_rms(const Grid& grid, const std::vector<const Frame*>& frames, bool periodic);
 /// The same over a source, one frame loaded at a time.

@@ -25,4 +25,7 @@ std::shared_ptr<const Field> bake_field(FrameSource& input, const std::vector<Sc
                                         const BakePlan& plan, const EncodeOptions& encode, const BakeControl& control,
                                         const std::string& input_name, const ChannelSink& also);
 
+/// Encodes every frame of a source that already loops (K = its frame count); provenance "{}".
+std::shared_ptr<const Field> encode_frames(FrameSource& frames, const EncodeOptions& encode);
+
 }  // namespace loopfield

@@ -22,6 +22,8 @@ struct InputOptions {
     std::string vdb_grid;             // VDB: the velocity grid (empty: the first of vel, velocity, v)
     bool vdb_fill_gaps = false;       // VDB: interpolate missing frame numbers
     std::string vdb_domain = "auto";  // VDB: auto, active, resolution or i0,j0,k0,i1,j1,k1
+    std::string vdb_velocity_unit = "auto";  // VDB: auto, world or mantaflow (io::VdbVelocityUnit)
+    double vdb_mantaflow_time_scale = 1.0;   // VDB: the Blender domain's Time Scale, for Mantaflow units
 };
 
 /// An opened input: its frames, and lines saying what the reader chose (VDB: the domain, filled gaps).

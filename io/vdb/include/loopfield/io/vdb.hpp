@@ -57,6 +57,23 @@ enum class VdbDomainRule {
 /// "automatic", "active", "resolution", "box".
 const char* to_string(VdbDomainRule rule);
 
+/// What the velocity grid's values are measured in.
+enum class VdbVelocityUnit {
+    /// Mantaflow's when the velocity grid carries Blender's `file_voxel_size` metadata (Blender's
+    /// fluid cache writes it; no other writer here does), else world units per second.
+    automatic,
+    /// World units per second: read as stored (Houdini, EmberGen, loopfield's own files).
+    world_per_second,
+    /// Mantaflow's: grid cells per Mantaflow time unit, a frame being 0.1 * 25 / fps * time scale of
+    /// those units, so world units per second of playback = value * 2.5 * voxel size * time scale.
+    mantaflow,
+};
+
+/// "auto", "world", "mantaflow".
+const char* to_string(VdbVelocityUnit unit);
+/// Throws Error naming the text and the known words.
+VdbVelocityUnit parse_vdb_velocity_unit(const std::string& text);
+
 struct VdbReadOptions {
     /// Velocity grid name; empty: the first of "vel", "velocity", "v" in the file.
     std::string grid;
@@ -69,6 +86,10 @@ struct VdbReadOptions {
     /// > 0: the sequence's frame rate. 0: the files' `frame_rate` metadata
     /// (written by write_vdb_frame), else 24.
     double fps = 0.0;
+    /// The velocity's unit; a Mantaflow velocity is converted to world units per second.
+    VdbVelocityUnit velocity_unit = VdbVelocityUnit::automatic;
+    /// The Blender fluid domain's Time Scale, which the cache does not record (Mantaflow units only).
+    double mantaflow_time_scale = 1.0;
 };
 
 /// Sets options.domain (and options.box) from the text a user types: "auto",
@@ -89,6 +110,9 @@ struct VdbReadReport {
     VoxelBox domain;                       ///< the dense domain in the files' index space
     std::string domain_reason;             ///< why this domain, in words
     std::string fps_source;                ///< "option", "file metadata frame_rate", "default"
+    VdbVelocityUnit velocity_unit = VdbVelocityUnit::world_per_second;  ///< the unit applied (never automatic)
+    std::string velocity_unit_reason;      ///< why that unit, in words
+    double velocity_scale = 1.0;           ///< what the stored values were multiplied by
 
     /// Several lines: files and frames, grid, domain (with the reason), gaps filled.
     std::string describe() const;

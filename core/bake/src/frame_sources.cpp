@@ -1,4 +1,4 @@
-#include "sources.hpp"
+#include "loopfield/frame_sources.hpp"
 
 #include <cmath>
 #include <cstring>
@@ -6,7 +6,7 @@
 
 #include "loopfield/error.hpp"
 
-namespace loopfield::bridge {
+namespace loopfield {
 
 void validate_grid_and_fps(const Grid& grid, double fps) {
     grid.validate();
@@ -69,4 +69,4 @@ std::shared_ptr<const Frame> CallbackSource::load(int index) {
     return frame;
 }
 
-}  // namespace loopfield::bridge
+}  // namespace loopfield

@@ -1,4 +1,5 @@
-// loopfield C ABI / Python — FrameSources over memory the library does not own, callbacks and fields.
+// loopfield — FrameSources for front ends (the C ABI, Python): frames in memory the library does
+// not own, and frames a callback produces.
 #pragma once
 
 #include <cstddef>
@@ -10,7 +11,7 @@
 #include "loopfield/field.hpp"
 #include "loopfield/grid.hpp"
 
-namespace loopfield::bridge {
+namespace loopfield {
 
 /// Throws Error naming the problem: an invalid grid, or an fps that is not finite and > 0.
 void validate_grid_and_fps(const Grid& grid, double fps);
@@ -58,4 +59,4 @@ void check_frame_index(const FrameSource& source, int index);
 /// Frames [first, first + count) of a source, loaded (count < 0: all from first).
 std::vector<std::shared_ptr<const Frame>> load_frames(FrameSource& source, int first = 0, int count = -1);
 
-}  // namespace loopfield::bridge
+}  // namespace loopfield
