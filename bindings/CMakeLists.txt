@@ -3,7 +3,8 @@ set(PYBIND11_FINDPYTHON ON)
 find_package(Python 3.8 COMPONENTS Interpreter Development.Module REQUIRED)
 find_package(pybind11 2.10 CONFIG REQUIRED)
 
-pybind11_add_module(loopfield_python MODULE src/module.cpp)
+pybind11_add_module(loopfield_python MODULE src/module.cpp src/arguments.cpp src/bake.cpp src/field.cpp
+  src/metrics.cpp)
 target_link_libraries(loopfield_python PRIVATE loopfield::bake loopfield::flame loopfield::io)
 if(TARGET loopfield::vdb)
   target_link_libraries(loopfield_python PRIVATE loopfield::vdb)
