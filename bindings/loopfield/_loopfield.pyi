@@ -109,6 +109,8 @@ def bake(
     origin: Sequence[float] = ...,
     voxel_size: float = ...,
     fps: float = ...,
+    velocity_unit: str = ...,
+    mantaflow_time_scale: float = ...,
     codec: str = ...,
     tolerance: float = ...,
     brick: int = ...,
@@ -116,6 +118,8 @@ def bake(
     zstd_level: int = ...,
     progress: Optional[Progress] = None,
     border: str = ...,
+    channels: Sequence[str] = ...,
+    vdb_out: Union[str, "os.PathLike[str]", None] = None,
 ) -> Field: ...
 def plan(
     frames: Input,
@@ -140,6 +144,8 @@ def plan(
     origin: Sequence[float] = ...,
     voxel_size: float = ...,
     fps: float = ...,
+    velocity_unit: str = ...,
+    mantaflow_time_scale: float = ...,
     codec: str = ...,
     tolerance: float = ...,
     brick: int = ...,
@@ -147,6 +153,8 @@ def plan(
     zstd_level: int = ...,
     progress: Optional[Progress] = None,
     border: str = ...,
+    channels: Sequence[str] = ...,
+    vdb_out: Union[str, "os.PathLike[str]", None] = None,
 ) -> Dict[str, Any]: ...
 def bake_frames(
     frames: Input,
@@ -171,6 +179,8 @@ def bake_frames(
     origin: Sequence[float] = ...,
     voxel_size: float = ...,
     fps: float = ...,
+    velocity_unit: str = ...,
+    mantaflow_time_scale: float = ...,
     progress: Optional[Progress] = None,
 ) -> npt.NDArray[np.float32]: ...
 def encode(

@@ -32,13 +32,36 @@ struct Input {
     FrameArray array;                     // keeps the frames alive for a borrowed source
     std::unique_ptr<FrameSource> source;
     std::string path;                     // empty for an array
+    std::vector<std::string> channel_names;                // `channels`, in order
+    std::vector<std::unique_ptr<ScalarSource>> channels;   // their sources, frame for frame with `source`
+
+    std::vector<ScalarSource*> channel_sources() const {
+        std::vector<ScalarSource*> out;
+        for (const auto& c : channels) out.push_back(c.get());
+        return out;
+    }
 };
 
-Input input_argument(const Args& a) {
+/// `channels`: a list or tuple of grid names (a lone str is refused: it would read as its letters).
+std::vector<std::string> channel_names_argument(const py::handle& v) {
+    if (!PyList_Check(v.ptr()) && !PyTuple_Check(v.ptr()))
+        throw py::type_error("channels: expected a list or tuple of grid names, e.g. ['density', 'flame'], got " +
+                             describe_value(v));
+    std::vector<std::string> names;
+    const auto items = py::reinterpret_borrow<py::sequence>(v);
+    for (std::size_t i = 0; i < items.size(); ++i) names.push_back(str_argument(items[i], "channels[" + std::to_string(i) + "]"));
+    return names;
+}
+
+/// The input, and for bake() and plan() its scalar channels.
+Input input_argument(const Args& a, bool with_channels) {
     Input in;
     const glm::dvec3 origin = a.point("origin");
     const double voxel_size = a.d("voxel_size");
     const double fps = a.d("fps");
+    const std::string velocity_unit = a.s("velocity_unit");
+    const double time_scale = a.d("mantaflow_time_scale");
+    if (with_channels) in.channel_names = channel_names_argument(a["channels"]);
     const py::object frames = a["frames"];
     if (is_path(frames)) {
         in.path = path_argument(frames, "frames");
@@ -47,15 +70,22 @@ Input input_argument(const Args& a) {
         o.placement.voxel_size = voxel_size;
         o.fps = fps;
         o.fps_given = a.given("fps");
+        o.vdb_velocity_unit = velocity_unit;
+        o.vdb_mantaflow_time_scale = time_scale;
         io::OpenedInput opened;
         {
             py::gil_scoped_release nogil;
             opened = io::open_input(in.path, o);
+            in.channels = io::open_channels(opened, in.path, in.channel_names);
         }
         if (!opened.report.empty()) log_info(opened.report);
         in.source = std::move(opened.source);
         return in;
     }
+    for (const char* name : {"velocity_unit", "mantaflow_time_scale"})
+        if (a.given(name)) throw Error(std::string(name) + ": applies to a VDB cache given by its path, not to an array");
+    if (!in.channel_names.empty())
+        throw Error("channels: scalar grids are read from a VDB cache given by its path, not from an array");
     in.array = frame_array(frames, "frames", "F", origin, voxel_size);
     in.source = std::make_unique<BorrowedSource>(borrowed_source(in.array, fps));
     return in;
@@ -204,7 +234,7 @@ py::dict plan_dict(const Input& in, const Planned& p, const EncodeOptions& encod
                     std::to_string(so.start) + " + span " + std::to_string(plan.schedule().span()) +
                     "), the input has " + std::to_string(source.frame_count()) + " (" + plan.summary() + ")");
     const BakeCoverage& c = *p.coverage;
-    const BakeMemory m = estimate_bake_memory(plan, encode.frames_per_group);
+    const BakeMemory m = estimate_bake_memory(plan, encode.frames_per_group, int(in.channels.size()));
 
     py::dict input;
     input["path"] = in.path.empty() ? py::object(py::none()) : py::object(py::str(in.path));
@@ -260,6 +290,7 @@ py::dict plan_dict(const Input& in, const Planned& p, const EncodeOptions& encod
     mem["plan_bytes"] = m.plan_bytes;
     mem["projection_bytes"] = m.projection_bytes;
     mem["encoder_bytes"] = m.encoder_bytes;
+    mem["channel_bytes"] = m.channel_bytes;
     mem["input_loads"] = m.input_loads;
 
     py::dict out;
@@ -316,6 +347,8 @@ void bind_bake(py::module_& m) {
         optional("origin", "tuple[float, float, float]", origin_default),
         optional("voxel_size", "float", gd.voxel_size),
         optional("fps", "float", qd.fps),
+        optional("velocity_unit", "str", std::string("auto")),
+        optional("mantaflow_time_scale", "float", 1.0),
     };
     const std::vector<Param> encode_params{
         optional("codec", "str", std::string(codec_name(ed.codec))),
@@ -329,6 +362,8 @@ void bind_bake(py::module_& m) {
     bake_keywords.insert(bake_keywords.end(), encode_params.begin(), encode_params.end());
     bake_keywords.push_back(progress_param);
     bake_keywords.push_back(border_param);
+    bake_keywords.push_back(optional("channels", "list[str] | tuple[str, ...]", py::tuple(), "()"));
+    bake_keywords.push_back(optional("vdb_out", "str | os.PathLike | None", py::none()));
     std::vector<Param> bake_frames_keywords = schedule_params;
     bake_frames_keywords.push_back(progress_param);
 
@@ -341,14 +376,37 @@ void bind_bake(py::module_& m) {
             const EncodeOptions e = encode_options(a);
             const Border b = parse_border(a.s("border"));
             const py::object progress = a.callback("progress");
-            Input in = input_argument(a);
+            const std::optional<std::string> vdb_out =
+                a["vdb_out"].is_none() ? std::nullopt : std::optional<std::string>(a.path("vdb_out"));
+            if (!channel_names_argument(a["channels"]).empty() && !vdb_out)
+                throw Error("channels: they are written into the looped VDB sequence; give vdb_out, a directory");
+            Input in = input_argument(a, true);
+#ifndef LOOPFIELD_HAVE_OPENVDB
+            if (vdb_out) throw Error("vdb_out: this loopfield was built without OpenVDB");
+#endif
             const Planned p = plan_and_warn(*in.source, o, py::none());
             PyProgress control(progress);
             std::shared_ptr<const Field> field;
             {
                 py::gil_scoped_release nogil;
                 try {
+#ifdef LOOPFIELD_HAVE_OPENVDB
+                    // Frames go to a staging directory, moved into vdb_out once the whole loop is made.
+                    std::optional<io::VdbSequenceWriter> vdb;
+                    if (vdb_out) {
+                        io::VdbWriteOptions w;
+                        w.fps = in.source->fps();
+                        w.loop_length = p.plan->frame_count();
+                        vdb.emplace(*vdb_out, in.source->grid(), w);
+                    }
+                    const ChannelSink also = [&](int t, const Frame& v, const std::vector<const ScalarFrame*>& s) {
+                        if (vdb) vdb->add(t, v, in.channel_names, s);
+                    };
+                    field = bake_field(*in.source, in.channel_sources(), *p.plan, e, control.control(), in.path, also);
+                    if (vdb) vdb->commit();
+#else
                     field = bake_field(*in.source, *p.plan, e, control.control(), in.path);
+#endif
                 } catch (const Cancelled&) {
                 }
             }
@@ -359,7 +417,13 @@ void bind_bake(py::module_& m) {
             .doc(std::string("Bakes a seamless loop of `loop` frames from the input frames and compresses it into "
                              "a Field. Every option of `loopfield bake` is a keyword: loop=(MIN, MAX) and "
                              "start='auto' search them, flowline='auto' places the line up the flow (block_size=0: "
-                             "sized to cover it). The input needs plan()['plan']['frames_needed'] frames.\n\n") +
+                             "sized to cover it). The input needs plan()['plan']['frames_needed'] frames. With "
+                             "vdb_out, a directory, the loop is also written there as an OpenVDB sequence "
+                             "(loop.0000.vdb ...), with the scalar grids named in channels (a VDB cache's density, "
+                             "temperature, flame) looped by the same schedule; the files appear only once the whole "
+                             "loop is made. velocity_unit ('auto', 'world', 'mantaflow') and mantaflow_time_scale "
+                             "say how a VDB cache's velocity is read (auto: Mantaflow's units for a Blender fluid "
+                             "cache, converted to world units per second with the domain's time scale).\n\n") +
                  input_rule + "\n\n" + warning_rule + "\n\n" + progress_contract + "\n\n" + dtype_rule)
             .c_str());
 
@@ -371,7 +435,7 @@ void bind_bake(py::module_& m) {
             const Args a = bake_frames_sig.bind(args, kwargs);
             const BakeOptions o = bake_options(a);
             const py::object progress = a.callback("progress");
-            Input in = input_argument(a);
+            Input in = input_argument(a, false);
             const Planned p = plan_and_warn(*in.source, o, py::none());
             const BakePlan& plan = *p.plan;
             const Grid& g = in.source->grid();
@@ -408,7 +472,7 @@ void bind_bake(py::module_& m) {
             const EncodeOptions e = encode_options(a);
             parse_border(a.s("border"));
             const py::object progress = a.callback("progress");
-            Input in = input_argument(a);
+            Input in = input_argument(a, true);
             const Planned p = plan_and_warn(*in.source, o, progress);
             return plan_dict(in, p, e);
         },
@@ -426,7 +490,7 @@ void bind_bake(py::module_& m) {
                      "frames_sampled, edge_blocks, empty_blocks\n"
                      "  memory: total_bytes (bake()'s peak, encoding included) and its parts: frame_bytes, "
                      "peak_input_frames, input_bytes, output_bytes, mean_bytes, plan_bytes, projection_bytes, "
-                     "encoder_bytes; input_loads\n"
+                     "encoder_bytes, channel_bytes; input_loads\n"
                      "  warnings: the coverage warnings, also issued as loopfield.CoverageWarning\n"
                      "Raises loopfield.Error, naming both counts, when the input has fewer frames than the plan "
                      "needs. progress(done, total) is called after each input frame read to measure the "

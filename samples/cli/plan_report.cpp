@@ -143,6 +143,7 @@ void print_dry_run(const DryRun& d) {
     std::printf(" + plan %s", bytes_text(m.plan_bytes).c_str());
     if (m.projection_bytes) std::printf(" + projection %s", bytes_text(m.projection_bytes).c_str());
     if (m.encoder_bytes) std::printf(" + encoder group %s", bytes_text(m.encoder_bytes).c_str());
+    if (m.channel_bytes) std::printf(" + scalar channels %s", bytes_text(m.channel_bytes).c_str());
     std::printf("\n");
     std::printf("time    about %s: reading %s (%lld frame loads at %.3g s), blending %s, encoding %s\n",
                 seconds_text(t.total_seconds).c_str(), seconds_text(t.read_seconds).c_str(), t.reads, t.read_per_frame,
@@ -202,7 +203,8 @@ json dry_run_json(const DryRun& d) {
                    {"peak_input_frames", m.peak_input_frames}, {"input_bytes", m.input_bytes},
                    {"output_bytes", m.output_bytes},     {"mean_bytes", m.mean_bytes},
                    {"plan_bytes", m.plan_bytes},         {"projection_bytes", m.projection_bytes},
-                   {"encoder_bytes", m.encoder_bytes},   {"input_loads", m.input_loads}};
+                   {"encoder_bytes", m.encoder_bytes},   {"channel_bytes", m.channel_bytes},
+                   {"input_loads", m.input_loads}};
     j["time"] = {{"total_seconds", t.total_seconds},   {"read_seconds", t.read_seconds},
                  {"bake_seconds", t.bake_seconds},     {"encode_seconds", t.encode_seconds},
                  {"read_per_frame", t.read_per_frame}, {"bake_per_frame", t.bake_per_frame},

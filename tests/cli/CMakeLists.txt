@@ -11,5 +11,6 @@ if(TARGET loopfield_cli)
   # info on VDB caches, when the tool reads them.
   if(TARGET loopfield::vdb)
     target_compile_definitions(loopfield_cli_tests PRIVATE LOOPFIELD_CLI_READS_VDB)
+    target_link_libraries(loopfield_cli_tests PRIVATE loopfield::vdb)
   endif()
 endif()

@@ -1,5 +1,10 @@
 // The command-line tool end to end: bake a small .npy and check the values by hand.
+#include <filesystem>
+
 #include "loopfield/io/npy.hpp"
+#ifdef LOOPFIELD_CLI_READS_VDB
+#include "loopfield/io/vdb.hpp"
+#endif
 #include "cli_util.hpp"
 #include "test_util.hpp"
 
@@ -206,3 +211,64 @@ TEST(CliBake, ProjectedBakeRecordsItsFacesAndMetricsShowsWhereTheDivergenceIs) {
     EXPECT_EQ(2, run_cli("bake " + input + " --out " + asset + " --loop 4 --schedule simple --project-faces open", &log));
     EXPECT_NE(log.find("--project-faces applies with --project"), std::string::npos) << log;
 }
+
+#ifdef LOOPFIELD_CLI_READS_VDB
+namespace {
+// 12 frames of 4 x 4 x 8 voxels as a VDB cache whose density at voxel v of frame f is f + v / 1000
+// (and 0 at x = 0, where a Blender cache has no smoke); frame `without_density`, if any, has none.
+std::string write_channel_cache(const std::string& name, int without_density = -1) {
+    const std::string dir = test_tmp(name);
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    Grid g;
+    g.dims = {4, 4, 8};
+    g.voxel_size = 0.25;
+    for (int f = 0; f < 12; ++f) {
+        Frame velocity(g.voxel_count(), glm::vec3(float(f), 1.0f, 0.0f));
+        ScalarFrame density(g.voxel_count());
+        for (std::size_t v = 0; v < density.size(); ++v) density[v] = v % 4 == 0 ? 0.0f : float(f) + float(v) / 1000.0f;
+        std::vector<io::VdbScalarGrid> scalars;
+        if (f != without_density) scalars.push_back({"density", &density});
+        io::write_vdb_frame(dir + "/cache_" + std::to_string(1000 + f) + ".vdb", g, velocity, {}, scalars);
+    }
+    return dir;
+}
+}  // namespace
+
+TEST(CliBake, ChannelsLoopBesideTheVelocityIntoAVdbSequence) {
+    const std::string cache = write_channel_cache("cli_channels_cache");
+    const std::string vdb_out = test_tmp("cli_channels_loop"), asset = test_tmp("cli_channels.lfld");
+    std::filesystem::remove_all(vdb_out);
+    std::string log;
+    ASSERT_EQ(0, run_cli("bake " + cache + " --schedule simple --loop 4 --start 2 --channels density --out " + vdb_out +
+                             "/ --out " + asset,
+                         &log))
+        << log;
+    EXPECT_NE(log.find("wrote   4 files"), std::string::npos) << log;
+    EXPECT_NE(log.find("(grids vel, density)"), std::string::npos) << log;
+    EXPECT_TRUE(std::filesystem::exists(asset)) << "one bake writes every output";
+    io::VdbFrameSource loop(vdb_out);
+    ASSERT_EQ(loop.frame_count(), 4);
+    const auto density = loop.scalar_channel("density");
+    for (int t = 0; t < 4; ++t) {  // the simple loop copies frames start + t, the channel with them
+        const ScalarFrame d = *density->load(t);
+        for (std::size_t v = 0; v < d.size(); ++v)
+            ASSERT_EQ(d[v], v % 4 == 0 ? 0.0f : float(2 + t) + float(v) / 1000.0f) << "t " << t << " voxel " << v;
+        EXPECT_EQ((*loop.load(t))[0], glm::vec3(float(2 + t), 1.0f, 0.0f));
+    }
+}
+
+TEST(CliBake, AChannelThatFailsMidBakeLeavesNoOutput) {
+    const std::string cache = write_channel_cache("cli_channels_gone_cache", 3);
+    const std::string parent = test_tmp("cli_channels_gone"), vdb_out = parent + "/loop";
+    std::filesystem::remove_all(parent);
+    std::filesystem::create_directories(parent);
+    std::string log;
+    EXPECT_EQ(1, run_cli("bake " + cache + " --schedule simple --loop 4 --start 1 --channels density --out " + vdb_out + "/",
+                         &log));
+    EXPECT_NE(log.find("cache_1003.vdb: no grid named 'density' to loop; the file has vel"), std::string::npos) << log;
+    std::vector<std::string> left;
+    for (const auto& e : std::filesystem::recursive_directory_iterator(parent)) left.push_back(e.path().string());
+    EXPECT_EQ(left, std::vector<std::string>{vdb_out}) << "only the empty output directory; no frame, no staging directory";
+}
+#endif

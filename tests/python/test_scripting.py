@@ -204,9 +204,9 @@ def test_an_unknown_keyword_is_named_with_the_valid_ones(frames):
     text = str(e.value)
     assert text.startswith("bake() got an unexpected keyword argument 'voxelsize' (did you mean 'voxel_size'?); "
                            "its arguments: frames, loop, schedule, flowline, blocks, block_size,")
-    assert text.endswith(", progress, border")
+    assert text.endswith(", progress, border, channels, vdb_out")
     # Every keyword listed, no value shown: longer than the other messages only by the list.
-    assert len(text) < 400 and "array(" not in text and "0.1" not in text
+    assert len(text) < 450 and "array(" not in text and "0.1" not in text
     with pytest.raises(TypeError, match=r"^encode\(\) got an unexpected keyword argument 'loop'; its arguments: "
                                         r"frames, origin, voxel_size, fps, codec, tolerance, brick, "
                                         r"frames_per_group, threads, zstd_level, border$"):
@@ -444,7 +444,8 @@ def test_the_plan_equals_the_bake(frames):
     # Memory: bake()'s, from the plan; the parts add up.
     assert mem["frame_bytes"] == 12 * 10 * 16 * 3 * 4
     assert mem["total_bytes"] == sum(mem[k] for k in ("input_bytes", "output_bytes", "mean_bytes", "plan_bytes",
-                                                       "projection_bytes", "encoder_bytes"))
+                                                       "projection_bytes", "encoder_bytes", "channel_bytes"))
+    assert mem["channel_bytes"] == 0  # no channels asked for
     assert mem["encoder_bytes"] == 8 * mem["frame_bytes"]  # the default group holds all K = 8 frames
     with pytest.warns(loopfield.CoverageWarning):
         grouped = loopfield.plan(frames, **args, frames_per_group=4)
@@ -526,3 +527,24 @@ def test_capi_library_path():
     assert path is None or os.path.exists(path)
     with pytest.raises(TypeError, match="bake: expected True or False"):
         loopfield.capi_library_path(bake="yes")
+
+
+def test_channels_and_velocity_units_are_for_vdb_caches(frames, tmp_path):
+    """Scalar channels and the velocity's unit are read from a VDB cache's path: with an array they
+    are refused naming the keyword, as is a lone str for channels, and channels need vdb_out."""
+    args = dict(loop=8, schedule="simple")
+    with pytest.raises(loopfield.Error, match="^channels: scalar grids are read from a VDB cache given by its path"):
+        loopfield.bake(frames, channels=["density"], vdb_out=tmp_path / "loop", **args)
+    with pytest.raises(TypeError, match=r"^channels: expected a list or tuple of grid names.*got str 'density'"):
+        loopfield.bake(frames, channels="density", **args)
+    with pytest.raises(TypeError, match=r"^channels\[1\]: expected a str, got int 3"):
+        loopfield.plan(frames, channels=["density", 3], **args)
+    with pytest.raises(loopfield.Error, match="^velocity_unit: applies to a VDB cache given by its path"):
+        loopfield.bake(frames, velocity_unit="mantaflow", **args)
+    npy = tmp_path / "frames.npy"
+    np.save(npy, frames)
+    with pytest.raises(loopfield.Error, match="^channels: they are written into the looped VDB sequence; give vdb_out"):
+        loopfield.bake(npy, channels=["density"], **args)
+    with pytest.raises(loopfield.Error, match="frames.npy: this input carries no scalar grids to loop"):
+        loopfield.bake(npy, channels=["density"], vdb_out=tmp_path / "loop", **args)
+    assert not (tmp_path / "loop").exists() or not any((tmp_path / "loop").iterdir())

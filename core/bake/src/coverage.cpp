@@ -119,9 +119,11 @@ std::string describe(const BakeCoverage& c) {
     return s;
 }
 
-BakeMemory estimate_bake_memory(const BakePlan& plan, int frames_per_group) {
+BakeMemory estimate_bake_memory(const BakePlan& plan, int frames_per_group, int scalar_channels) {
     if (frames_per_group < 0)
         throw Error("memory: frames_per_group is " + std::to_string(frames_per_group) + ", must be >= 0");
+    if (scalar_channels < 0)
+        throw Error("memory: scalar_channels is " + std::to_string(scalar_channels) + ", must be >= 0");
     const Grid& grid = plan.grid();
     const std::size_t voxels = grid.voxel_count();
     const Schedule& schedule = plan.schedule();
@@ -146,7 +148,11 @@ BakeMemory estimate_bake_memory(const BakePlan& plan, int frames_per_group) {
     m.plan_bytes = voxels * sizeof(std::uint32_t) + plan.voxel_phases().size() * sizeof(float);
     if (plan.options().project) m.projection_bytes = voxels * 15 * sizeof(double);
     if (frames_per_group > 0) m.encoder_bytes = std::size_t(std::min(frames_per_group, K)) * m.frame_bytes;
-    m.total_bytes = m.input_bytes + m.output_bytes + m.mean_bytes + m.plan_bytes + m.projection_bytes + m.encoder_bytes;
+    // A channel is a third of the velocity's frames and mean; its double sum, made after the velocity's
+    // mean, fits in what that one's sum took.
+    m.channel_bytes = std::size_t(scalar_channels) * (m.input_bytes + m.output_bytes + (keep_variance ? m.frame_bytes : 0)) / 3;
+    m.total_bytes = m.input_bytes + m.output_bytes + m.mean_bytes + m.plan_bytes + m.projection_bytes + m.encoder_bytes +
+                    m.channel_bytes;
     return m;
 }
 

@@ -67,12 +67,15 @@ struct BakeMemory {
     std::size_t plan_bytes = 0;        // the plan's per-voxel cover groups and phases
     std::size_t projection_bytes = 0;  // --project: the projection's workspace, about 15 doubles a voxel
     std::size_t encoder_bytes = 0;     // encoding: one group of frames_per_group dense frames
+    /// Scalar channels (channels.hpp): each holds its input frames, output frame and mean, a float a voxel.
+    std::size_t channel_bytes = 0;
     std::size_t total_bytes = 0;       // the sum, the peak of the bake (the compressed output not included)
 };
 
 /// Memory of baking `plan`; `frames_per_group` > 0 when the bake encodes (EncodeOptions), 0 when
 /// it writes dense frames as they are made. Follows bake()'s loading rule: for each output frame the
-/// frames of its cover groups' recipes and of its phase voxels' loop instants.
-BakeMemory estimate_bake_memory(const BakePlan& plan, int frames_per_group = 0);
+/// frames of its cover groups' recipes and of its phase voxels' loop instants. `scalar_channels`:
+/// how many channels are baked beside the velocity.
+BakeMemory estimate_bake_memory(const BakePlan& plan, int frames_per_group = 0, int scalar_channels = 0);
 
 }  // namespace loopfield
