@@ -7,6 +7,7 @@ pybind11_add_module(loopfield_python MODULE src/module.cpp src/arguments.cpp src
   src/metrics.cpp)
 target_link_libraries(loopfield_python PRIVATE loopfield::bake loopfield::flame loopfield::io)
 if(TARGET loopfield::vdb)
+  target_sources(loopfield_python PRIVATE src/vdb.cpp)
   target_link_libraries(loopfield_python PRIVATE loopfield::vdb)
 endif()
 loopfield_warnings(loopfield_python)

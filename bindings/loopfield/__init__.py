@@ -36,8 +36,15 @@ from ._loopfield import (  # noqa: F401
     plan,
 )
 
+try:  # built with OpenVDB: what a VDB cache holds
+    from ._loopfield import list_vdb_grids, load_channel  # noqa: F401
+except ImportError:
+    pass
+
 __all__ = ["Cancelled", "CoverageWarning", "Error", "Field", "FramePlayer", "Metrics", "__version__", "bake", "bake_frames",
            "encode", "flame", "load_frames", "metrics", "open", "plan", "capi_library_path"]
+if "list_vdb_grids" in globals():
+    __all__ += ["list_vdb_grids", "load_channel"]
 
 
 def capi_library_path(bake=False):

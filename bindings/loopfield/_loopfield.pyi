@@ -1,6 +1,6 @@
 """Type stubs of loopfield's extension module (bindings/src/module.cpp)."""
 import os
-from typing import Any, Callable, Dict, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -119,7 +119,7 @@ def bake(
     progress: Optional[Progress] = None,
     border: str = ...,
     channels: Sequence[str] = ...,
-    vdb_out: Union[str, "os.PathLike[str]", None] = None,
+    vdb_out: Union[str, os.PathLike, None] = None,
 ) -> Field: ...
 def plan(
     frames: Input,
@@ -154,7 +154,7 @@ def plan(
     progress: Optional[Progress] = None,
     border: str = ...,
     channels: Sequence[str] = ...,
-    vdb_out: Union[str, "os.PathLike[str]", None] = None,
+    vdb_out: Union[str, os.PathLike, None] = None,
 ) -> Dict[str, Any]: ...
 def bake_frames(
     frames: Input,
@@ -209,6 +209,8 @@ def load_frames(
     grid: str = "",
     fill_gaps: bool = False,
     domain: str = "auto",
+    velocity_unit: str = "auto",
+    mantaflow_time_scale: float = 1.0,
 ) -> Tuple[npt.NDArray[np.float32], Dict[str, Any]]: ...
 def open(source: Union[str, os.PathLike, bytes, bytearray, memoryview], *, border: str = ...) -> Field: ...
 def metrics(
@@ -241,3 +243,7 @@ def flame(
     min_height: int = 256,
     threads: int = 0,
 ) -> Dict[str, Any]: ...
+def list_vdb_grids(path: Union[str, os.PathLike]) -> List[Dict[str, Any]]: ...
+def load_channel(
+    path: Union[str, os.PathLike], name: str, *, fill_gaps: bool = ..., domain: str = ...
+) -> npt.NDArray[np.float32]: ...

@@ -535,7 +535,9 @@ void bind_bake(py::module_& m) {
                               optional("voxel_size", "float", gd.voxel_size), optional("fps", "float | None", py::none()),
                               optional("tiles_x", "int", 0), optional("slices", "int", 0),
                               optional("grid", "str", std::string()), optional("fill_gaps", "bool", false),
-                              optional("domain", "str", std::string("auto"))},
+                              optional("domain", "str", std::string("auto")),
+                              optional("velocity_unit", "str", std::string("auto")),
+                              optional("mantaflow_time_scale", "float", 1.0)},
                              "tuple[numpy.ndarray, dict]");
     m.def(
         "load_frames",
@@ -553,6 +555,8 @@ void bind_bake(py::module_& m) {
             o.vdb_grid = a.s("grid");
             o.vdb_fill_gaps = a.b("fill_gaps");
             o.vdb_domain = a.s("domain");
+            o.vdb_velocity_unit = a.s("velocity_unit");
+            o.vdb_mantaflow_time_scale = a.d("mantaflow_time_scale");
             const std::string file = a.path("path");
             Sequence s;
             std::string report;
@@ -578,7 +582,8 @@ void bind_bake(py::module_& m) {
                  "directory), .lfld (a baked loop's frames) and VDB caches when built. Returns (frames (F, nz, ny, "
                  "nx, 3) float32, grid), grid a dict of origin, voxel_size and fps that bake(frames, **grid) takes. "
                  "origin and voxel_size place formats that carry no placement (.npy, .vf, plain EXR); fps, given, "
-                 "overrides a rate the files carry. What a VDB reader chose is logged to the 'loopfield' logger.")
+                 "overrides a rate the files carry; velocity_unit and mantaflow_time_scale read a VDB cache's velocity "
+                 "as bake() does. What a VDB reader chose is logged to the 'loopfield' logger.")
             .c_str());
 }
 

@@ -15,6 +15,9 @@ namespace loopfield::python {
 void bind_field(py::module_& m);
 void bind_bake(py::module_& m);
 void bind_metrics(py::module_& m);
+#ifdef LOOPFIELD_HAVE_OPENVDB
+void bind_vdb(py::module_& m);
+#endif
 }  // namespace loopfield::python
 
 PYBIND11_MODULE(_loopfield, m) {
@@ -32,4 +35,7 @@ PYBIND11_MODULE(_loopfield, m) {
     python::bind_metrics(m);
     python::bind_field(m);
     python::bind_bake(m);
+#ifdef LOOPFIELD_HAVE_OPENVDB
+    python::bind_vdb(m);
+#endif
 }
