@@ -269,6 +269,6 @@ TEST(CliBake, AChannelThatFailsMidBakeLeavesNoOutput) {
     EXPECT_NE(log.find("cache_1003.vdb: no grid named 'density' to loop; the file has vel"), std::string::npos) << log;
     std::vector<std::string> left;
     for (const auto& e : std::filesystem::recursive_directory_iterator(parent)) left.push_back(e.path().string());
-    EXPECT_EQ(left, std::vector<std::string>{vdb_out}) << "only the empty output directory; no frame, no staging directory";
+    EXPECT_EQ(left, std::vector<std::string>{}) << "no output directory, no frame, no staging directory";
 }
 #endif

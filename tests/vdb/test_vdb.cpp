@@ -838,6 +838,11 @@ TEST(VdbSequenceWriter, CommitsAllFramesAtOnceAndAnAbandonedLoopLeavesNothing) {
     std::vector<std::string> names;
     for (const auto& e : fs::directory_iterator(fs::path(dir).parent_path())) names.push_back(e.path().filename().string());
     EXPECT_EQ(names, std::vector<std::string>{"loop"}) << "no staging directory is left beside the loop";
+    {
+        io::VdbSequenceWriter never(dir + "_never", g, {});
+        never.add(0, test_frame(g, 0.0f), {}, {});
+    }
+    EXPECT_FALSE(fs::exists(dir + "_never")) << "an abandoned loop makes no directory";
     EXPECT_EQ(*io::VdbFrameSource(dir + "/loop.0000.vdb").load(0), test_frame(g, 0.0f)) << "the older loop is untouched";
 
     io::VdbWriteOptions w;

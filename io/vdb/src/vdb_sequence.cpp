@@ -18,13 +18,15 @@ VdbSequenceWriter::VdbSequenceWriter(std::string directory, const Grid& grid, co
     if (directory_.empty()) throw Error("vdb sequence: the output directory is empty");
     grid_.validate();
     std::error_code ec;
-    const fs::path dir = fs::path(directory_).lexically_normal();
+    fs::path dir = fs::path(directory_).lexically_normal();
+    if (!dir.has_filename()) dir = dir.parent_path();  // "loop/": the folder loop
     if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
         throw Error(directory_ + ": is a file, not a directory for the looped VDB sequence");
-    fs::create_directories(dir, ec);
-    if (ec) throw Error(directory_ + ": cannot make the directory (" + ec.message() + ")");
-    // Beside the directory, so that commit() renames within one file system.
+    // Beside the directory, so that commit() renames within one file system; the directory itself
+    // is made by commit(), so that an abandoned loop leaves none.
     const fs::path parent = dir.has_parent_path() ? dir.parent_path() : fs::path(".");
+    fs::create_directories(parent, ec);
+    if (ec) throw Error(parent.string() + ": cannot make the directory (" + ec.message() + ")");
     for (int i = 0; staging_.empty(); ++i) {
         const fs::path candidate = parent / ("." + dir.filename().string() + ".partial-" + std::to_string(i));
         if (fs::create_directory(candidate, ec)) staging_ = candidate.string();
@@ -57,6 +59,8 @@ void VdbSequenceWriter::add(int t, const Frame& velocity, const std::vector<std:
 std::vector<std::string> VdbSequenceWriter::commit() {
     if (committed_) throw Error(directory_ + ": the sequence is already committed");
     std::error_code ec;
+    fs::create_directories(directory_, ec);
+    if (ec) throw Error(directory_ + ": cannot make the directory (" + ec.message() + ")");
     // An earlier loop's frames of the same stem go first: a longer one would leave frames past K.
     const std::regex earlier(std::regex_replace(stem_, std::regex(R"([.^$|()\[\]{}*+?\\])"), R"(\$&)") + R"(\.\d+\.vdb)");
     for (const auto& entry : fs::directory_iterator(directory_, ec))

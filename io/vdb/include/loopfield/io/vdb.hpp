@@ -227,7 +227,7 @@ void write_vdb_frame(const std::string& path, const Grid& grid, const Frame& fra
 class VdbSequenceWriter {
 public:
     /// Files `directory/stem.0000.vdb` ... for frames 0 .. K-1 of `grid`. Throws Error naming the
-    /// directory when it cannot be made or is a file.
+    /// directory when it is a file, or when its parent or the staging directory cannot be made.
     VdbSequenceWriter(std::string directory, const Grid& grid, const VdbWriteOptions& options,
                       std::string stem = "loop");
     ~VdbSequenceWriter();

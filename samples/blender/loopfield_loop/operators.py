@@ -1,0 +1,133 @@
+"""Plan Loop and Bake Loop, on the active fluid domain."""
+import bpy
+
+from . import domain, job, volume
+from .cache import CacheError
+from .settings import add_module_path
+
+
+def bake_error(request, error):
+    """A loopfield error about the cache, with what to do when the cache is too short for the loop."""
+    text = "%s: %s" % (request.cache.describe(), error)
+    return text + ("; bake more frames of the fluid, or make K shorter" if "needs at least" in text else "")
+
+
+def megabytes(n):
+    return "%.0f MB" % (n / 1e6) if n >= 1e6 else "%.1f MB" % (n / 1e6)
+
+
+def plan_lines(result, seconds, channels):
+    """The plan as the panel shows it: frames read, energy covered, memory, time; the warnings."""
+    p, c, m = result["plan"], result["coverage"], result["memory"]
+    lines = ["Loop of K = %d from cache frame index %d, %d blocks" % (p["loop"], p["start"], p["block_count"]),
+             "Reads frames %d-%d of %d" % (p["frames_read"]["first"], p["frames_read"]["last"], p["frames_available"]),
+             "Blocks cover %.0f %% of the kinetic energy" % (100.0 * c["energy_covered"]),
+             "Memory %s" % megabytes(m["total_bytes"]),
+             "Time about %.0f s (reading the cache)" % job.estimated_seconds(result, seconds, channels)]
+    return lines + ["Warning: " + w for w in result["warnings"]]
+
+
+class LoopOperator:
+    @classmethod
+    def poll(cls, context):
+        return domain.fluid_domain(context.object) is not None
+
+    def request(self, context):
+        add_module_path(context)
+        return domain.request(context, context.object)
+
+
+class LOOPFIELD_OT_plan_loop(LoopOperator, bpy.types.Operator):
+    bl_idname = "loopfield.plan_loop"
+    bl_label = "Plan Loop"
+    bl_description = "What Bake Loop would do: the frames it reads, what its blocks cover, its memory and time"
+
+    def execute(self, context):
+        try:
+            r = self.request(context)
+            result, seconds = job.plan(r)
+        except (CacheError, ImportError) as e:
+            self.report({'ERROR'}, str(e))
+            return {'CANCELLED'}
+        except Exception as e:  # loopfield.Error: a loop too long for the cache, a bad option
+            self.report({'ERROR'}, bake_error(r, e))
+            return {'CANCELLED'}
+        context.object.loopfield_loop.plan_text = "\n".join(plan_lines(result, seconds, r.channels))
+        self.report({'INFO'}, "; ".join(plan_lines(result, seconds, r.channels)))
+        return {'FINISHED'}
+
+
+class LOOPFIELD_OT_bake_loop(LoopOperator, bpy.types.Operator):
+    bl_idname = "loopfield.bake_loop"
+    bl_label = "Bake Loop"
+    bl_description = ("Bake a seamless loop of the domain's cache: the engine asset (.lfld) and a looped OpenVDB "
+                      "sequence imported as a Volume that repeats. Esc cancels; nothing is written then")
+
+    cancel_after: bpy.props.IntProperty(
+        default=0, min=0, options={'HIDDEN', 'SKIP_SAVE'},
+        description="Stop after this many frames, as Esc does (for scripts)")
+
+    def begin(self, context):
+        try:
+            self._request = self.request(context)
+            job.import_loopfield()
+        except (CacheError, ImportError) as e:
+            self.report({'ERROR'}, str(e))
+            return False
+        self._job = job.BakeJob(self._request, self.cancel_after)
+        self._domain = context.object
+        return True
+
+    def finish(self, context):
+        """Reports how the job ended; on success, puts the loop in the scene."""
+        j, r = self._job, self._request
+        if j.cancelled:
+            self.report({'WARNING'}, "Bake Loop cancelled after %d of %d frames; nothing was written" % (j.done, j.total))
+            return {'CANCELLED'}
+        if j.error:
+            self.report({'ERROR'}, bake_error(r, j.error))
+            return {'CANCELLED'}
+        ds = domain.fluid_domain(self._domain)
+        obj = volume.import_loop(context, self._domain, r.vdb_dir, r.loop, domain.cache_offset(self._domain, ds))
+        self.report({'INFO'}, "Baked a loop of %d frames: %s (%.1fx smaller than float32) and %s, shown as %s"
+                    % (r.loop, r.asset_path, j.field.compression_ratio, r.vdb_dir, obj.name))
+        return {'FINISHED'}
+
+    def execute(self, context):  # the whole bake at once: background mode and scripts
+        if not self.begin(context):
+            return {'CANCELLED'}
+        self._job.run()
+        return self.finish(context)
+
+    def invoke(self, context, _event):
+        if context.window is None:
+            return self.execute(context)
+        if not self.begin(context):
+            return {'CANCELLED'}
+        self._job.start()
+        wm = context.window_manager
+        self._timer = wm.event_timer_add(0.2, window=context.window)
+        wm.modal_handler_add(self)
+        wm.progress_begin(0, self._request.loop)
+        return {'RUNNING_MODAL'}
+
+    def modal(self, context, event):
+        j = self._job
+        if event.type == 'ESC':
+            j.cancel()
+        if event.type in {'TIMER', 'ESC'}:
+            if j.running():
+                context.window_manager.progress_update(j.done)
+                context.workspace.status_text_set("loopfield: baking the loop, frame %d of %d (Esc to cancel)"
+                                                  % (j.done, j.total))
+                return {'RUNNING_MODAL'}
+            j.join()
+            wm = context.window_manager
+            wm.event_timer_remove(self._timer)
+            wm.progress_end()
+            context.workspace.status_text_set(None)
+            return self.finish(context)
+        return {'PASS_THROUGH'}
+
+
+classes = (LOOPFIELD_OT_plan_loop, LOOPFIELD_OT_bake_loop)
