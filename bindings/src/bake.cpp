@@ -2,7 +2,6 @@
 // Field or frames out, over the same pipeline as the C ABI.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
-#include <pybind11/stl.h>
 
 #include <cstring>
 #include <memory>

@@ -1,6 +1,14 @@
 #include "field.hpp"
 
+#include <glm/vector_relational.hpp>
+
+#include "loopfield/io/box_frame.hpp"
+#include "loopfield/io/engine_formats.hpp"
+#include "loopfield/io/frame_files.hpp"
+
 #include <cerrno>
+#include <filesystem>
+#include <optional>
 #include <cstring>
 #include <sstream>
 
@@ -34,6 +42,32 @@ std::unique_ptr<FrameSource> loop_source(const py::object& loop, const Grid& gri
 
 namespace {
 
+/// Frames of a field as Unity .vf or Unreal .fga files, one per frame: `directory/name.0000.vf` ...,
+/// on the field's grid or resampled to `dims` (.fga holds at most 128 voxels an axis in Unreal).
+std::vector<std::string> export_engine_frames(const Field& field, const std::string& format, const std::string& directory,
+                                              const std::string& name, const std::optional<glm::ivec3>& dims) {
+    if (format != "vf" && format != "fga")
+        throw Error("export_frames: format '" + format + "' is not one of vf (Unity), fga (Unreal)");
+    if (name.empty()) throw Error("export_frames: name is empty");
+    if (dims && glm::any(glm::lessThan(*dims, glm::ivec3(1))))
+        throw Error("export_frames: resample " + std::to_string(dims->x) + ", " + std::to_string(dims->y) + ", " +
+                    std::to_string(dims->z) + " must be at least 1 on each axis");
+    std::error_code ec;
+    std::filesystem::create_directories(directory, ec);
+    if (!std::filesystem::is_directory(directory)) throw Error(directory + ": cannot make the output directory");
+    std::vector<std::string> paths;
+    Frame frame(field.grid().voxel_count());
+    for (int k = 0; k < field.frame_count(); ++k) {
+        field.decode_frame(k, &frame[0].x, 0);
+        const io::BoxFrame box = dims ? io::resample_trilinear(field.grid(), frame, *dims) : io::box_frame(field.grid(), frame);
+        const std::string path = io::frame_file_name(directory + "/" + name + ".%04d." + format, k);
+        if (format == "vf") io::write_vf(path, box.dims, box.frame);
+        else io::write_fga(path, box);
+        paths.push_back(path);
+    }
+    return paths;
+}
+
 std::string repr_field(const PyField& f) {
     const Field& x = f.field();
     const Grid& g = x.grid();
@@ -56,6 +90,11 @@ void bind_field(py::module_& m) {
                                                               numpy_attr("float32"), "numpy.float32")},
                               {}, "numpy.ndarray");
     const Signature save_sig("Field.save", {required("path", "str | os.PathLike")}, {}, "None");
+    const Signature export_sig("Field.export_frames",
+                               {required("format", "str"), required("directory", "str | os.PathLike")},
+                               {optional("name", "str", std::string("loop")),
+                                optional("resample", "tuple[int, int, int] | None", py::none())},
+                               "list[str]");
 
     const Signature player_frame_sig("FramePlayer.frame",
                                      {required("k", "int"), optional("dtype", "numpy.typing.DTypeLike",
@@ -140,6 +179,25 @@ void bind_field(py::module_& m) {
             save_sig
                 .doc("Writes the .lfld asset to a path (str or os.PathLike), through a temporary file renamed "
                      "when complete.")
+                .c_str())
+        .def(
+            "export_frames",
+            [export_sig](const PyField& f, const py::args& args, const py::kwargs& kwargs) {
+                const Args a = export_sig.bind(args, kwargs);
+                std::optional<glm::ivec3> dims;
+                if (!a["resample"].is_none()) {
+                    const glm::dvec3 d = a.point("resample");
+                    dims = glm::ivec3(int(d.x), int(d.y), int(d.z));
+                    if (glm::dvec3(*dims) != d) throw Error("resample: expected 3 whole numbers of voxels");
+                }
+                const std::string format = a.s("format"), directory = a.path("directory"), name = a.s("name");
+                py::gil_scoped_release nogil;
+                return export_engine_frames(f.field(), format, directory, name, dims);
+            },
+            export_sig
+                .doc("Writes the K frames as engine vector fields, one file per frame: format 'vf' (Unity VFX "
+                     "Graph) or 'fga' (Unreal), named directory/NAME.0000.vf ..., on the field's grid or resampled "
+                     "to resample=(nx, ny, nz) voxels (Unreal reads at most 128 an axis). Returns the paths.")
                 .c_str())
         .def(
             "to_bytes",

@@ -548,3 +548,20 @@ def test_channels_and_velocity_units_are_for_vdb_caches(frames, tmp_path):
     with pytest.raises(loopfield.Error, match="frames.npy: this input carries no scalar grids to loop"):
         loopfield.bake(npy, channels=["density"], vdb_out=tmp_path / "loop", **args)
     assert not (tmp_path / "loop").exists() or not any((tmp_path / "loop").iterdir())
+
+
+def test_export_frames_writes_one_engine_file_per_frame(field, tmp_path):
+    """Unity .vf on the field's grid holds each frame's values exactly; Unreal .fga resampled has
+    the size asked for; the paths come back in frame order."""
+    paths = field.export_frames("vf", tmp_path / "vf", name="plume")
+    assert [os.path.basename(p) for p in paths] == ["plume.%04d.vf" % k for k in range(field.frame_count)]
+    for k in (0, field.frame_count - 1):
+        frames, _ = loopfield.load_frames(paths[k])
+        np.testing.assert_array_equal(frames[0], field.frame(k))
+    paths = field.export_frames("fga", tmp_path / "fga", resample=(6, 5, 8))
+    frames, _ = loopfield.load_frames(paths[0])
+    assert len(paths) == field.frame_count and frames.shape == (1, 8, 5, 6, 3)
+    with pytest.raises(loopfield.Error, match="^export_frames: format 'exr' is not one of vf"):
+        field.export_frames("exr", tmp_path)
+    with pytest.raises(loopfield.Error, match="resample 0, 5, 8 must be at least 1"):
+        field.export_frames("fga", tmp_path, resample=(0, 5, 8))

@@ -32,6 +32,13 @@ std::string fire_file(int frame) {
     return kFireDir + name;
 }
 
+// The fire's velocity as stored (Mantaflow's units), to compare with the raw file's values.
+VdbReadOptions as_stored() {
+    VdbReadOptions o;
+    o.velocity_unit = io::VdbVelocityUnit::world_per_second;
+    return o;
+}
+
 // A fresh scratch directory per test.
 std::string scratch(const std::string& name) {
     const fs::path dir = fs::path(LOOPFIELD_TEST_TMP) / ("vdb_" + name);
@@ -84,7 +91,7 @@ class BlenderFire : public ::testing::Test {
 protected:
     static void SetUpTestSuite() {
         if (!fs::exists(fire_file(88))) return;
-        VdbReadOptions o;
+        VdbReadOptions o = as_stored();
         o.fill_gaps = true;
         fire_ = new io::VdbSequence(io::read_vdb_sequence(kFirePattern, o));
     }
@@ -210,7 +217,7 @@ TEST_F(BlenderFire, StaggeredFacesAveragedToCentresMatchTheRawFile) {
 }
 
 TEST_F(BlenderFire, FrameSourceLoadsTheSameFramesOnDemand) {
-    VdbReadOptions o;
+    VdbReadOptions o = as_stored();
     o.fill_gaps = true;
     io::VdbFrameSource source(kFireDir, o);
     EXPECT_EQ(source.frame_count(), 15);
@@ -224,7 +231,7 @@ TEST_F(BlenderFire, FrameSourceLoadsTheSameFramesOnDemand) {
 }
 
 TEST_F(BlenderFire, ActiveDomainIsTheUnionOfActiveBoxesPlusTheLowerFaces) {
-    VdbReadOptions o;
+    VdbReadOptions o = as_stored();
     o.grid = "velocity";
     o.domain = VdbDomainRule::active_union;
     const std::string two = scratch("fire_two");
@@ -247,7 +254,7 @@ TEST_F(BlenderFire, ActiveDomainIsTheUnionOfActiveBoxesPlusTheLowerFaces) {
 }
 
 TEST_F(BlenderFire, UserBoxDomain) {
-    VdbReadOptions o;
+    VdbReadOptions o = as_stored();
     o.domain = VdbDomainRule::user_box;
     o.box = {glm::ivec3(10, 2, 20), glm::ivec3(19, 11, 39)};
     const auto read = io::read_vdb_sequence(fire_file(88), o);
