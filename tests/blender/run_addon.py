@@ -27,6 +27,7 @@ bpy.context.view_layer.objects.active = domain_obj
 settings = domain_obj.loopfield_loop
 settings.loop = config["loop"]
 settings.output_dir = config["out_dir"]
+settings.unity_vf = settings.unreal_fga = True
 ds = loopfield_loop.domain.fluid_domain(domain_obj)
 
 
@@ -100,18 +101,19 @@ def render_loop_point(loop_obj, path):
 
 
 if config["mode"] == "bake":
-    import loopfield
     ds_cache = loopfield_loop.domain.find_cache(ds)
     results["cache"] = ds_cache.describe()
     results["plan_error"] = operator_error(lambda: bpy.ops.loopfield.plan_loop())
     results["plan_text"] = settings.plan_text
     results["bake_error"] = operator_error(lambda: bpy.ops.loopfield.bake_loop('INVOKE_DEFAULT'))
+    import loopfield  # found through the add-on's preferences, as the operators found it
     field = loopfield.open(os.path.join(config["out_dir"], "Fire_Domain.lfld"))
     plan = json.loads(field.provenance)
     results["provenance"] = plan
     results["field"] = {"frames": field.frame_count, "max_rel_error": field.max_rel_error}
     vdb_dir = os.path.join(config["out_dir"], "Fire_Domain_vdb")
     results["vdb_files"] = sorted(os.listdir(vdb_dir))
+    results["engine_files"] = {f: len(os.listdir(os.path.join(config["out_dir"], "Fire_Domain_" + f))) for f in ("vf", "fga")}
     results["vdb_grids"] = [g["name"] for g in loopfield.list_vdb_grids(os.path.join(vdb_dir, "loop.0000.vdb"))]
     planned = loopfield.plan(ds_cache.data_dir, loop=settings.loop, start="auto", flowline="auto", block_size=0,
                              mantaflow_time_scale=ds.time_scale)
@@ -124,6 +126,7 @@ if config["mode"] == "bake":
     results["render"] = render_loop_point(loop_obj, os.path.join(config["out_dir"], "loop_point.png"))
 else:
     settings.loop = 8
+    settings.unity_vf = settings.unreal_fga = False
     cancelled = os.path.join(config["out_dir"], "cancelled")
     settings.output_dir = cancelled
     results["cancel"] = operator_error(lambda: bpy.ops.loopfield.bake_loop(cancel_after=3))

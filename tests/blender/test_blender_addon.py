@@ -25,6 +25,7 @@ def run_blender(blend, script, args, home, timeout):
     folders in `home`, so the add-on installs there."""
     env = dict(os.environ, BLENDER_USER_SCRIPTS=os.path.join(home, "scripts"),
                BLENDER_USER_CONFIG=os.path.join(home, "config"))
+    env.pop("PYTHONPATH", None)  # Blender's Python finds loopfield only as an artist's would: the preferences
     command = [BLENDER, "-b", "--factory-startup", "-noaudio", "--python-exit-code", "1"] + ([blend] if blend else [])
     done = subprocess.run(command + ["--python", os.path.join(HERE, script), "--"] + args, env=env,
                           capture_output=True, text=True, timeout=timeout)
@@ -80,10 +81,11 @@ def baked(work, fire, addon):
 def test_the_addon_bakes_the_cache_into_an_asset_and_a_looped_vdb_sequence(baked):
     assert baked["plan_error"] is None and baked["bake_error"] is None, baked
     plan = baked["plan_text"]
-    assert "Reads frames" in plan and "of the kinetic energy" in plan and "Memory" in plan and "Time about" in plan
+    assert "Reads frames" in plan and "of the kinetic energy" in plan and "Memory" in plan and "reading the cache about" in plan
     assert baked["field"]["frames"] == K and baked["field"]["max_rel_error"] <= 0.01
     assert baked["vdb_files"] == ["loop.%04d.vdb" % t for t in range(K)]
     assert set(baked["vdb_grids"]) == {"vel"} | set(CHANNELS)
+    assert baked["engine_files"] == {"vf": K, "fga": K}  # Unity and Unreal files, asked for in the panel
 
 
 def test_the_velocity_and_every_looped_grid_meet_the_loops_targets(baked):

@@ -67,4 +67,5 @@ def request(context, obj):
     return Request(cache=cache, out_dir=os.path.normpath(out_dir), name=bpy.path.clean_name(obj.name),
                    loop=s.loop, start="auto" if s.auto_start else cache_files.start_index(cache, s.start),
                    blocks=s.blocks, flowline=flowline, tolerance=s.tolerance, channels=s.channels(),
-                   fps=render.fps / render.fps_base, time_scale=ds.time_scale)
+                   fps=render.fps / render.fps_base, time_scale=ds.time_scale,
+                   engine_formats=[f for f, on in (("vf", s.unity_vf), ("fga", s.unreal_fga)) if on])

@@ -20,7 +20,7 @@ class Request:
     """What one bake reads and writes: plain values taken from the domain and its Loop settings."""
 
     def __init__(self, cache, out_dir, name, loop, start, blocks, flowline, tolerance, channels, fps,
-                 time_scale):
+                 time_scale, engine_formats=()):
         self.cache = cache            # cache.Cache
         self.out_dir = out_dir        # absolute folder
         self.name = name              # file stem: NAME.lfld, NAME_vdb/loop.0000.vdb ...
@@ -32,6 +32,7 @@ class Request:
         self.channels = list(channels)
         self.fps = fps
         self.time_scale = time_scale  # the domain's Time Scale: Mantaflow's velocity unit needs it
+        self.engine_formats = list(engine_formats)  # "vf", "fga": written to NAME_vf/, NAME_fga/
 
     @property
     def asset_path(self):
@@ -40,6 +41,9 @@ class Request:
     @property
     def vdb_dir(self):
         return os.path.join(self.out_dir, self.name + "_vdb")
+
+    def engine_dir(self, format):
+        return os.path.join(self.out_dir, self.name + "_" + format)
 
     def keywords(self):
         """The arguments of loopfield.bake and loopfield.plan for this request."""
@@ -51,18 +55,32 @@ class Request:
 
 
 def plan(request):
-    """loopfield.plan's dict for the request, and the seconds its reading took (for the estimate)."""
+    """loopfield.plan's dict for the request, and the seconds one cache frame took to read, timed
+    between the plan's own reads of frames for the coverage (for the estimate)."""
     loopfield = import_loopfield()
-    began = time.monotonic()
-    result = loopfield.plan(request.cache.data_dir, **request.keywords())
-    return result, time.monotonic() - began
+    stamps = []
+    result = loopfield.plan(request.cache.data_dir, **request.keywords(),
+                            progress=lambda done, total: stamps.append(time.monotonic()))
+    per_frame = (stamps[-1] - stamps[0]) / (len(stamps) - 1) if len(stamps) > 1 else 0.0
+    return result, per_frame
 
 
-def estimated_seconds(plan_result, plan_seconds, channels):
-    """Reading dominates a bake from a VDB cache: the plan's measured time per frame read, times the
-    frames the bake loads (a channel's frame is a third of the velocity's)."""
-    sampled = max(1, plan_result["coverage"]["frames_sampled"])
-    return plan_seconds / sampled * plan_result["memory"]["input_loads"] * (1.0 + len(channels) / 3.0)
+def estimated_seconds(plan_result, per_frame, channels):
+    """The bake's reading of the cache: the time a frame took to read while planning, times the frames
+    the bake loads, each once more for every channel (its grid is read from the same file)."""
+    return per_frame * plan_result["memory"]["input_loads"] * (1 + len(channels))
+
+
+# Unreal reads at most this many voxels an axis of an .fga vector field.
+FGA_MAX_AXIS = 128
+
+
+def engine_size(format, dims):
+    """The voxels an engine file holds: the field's own, or for .fga scaled down to fit Unreal's limit."""
+    largest = max(dims)
+    if format != "fga" or largest <= FGA_MAX_AXIS:
+        return None
+    return tuple(max(1, round(d * FGA_MAX_AXIS / largest)) for d in dims)
 
 
 class BakeJob:
@@ -77,6 +95,7 @@ class BakeJob:
         self.error = None                 # a message, when the bake failed
         self.cancelled = False
         self.field = None
+        self.seconds = 0.0                # the bake's, writing included
         self._cancel = threading.Event()
         self._thread = None
 
@@ -99,15 +118,19 @@ class BakeJob:
         return self._cancel.is_set() or (self.cancel_after > 0 and done >= self.cancel_after)
 
     def run(self):
+        began = time.monotonic()
         try:
             loopfield = import_loopfield()
             r = self.request
             # The VDB sequence appears (its folder made) only once the whole loop is; the asset after it.
             field = loopfield.bake(r.cache.data_dir, **r.keywords(), vdb_out=r.vdb_dir, progress=self._progress)
             field.save(r.asset_path)
+            for format in r.engine_formats:
+                field.export_frames(format, r.engine_dir(format), name=r.name, resample=engine_size(format, field.dims))
             self.field = field
         except Exception as e:  # reported by the operator: Cancelled, loopfield.Error, OSError, ImportError
             if type(e).__name__ == "Cancelled":
                 self.cancelled = True
             else:
                 self.error = str(e)
+        self.seconds = time.monotonic() - began

@@ -16,14 +16,15 @@ def megabytes(n):
     return "%.0f MB" % (n / 1e6) if n >= 1e6 else "%.1f MB" % (n / 1e6)
 
 
-def plan_lines(result, seconds, channels):
+def plan_lines(result, per_frame, channels):
     """The plan as the panel shows it: frames read, energy covered, memory, time; the warnings."""
     p, c, m = result["plan"], result["coverage"], result["memory"]
     lines = ["Loop of K = %d from cache frame index %d, %d blocks" % (p["loop"], p["start"], p["block_count"]),
              "Reads frames %d-%d of %d" % (p["frames_read"]["first"], p["frames_read"]["last"], p["frames_available"]),
              "Blocks cover %.0f %% of the kinetic energy" % (100.0 * c["energy_covered"]),
              "Memory %s" % megabytes(m["total_bytes"]),
-             "Time about %.0f s (reading the cache)" % job.estimated_seconds(result, seconds, channels)]
+             "Time: reading the cache about %.0f s, then blending, encoding and writing"
+             % job.estimated_seconds(result, per_frame, channels)]
     return lines + ["Warning: " + w for w in result["warnings"]]
 
 
@@ -45,15 +46,16 @@ class LOOPFIELD_OT_plan_loop(LoopOperator, bpy.types.Operator):
     def execute(self, context):
         try:
             r = self.request(context)
-            result, seconds = job.plan(r)
+            result, per_frame = job.plan(r)
         except (CacheError, ImportError) as e:
             self.report({'ERROR'}, str(e))
             return {'CANCELLED'}
         except Exception as e:  # loopfield.Error: a loop too long for the cache, a bad option
             self.report({'ERROR'}, bake_error(r, e))
             return {'CANCELLED'}
-        context.object.loopfield_loop.plan_text = "\n".join(plan_lines(result, seconds, r.channels))
-        self.report({'INFO'}, "; ".join(plan_lines(result, seconds, r.channels)))
+        lines = plan_lines(result, per_frame, r.channels)
+        context.object.loopfield_loop.plan_text = "\n".join(lines)
+        self.report({'INFO'}, "; ".join(lines))
         return {'FINISHED'}
 
 
@@ -89,8 +91,9 @@ class LOOPFIELD_OT_bake_loop(LoopOperator, bpy.types.Operator):
             return {'CANCELLED'}
         ds = domain.fluid_domain(self._domain)
         obj = volume.import_loop(context, self._domain, r.vdb_dir, r.loop, domain.cache_offset(self._domain, ds))
-        self.report({'INFO'}, "Baked a loop of %d frames: %s (%.1fx smaller than float32) and %s, shown as %s"
-                    % (r.loop, r.asset_path, j.field.compression_ratio, r.vdb_dir, obj.name))
+        also = "".join(", " + r.engine_dir(f) for f in r.engine_formats)
+        self.report({'INFO'}, "Baked a loop of %d frames in %.0f s: %s (%.1fx smaller than float32) and %s%s, shown as %s"
+                    % (r.loop, j.seconds, r.asset_path, j.field.compression_ratio, r.vdb_dir, also, obj.name))
         return {'FINISHED'}
 
     def execute(self, context):  # the whole bake at once: background mode and scripts

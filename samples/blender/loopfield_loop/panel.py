@@ -42,6 +42,9 @@ class LOOPFIELD_PT_loop(bpy.types.Panel):
         row.prop(s, "density", toggle=True)
         row.prop(s, "temperature", toggle=True)
         row.prop(s, "flame", toggle=True)
+        row = col.row(heading="Engine Files")
+        row.prop(s, "unity_vf", toggle=True)
+        row.prop(s, "unreal_fga", toggle=True)
         layout.operator("loopfield.plan_loop", icon='INFO')
         for line in s.plan_text.splitlines():
             layout.label(text=line, icon='ERROR' if line.startswith("Warning") else 'NONE')

@@ -31,6 +31,11 @@ class LoopSettings(bpy.types.PropertyGroup):
     density: bpy.props.BoolProperty(name="Density", default=True, description="Loop the smoke's density too")
     temperature: bpy.props.BoolProperty(name="Temperature", default=True, description="Loop the heat too")
     flame: bpy.props.BoolProperty(name="Flame", default=True, description="Loop the fire too")
+    unity_vf: bpy.props.BoolProperty(name="Unity .vf", default=False,
+                                     description="Also write the loop as Unity VFX Graph vector fields, one per frame")
+    unreal_fga: bpy.props.BoolProperty(name="Unreal .fga", default=False,
+                                       description="Also write the loop as Unreal vector fields, one per frame "
+                                       "(resampled to at most 128 voxels an axis)")
     plan_text: bpy.props.StringProperty(name="Plan", description="The last plan, one line per row", default="")
 
     def channels(self):
