@@ -1,9 +1,9 @@
 """Makes a small Mantaflow fire with Blender itself and saves the scene beside its cache.
 
-blender -b --factory-startup -noaudio --python-exit-code 1 --python make_cache.py -- SCENE.blend CACHE_DIR RES FRAMES
+blender -b --factory-startup -noaudio --python-exit-code 1 --python make_cache.py -- SCENE.blend CACHE_DIR RES FRAMES [FLOW]
 
-A 1 x 1 x 2 Gas domain (RES voxels along z), a sphere at its bottom emitting smoke and fire, baked
-to an OpenVDB cache of FRAMES frames.
+A 1 x 1 x 2 Gas domain (RES voxels along z), a sphere at its bottom emitting FLOW (BOTH: smoke and
+fire, the default; SMOKE; FIRE), baked to an OpenVDB cache of FRAMES frames.
 """
 import os
 import sys
@@ -11,8 +11,10 @@ import time
 
 import bpy
 
-blend, cache_dir, resolution, frames = sys.argv[sys.argv.index("--") + 1:][:4]
+args = sys.argv[sys.argv.index("--") + 1:]
+blend, cache_dir, resolution, frames = args[:4]
 resolution, frames = int(resolution), int(frames)
+flow_type = args[4] if len(args) > 4 else "BOTH"
 
 scene = bpy.context.scene
 for obj in list(bpy.data.objects):
@@ -40,7 +42,7 @@ emitter = bpy.context.active_object
 emitter.name = "Emitter"
 flow = emitter.modifiers.new("Fluid", 'FLUID')
 flow.fluid_type = 'FLOW'
-flow.flow_settings.flow_type = 'BOTH'
+flow.flow_settings.flow_type = flow_type
 flow.flow_settings.flow_behavior = 'INFLOW'
 flow.flow_settings.surface_distance = 1.0
 
