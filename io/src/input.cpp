@@ -23,7 +23,7 @@ struct Registry {
 
     Registry() {
         openers.emplace_back("npy", [](const std::string& path, const InputOptions& o) {
-            return OpenedInput{std::make_unique<NpyFrameSource>(path, o.placement, o.fps), {}};
+            return OpenedInput{std::make_unique<NpyFrameSource>(path, o.placement, o.fps), {}, {}};
         });
         openers.emplace_back("exr", [](const std::string& path, const InputOptions& o) {
             ExrReadOptions exr;
@@ -31,16 +31,16 @@ struct Registry {
             exr.slices = o.exr_slices;
             exr.placement = o.placement;
             exr.fps = o.fps;
-            return OpenedInput{open_exr_sequence(path, exr), {}};
+            return OpenedInput{open_exr_sequence(path, exr), {}, {}};
         });
         openers.emplace_back("vf", [](const std::string& path, const InputOptions& o) {
-            return OpenedInput{open_vf_sequence(path, o.placement, o.fps), {}};
+            return OpenedInput{open_vf_sequence(path, o.placement, o.fps), {}, {}};
         });
         openers.emplace_back("fga", [](const std::string& path, const InputOptions& o) {
-            return OpenedInput{open_fga_sequence(path, o.fps), {}};
+            return OpenedInput{open_fga_sequence(path, o.fps), {}, {}};
         });
         openers.emplace_back("lfld", [](const std::string& path, const InputOptions&) {  // a baked loop, decoded
-            return OpenedInput{std::make_unique<FieldFrameSource>(Field::open(path)), {}};
+            return OpenedInput{std::make_unique<FieldFrameSource>(Field::open(path)), {}, {}};
         });
     }
 };
