@@ -19,7 +19,7 @@ TEST_PACKAGES=(
   mono-mcs mono-runtime                      # the C# layer's test (tests/csharp)
   g++-mingw-w64-x86-64-posix wine64          # the Windows build of the platform layer, run under wine
   godot3-server godot3 xvfb xauth libgl1-mesa-dri   # the Godot addon inside the engine, headless and rendered (tests/godot)
-  blender                                    # the Blender add-on with Blender's own Mantaflow and Cycles (tests/blender)
+  blender python3-numpy                      # the Blender add-on with Blender's own Mantaflow and Cycles (tests/blender); Debian's Blender runs the system's Python, which needs NumPy for loopfield's module
 )
 PACKAGES_ONLY=0
 [[ "${1:-}" == "--python" ]] && DEBIAN_PACKAGES+=("${TEST_PACKAGES[@]}")

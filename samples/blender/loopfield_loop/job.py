@@ -9,10 +9,17 @@ import time
 def import_loopfield():
     """The loopfield module, or ImportError saying how to get it."""
     try:
+        import numpy  # noqa: F401  (loopfield's module needs it; a failed first import cannot be retried)
+    except ImportError:
+        raise ImportError("Blender's Python has no NumPy, which the loopfield module needs: Blender's own builds "
+                          "bundle it; a Linux distribution's Blender uses the system's Python (Debian: "
+                          "apt-get install python3-numpy)") from None
+    try:
         import loopfield
     except ImportError as e:
+        cause = "%s: %s" % (e, e.__cause__) if e.__cause__ else str(e)
         raise ImportError("the loopfield Python module is not installed for Blender's Python (%s): install it "
-                          "(pip install loopfield) or set its folder in the add-on's preferences" % e) from None
+                          "(pip install loopfield) or set its folder in the add-on's preferences" % cause) from None
     return loopfield
 
 
