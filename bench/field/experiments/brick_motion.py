@@ -14,23 +14,20 @@ import sys
 
 import numpy as np
 
+from residuals import entropy, space
+
 BRICK = 16
 
 frames = np.load(sys.argv[1]).astype(np.float32)
 tolerance = float(sys.argv[2]) if len(sys.argv) > 2 else 0.01
 K, nz, ny, nx, _ = frames.shape
 e = tolerance * np.sqrt((frames ** 2).sum(-1)).max() / np.sqrt(3)
+def entropy_with_bins(residual):
+    return entropy(residual, e)
+
+
 shifts = list(itertools.product(range(-3, 4), repeat=3))
 
-
-def entropy(residual):
-    _, counts = np.unique(np.rint(residual / (2 * e)).astype(np.int64), return_counts=True)
-    p = counts / residual.size
-    return -(p * np.log2(p)).sum()
-
-
-def space(field):
-    return field - 0.5 * (np.roll(field, 1, 2) + np.roll(field, -1, 2))
 
 
 for s in (1, 2):
@@ -43,7 +40,7 @@ for s in (1, 2):
             brick = (slice(z0, z0 + BRICK), slice(y0, y0 + BRICK), slice(x0, x0 + BRICK))
             best = min(shifts, key=lambda d: float(((f[brick] - shifted[d][brick]) ** 2).sum()))
             prediction[brick] = shifted[best][brick]
-        results["space"].append(entropy(space(f)))
-        results["mean"].append(entropy(space(f - 0.5 * (lo + hi))))
-        results["oracle"].append(entropy(space(f - prediction)))
+        results["space"].append(entropy_with_bins(space(f)))
+        results["mean"].append(entropy_with_bins(space(f - 0.5 * (lo + hi))))
+        results["oracle"].append(entropy_with_bins(space(f - prediction)))
     print(f"s = {s}: " + ", ".join(f"{name} {np.mean(v):.3f}" for name, v in results.items()) + " bits a value")

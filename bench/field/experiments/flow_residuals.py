@@ -23,6 +23,8 @@ import sys
 import numpy as np
 from scipy.ndimage import map_coordinates
 
+from residuals import entropy, space
+
 BRICK = 16
 
 frames = np.load(sys.argv[1]).astype(np.float32)
@@ -33,6 +35,10 @@ speed = np.sqrt((frames ** 2).sum(-1))
 e = tolerance * speed.max() / np.sqrt(3)
 voxels_per_frame = 1.0 / (fps * voxel_size)
 print(f"K = {K}, {nx} x {ny} x {nz}, rms speed {np.sqrt((speed ** 2).mean()) * voxels_per_frame:.3g} voxels a frame")
+
+def entropy_with_bins(residual):
+    return entropy(residual, e)
+
 
 zz, yy, xx = np.meshgrid(np.arange(nz), np.arange(ny), np.arange(nx), indexing="ij")
 position = (xx, yy, zz)
@@ -49,15 +55,6 @@ def sample_along(reference, displacement):
     return out
 
 
-def entropy(residual):
-    _, counts = np.unique(np.rint(residual / (2 * e)).astype(np.int64), return_counts=True)
-    p = counts / residual.size
-    return -(p * np.log2(p)).sum()
-
-
-def space(field):
-    return field - 0.5 * (np.roll(field, 1, 2) + np.roll(field, -1, 2))
-
 
 for s in (1, 2, 4):
     rows = {}
@@ -72,7 +69,7 @@ for s in (1, 2, 4):
         for name in [n for n in residuals if n != "space"]:
             residuals["space_" + name] = space(residuals[name])
         for name, r in residuals.items():
-            rows.setdefault(name, []).append((np.sqrt((r ** 2).mean()), entropy(r)))
+            rows.setdefault(name, []).append((np.sqrt((r ** 2).mean()), entropy_with_bins(r)))
     print(f"s = {s}")
     for name, values in rows.items():
         print(f"  {name:18s} rms {np.mean([v[0] for v in values]):.3g}  entropy {np.mean([v[1] for v in values]):.2f}")
