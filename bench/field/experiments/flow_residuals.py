@@ -36,6 +36,7 @@ e = tolerance * speed.max() / np.sqrt(3)
 voxels_per_frame = 1.0 / (fps * voxel_size)
 print(f"K = {K}, {nx} x {ny} x {nz}, rms speed {np.sqrt((speed ** 2).mean()) * voxels_per_frame:.3g} voxels a frame")
 
+
 def entropy_with_bins(residual):
     return entropy(residual, e)
 
