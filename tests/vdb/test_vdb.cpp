@@ -850,6 +850,12 @@ TEST(VdbSequenceWriter, CommitsAllFramesAtOnceAndAnAbandonedLoopLeavesNothing) {
         never.add(0, test_frame(g, 0.0f), {}, {});
     }
     EXPECT_FALSE(fs::exists(dir + "_never")) << "an abandoned loop makes no directory";
+    const fs::path made = fs::path(dir).parent_path() / "made";
+    {
+        io::VdbSequenceWriter nested((made / "for" / "loop").string(), g, {});
+        nested.add(0, test_frame(g, 0.0f), {}, {});
+    }
+    EXPECT_FALSE(fs::exists(made)) << "an abandoned loop removes the parent directories it made";
     EXPECT_EQ(*io::VdbFrameSource(dir + "/loop.0000.vdb").load(0), test_frame(g, 0.0f)) << "the older loop is untouched";
 
     io::VdbWriteOptions w;

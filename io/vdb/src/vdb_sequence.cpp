@@ -1,6 +1,7 @@
 // A looped VDB sequence in a directory, written all or nothing.
 #include "loopfield/io/vdb.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <regex>
 #include <system_error>
@@ -25,6 +26,7 @@ VdbSequenceWriter::VdbSequenceWriter(std::string directory, const Grid& grid, co
     // Beside the directory, so that commit() renames within one file system; the directory itself
     // is made by commit(), so that an abandoned loop leaves none.
     const fs::path parent = dir.has_parent_path() ? dir.parent_path() : fs::path(".");
+    for (fs::path p = parent; !p.empty() && !fs::exists(p, ec); p = p.parent_path()) made_parents_.push_back(p.string());
     fs::create_directories(parent, ec);
     if (ec) throw Error(parent.string() + ": cannot make the directory (" + ec.message() + ")");
     for (int i = 0; staging_.empty(); ++i) {
@@ -37,6 +39,8 @@ VdbSequenceWriter::VdbSequenceWriter(std::string directory, const Grid& grid, co
 VdbSequenceWriter::~VdbSequenceWriter() {
     std::error_code ec;
     if (!staging_.empty()) fs::remove_all(staging_, ec);  // nothing useful to do when this fails
+    if (!committed_)
+        for (const std::string& p : made_parents_) fs::remove(p, ec);  // only while empty
 }
 
 void VdbSequenceWriter::add(int t, const Frame& velocity, const std::vector<std::string>& names,
@@ -61,19 +65,27 @@ std::vector<std::string> VdbSequenceWriter::commit() {
     std::error_code ec;
     fs::create_directories(directory_, ec);
     if (ec) throw Error(directory_ + ": cannot make the directory (" + ec.message() + ")");
-    // An earlier loop's frames of the same stem go first: a longer one would leave frames past K.
-    const std::regex earlier(std::regex_replace(stem_, std::regex(R"([.^$|()\[\]{}*+?\\])"), R"(\$&)") + R"(\.\d+\.vdb)");
-    for (const auto& entry : fs::directory_iterator(directory_, ec))
-        if (entry.is_regular_file() && std::regex_match(entry.path().filename().string(), earlier))
-            fs::remove(entry.path(), ec);
     std::vector<std::string> paths;
-    for (const std::string& name : names_) {
+    for (const std::string& name : names_) {  // a frame of the same name is replaced
         const fs::path to = fs::path(directory_) / name;
         fs::rename(fs::path(staging_) / name, to, ec);
         if (ec) throw Error(to.string() + ": cannot move the frame into place (" + ec.message() + ")");
         paths.push_back(to.string());
     }
     committed_ = true;
+    // Then an earlier, longer loop's frames of the same stem, past the new ones.
+    const std::regex earlier(std::regex_replace(stem_, std::regex(R"([.^$|()\[\]{}*+?\\])"), R"(\$&)") + R"(\.\d+\.vdb)");
+    std::vector<fs::path> stale;
+    for (const auto& entry : fs::directory_iterator(directory_, ec)) {
+        const std::string name = entry.path().filename().string();
+        if (entry.is_regular_file() && std::regex_match(name, earlier) &&
+            std::find(names_.begin(), names_.end(), name) == names_.end())
+            stale.push_back(entry.path());
+    }
+    if (ec) throw Error(directory_ + ": cannot list the directory for an earlier loop's frames (" + ec.message() + ")");
+    for (const fs::path& path : stale)
+        if (!fs::remove(path, ec) || ec)
+            throw Error(path.string() + ": cannot remove this frame of an earlier, longer loop (" + ec.message() + ")");
     return paths;
 }
 

@@ -114,7 +114,7 @@ struct VdbReadReport {
     std::string velocity_unit_reason;      ///< why that unit, in words
     double velocity_scale = 1.0;           ///< what the stored values were multiplied by
 
-    /// Several lines: files and frames, grid, domain (with the reason), gaps filled.
+    /// Several lines: files and frames, grid, domain (with the reason), frame rate, velocity unit, gaps filled.
     std::string describe() const;
 };
 
@@ -220,10 +220,10 @@ void write_vdb_frame(const std::string& path, const Grid& grid, const Frame& fra
                      const VdbWriteOptions& options = {}, const std::vector<VdbScalarGrid>& scalars = {});
 
 /// A looped VDB sequence written frame by frame into a directory, all or nothing: frames go to a
-/// staging directory beside it, and commit() moves them in at once, replacing an earlier loop's
-/// files of the same stem (so no frame of a longer old loop is left behind). Destroyed without
-/// commit() (a cancelled or failed bake), it removes the staging directory and leaves the
-/// directory as it was.
+/// staging directory beside it, and commit() moves them in, then removes an earlier loop's files of
+/// the same stem past the new ones (so no frame of a longer old loop is left behind). Destroyed
+/// without commit() (a cancelled or failed bake), it removes the staging directory and the parent
+/// directories it made, and leaves the directory as it was.
 class VdbSequenceWriter {
 public:
     /// Files `directory/stem.0000.vdb` ... for frames 0 .. K-1 of `grid`. Throws Error naming the
@@ -242,6 +242,7 @@ public:
 
 private:
     std::string directory_, staging_, stem_;
+    std::vector<std::string> made_parents_;  // parent directories this writer made, innermost first
     Grid grid_;
     VdbWriteOptions options_;
     std::vector<std::string> names_;  // file names written, in frame order
