@@ -1,4 +1,4 @@
-"""Type stubs of loopfield's extension module (bindings/src/module.cpp)."""
+"""Type stubs of loopfield's extension module (bindings/src/: module.cpp and the files it gathers)."""
 import os
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
@@ -122,7 +122,7 @@ def bake(
     zstd_level: int = ...,
     progress: Optional[Progress] = None,
     border: str = ...,
-    channels: Sequence[str] = ...,
+    channels: Union[List[str], Tuple[str, ...]] = ...,
     vdb_out: Union[str, os.PathLike, None] = None,
 ) -> Field: ...
 def plan(
@@ -157,7 +157,7 @@ def plan(
     zstd_level: int = ...,
     progress: Optional[Progress] = None,
     border: str = ...,
-    channels: Sequence[str] = ...,
+    channels: Union[List[str], Tuple[str, ...]] = ...,
     vdb_out: Union[str, os.PathLike, None] = None,
 ) -> Dict[str, Any]: ...
 def bake_frames(

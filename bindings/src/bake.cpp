@@ -158,9 +158,6 @@ EncodeOptions encode_options(const Args& a) {
     return e;
 }
 
-/// Progress with the GIL released: the callback takes it back; returning a true value (or
-/// raising) cancels, and a raised exception is re-raised after the work stops. Ctrl-C
-
 // ---- the plan, its coverage and warnings ----
 
 struct Planned {
@@ -176,8 +173,6 @@ std::vector<std::string> choice_lines(const Choice& c) {
         if (!line.empty()) lines.push_back(line);
     return lines;
 }
-
-
 
 /// Chooses and plans (the GIL released; Ctrl-C stops it), then measures the blocks' coverage when
 /// the input has the frames the plan needs (progress: after each frame read for it), logs the plan

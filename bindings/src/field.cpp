@@ -7,6 +7,7 @@
 #include "loopfield/io/frame_files.hpp"
 
 #include <cerrno>
+#include <cmath>
 #include <filesystem>
 #include <optional>
 #include <cstring>
@@ -187,8 +188,11 @@ void bind_field(py::module_& m) {
                 std::optional<glm::ivec3> dims;
                 if (!a["resample"].is_none()) {
                     const glm::dvec3 d = a.point("resample");
+                    for (int c = 0; c < 3; ++c)  // before converting: a NaN or a huge value has no int
+                        if (!(std::fabs(d[c]) <= 65536.0) || d[c] != std::floor(d[c]))
+                            throw Error("resample: expected 3 whole numbers of voxels up to 65536, got " +
+                                        std::to_string(d[c]));
                     dims = glm::ivec3(int(d.x), int(d.y), int(d.z));
-                    if (glm::dvec3(*dims) != d) throw Error("resample: expected 3 whole numbers of voxels");
                 }
                 const std::string format = a.s("format"), directory = a.path("directory"), name = a.s("name");
                 py::gil_scoped_release nogil;

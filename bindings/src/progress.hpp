@@ -14,6 +14,8 @@ namespace loopfield::python {
 namespace py = pybind11;
 
 /// Progress with the GIL released: the callback takes it back; returning a true value (or
+/// raising) cancels, and a raised exception is re-raised after the work stops. Ctrl-C
+/// (KeyboardInterrupt) is noticed at each call, with or without a callback.
 class PyProgress {
 public:
     explicit PyProgress(py::object callback) : callback_(std::move(callback)) {}

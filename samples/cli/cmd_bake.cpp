@@ -207,6 +207,7 @@ std::vector<std::string> split_channels(const std::string& text) {
 Outputs parse_outputs(const BakeArgs& a) {
     Outputs o;
     for (const std::string& out : a.outs) {
+        if (out.empty()) throw UsageError("bake: --out is empty; give a path ending in .lfld, .npy or /");
         const std::string ext = io::lower_extension(out);
         const bool directory = out.back() == '/' || ext.empty();
         std::string& slot = ext == "lfld" ? o.asset : ext == "npy" ? o.npy : directory ? o.vdb : o.asset;

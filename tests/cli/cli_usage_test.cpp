@@ -60,6 +60,7 @@ TEST(CliUsage, BakeValuesOutsideTheirRangeAreUsageErrors) {
         {"bake " + input + " --out " + test_tmp("usage.npy") + " --schedule crossfade --loop auto:3:4 --blend 5",
          "bake: --blend 5 is longer than the loop (K at most 4)"},
         {simple + " --blend 0", "--blend: 0 is not a whole number >= 1"},
+        {"bake " + input + " --out \"\" --loop 3 --schedule simple", "bake: --out is empty; give a path ending in .lfld, .npy or /"},
         {simple + " --flowline-node line", "bake: --flowline-node applies to --flowline-file"},
         {simple + " --voxel-size 0", "--voxel-size: 0 is not a number > 0"},
         {simple + " --fps -24", "--fps: -24 is not a number > 0"},

@@ -565,3 +565,6 @@ def test_export_frames_writes_one_engine_file_per_frame(field, tmp_path):
         field.export_frames("exr", tmp_path)
     with pytest.raises(loopfield.Error, match="resample 0, 5, 8 must be at least 1"):
         field.export_frames("fga", tmp_path, resample=(0, 5, 8))
+    for bad in (float("nan"), 6.5, 1e20):
+        with pytest.raises(loopfield.Error, match="^resample: expected 3 whole numbers of voxels"):
+            field.export_frames("fga", tmp_path, resample=(bad, 5, 8))
