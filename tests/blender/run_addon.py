@@ -8,7 +8,6 @@ JSON written), mode ("bake" or "errors"), loop, and for "errors" empty_cache and
 """
 import json
 import os
-import shutil
 import sys
 
 import addon_utils
@@ -130,7 +129,7 @@ else:
     cancelled = os.path.join(config["out_dir"], "cancelled")
     settings.output_dir = cancelled
     results["cancel"] = operator_error(lambda: bpy.ops.loopfield.bake_loop(cancel_after=3))
-    results["cancel_left"] = sorted(os.listdir(cancelled)) if os.path.isdir(cancelled) else []
+    results["cancel_left"] = sorted(os.listdir(cancelled)) if os.path.isdir(cancelled) else None
     settings.loop = 500
     results["too_short"] = operator_error(lambda: bpy.ops.loopfield.bake_loop())
     results["too_short_plan"] = operator_error(lambda: bpy.ops.loopfield.plan_loop())

@@ -120,7 +120,7 @@ def test_bad_caches_and_a_cancelled_bake_are_reported_and_leave_nothing(work, fi
     os.remove(gap / "data" / "fluid_data_0030.vdb")
     r = drive(work, fire, addon, "errors", empty_cache=str(empty), gap_cache=str(gap))
     print(json.dumps(r, indent=1))
-    assert r["cancel"] is None and r["cancel_left"] == []  # cancelled after 3 frames: no file, no folder
+    assert r["cancel"] is None and r["cancel_left"] is None  # cancelled after 3 frames: no file, no folder
     assert "a loop of K = 500" in r["too_short"] and "needs at least" in r["too_short"], r["too_short"]
     assert "60 frames (1-60)" in r["too_short"] and "a loop of K = 500" in r["too_short_plan"]
     assert "bake more frames of the fluid, or make K shorter" in r["too_short"]

@@ -64,6 +64,9 @@ def request(context, obj):
     out_dir = bpy.path.abspath(s.output_dir)
     if not out_dir:
         raise cache_files.CacheError("no output folder is set")
+    if not os.path.isabs(out_dir):  # "//loop/" in a file never saved: Blender's working directory
+        raise cache_files.CacheError("the output folder %s is relative to the .blend file, which is not saved yet: "
+                                     "save it, or choose an absolute folder" % s.output_dir)
     return Request(cache=cache, out_dir=os.path.normpath(out_dir), name=bpy.path.clean_name(obj.name),
                    loop=s.loop, start="auto" if s.auto_start else cache_files.start_index(cache, s.start),
                    blocks=s.blocks, flowline=flowline, tolerance=s.tolerance, channels=s.channels(),

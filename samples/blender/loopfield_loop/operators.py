@@ -28,10 +28,16 @@ def plan_lines(result, per_frame, channels):
     return lines + ["Warning: " + w for w in result["warnings"]]
 
 
+# Domains (by object name) with a bake running in the background: one bake at a time for each,
+# since two would write the same files.
+baking = set()
+
+
 class LoopOperator:
     @classmethod
     def poll(cls, context):
-        return domain.fluid_domain(context.object) is not None
+        obj = context.object
+        return domain.fluid_domain(obj) is not None and obj.name not in baking
 
     def request(self, context):
         add_module_path(context)
@@ -46,10 +52,11 @@ class LOOPFIELD_OT_plan_loop(LoopOperator, bpy.types.Operator):
     def execute(self, context):
         try:
             r = self.request(context)
-            result, per_frame = job.plan(r)
-        except (CacheError, ImportError) as e:
+        except (CacheError, ImportError, OSError) as e:
             self.report({'ERROR'}, str(e))
             return {'CANCELLED'}
+        try:
+            result, per_frame = job.plan(r)
         except Exception as e:  # loopfield.Error: a loop too long for the cache, a bad option
             self.report({'ERROR'}, bake_error(r, e))
             return {'CANCELLED'}
@@ -73,11 +80,11 @@ class LOOPFIELD_OT_bake_loop(LoopOperator, bpy.types.Operator):
         try:
             self._request = self.request(context)
             job.import_loopfield()
-        except (CacheError, ImportError) as e:
+        except (CacheError, ImportError, OSError) as e:
             self.report({'ERROR'}, str(e))
             return False
         self._job = job.BakeJob(self._request, self.cancel_after)
-        self._domain = context.object
+        self._domain_name = context.object.name  # not the object: undo may replace it while the bake runs
         return True
 
     def finish(self, context):
@@ -89,8 +96,13 @@ class LOOPFIELD_OT_bake_loop(LoopOperator, bpy.types.Operator):
         if j.error:
             self.report({'ERROR'}, bake_error(r, j.error))
             return {'CANCELLED'}
-        ds = domain.fluid_domain(self._domain)
-        obj = volume.import_loop(context, self._domain, r.vdb_dir, r.loop, domain.cache_offset(self._domain, ds))
+        dom = bpy.data.objects.get(self._domain_name)
+        ds = domain.fluid_domain(dom)
+        if ds is None:
+            self.report({'WARNING'}, "Baked %s and %s; the domain %s is gone, so no Volume was added"
+                        % (r.asset_path, r.vdb_dir, self._domain_name))
+            return {'FINISHED'}
+        obj = volume.import_loop(context, dom, r.vdb_dir, r.loop, domain.cache_offset(dom, ds))
         also = "".join(", " + r.engine_dir(f) for f in r.engine_formats)
         self.report({'INFO'}, "Baked a loop of %d frames in %.0f s: %s (%.1fx smaller than float32) and %s%s, shown as %s"
                     % (r.loop, j.seconds, r.asset_path, j.field.compression_ratio, r.vdb_dir, also, obj.name))
@@ -108,6 +120,7 @@ class LOOPFIELD_OT_bake_loop(LoopOperator, bpy.types.Operator):
         if not self.begin(context):
             return {'CANCELLED'}
         self._job.start()
+        baking.add(self._domain_name)
         wm = context.window_manager
         self._timer = wm.event_timer_add(0.2, window=context.window)
         wm.modal_handler_add(self)
@@ -124,13 +137,22 @@ class LOOPFIELD_OT_bake_loop(LoopOperator, bpy.types.Operator):
                 context.workspace.status_text_set("loopfield: baking the loop, frame %d of %d (Esc to cancel)"
                                                   % (j.done, j.total))
                 return {'RUNNING_MODAL'}
-            j.join()
-            wm = context.window_manager
-            wm.event_timer_remove(self._timer)
-            wm.progress_end()
-            context.workspace.status_text_set(None)
+            self.end_modal(context)
             return self.finish(context)
         return {'PASS_THROUGH'}
+
+    def cancel(self, context):  # Blender drops the handler: a file loaded, the window closed
+        self._job.cancel()
+        self.end_modal(context)
+
+    def end_modal(self, context):
+        self._job.join()
+        baking.discard(self._domain_name)
+        wm = context.window_manager
+        wm.event_timer_remove(self._timer)
+        wm.progress_end()
+        if context.workspace:
+            context.workspace.status_text_set(None)
 
 
 classes = (LOOPFIELD_OT_plan_loop, LOOPFIELD_OT_bake_loop)

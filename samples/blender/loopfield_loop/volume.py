@@ -37,6 +37,8 @@ def import_loop(context, domain_obj, vdb_dir, loop, offset):
     obj = bpy.data.objects.get(name)
     if obj is None:
         obj = bpy.data.objects.new(name, volume)
+    obj.data = volume
+    if context.scene.objects.get(name) is None:
         context.scene.collection.objects.link(obj)
     obj.location = offset
     material = domain_obj.active_material or fire_material(name)
