@@ -66,6 +66,7 @@ std::vector<std::string> export_engine_frames(const Field& field, const std::str
         else io::write_fga(path, box);
         paths.push_back(path);
     }
+    io::remove_frames_from(directory, name, format, field.frame_count());  // an earlier, longer export's
     return paths;
 }
 

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <map>
 #include <system_error>
+#include <vector>
 
 #include "loopfield/error.hpp"
 
@@ -279,6 +280,27 @@ std::vector<long long> missing_frame_numbers(const std::vector<FrameFile>& files
     for (std::size_t i = 1; i < files.size(); ++i)
         for (long long n = files[i - 1].number + 1; n < files[i].number; ++n) missing.push_back(n);
     return missing;
+}
+
+void remove_frames_from(const std::string& directory, const std::string& stem, const std::string& extension,
+                        long long count) {
+    const std::string prefix = stem + ".", suffix = "." + extension;
+    std::vector<fs::path> stale;
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(directory, ec)) {
+        const std::string name = entry.path().filename().string();
+        if (name.size() <= prefix.size() + suffix.size() || name.compare(0, prefix.size(), prefix) != 0 ||
+            name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
+            continue;
+        const std::string digits = name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
+        if (digits.size() > 18 || !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }))
+            continue;
+        if (std::stoll(digits) >= count && entry.is_regular_file(ec)) stale.push_back(entry.path());
+    }
+    if (ec) throw Error(directory + ": cannot list the directory for an earlier sequence's frames (" + ec.message() + ")");
+    for (const fs::path& path : stale)
+        if (!fs::remove(path, ec) || ec)
+            throw Error(path.string() + ": cannot remove this frame of an earlier, longer sequence (" + ec.message() + ")");
 }
 
 }  // namespace loopfield::io

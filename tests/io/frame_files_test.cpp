@@ -1,4 +1,8 @@
+#include <algorithm>
+#include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "loopfield/io/frame_files.hpp"
 #include "test_util.hpp"
@@ -19,6 +23,18 @@ TEST(FrameFiles, PrintfPatternFindsOnlyMatchingPaddingInOrder) {
         EXPECT_EQ(files[std::size_t(i)].number, i + 1);
         EXPECT_EQ(files[std::size_t(i)].path, dir + "/f.000" + std::to_string(i + 1) + ".exr");
     }
+}
+
+TEST(FrameFiles, RemoveFramesFromRemovesOnlyTheSequencesFramesPastCount) {
+    const std::string dir = test::scratch_dir("ff_remove");
+    for (int i = 0; i < 6; ++i) touch(io::frame_file_name(dir + "/loop.%04d.vf", i));
+    for (const char* other : {"loop.0004.fga", "lo.0009.vf", "loop.4a.vf", "loop..vf", "notes.txt"}) touch(dir + "/" + other);
+    io::remove_frames_from(dir, "loop", "vf", 3);
+    std::vector<std::string> left;
+    for (const auto& e : std::filesystem::directory_iterator(dir)) left.push_back(e.path().filename().string());
+    std::sort(left.begin(), left.end());
+    EXPECT_EQ(left, (std::vector<std::string>{"lo.0009.vf", "loop..vf", "loop.0000.vf", "loop.0001.vf", "loop.0002.vf",
+                                              "loop.0004.fga", "loop.4a.vf", "notes.txt"}));
 }
 
 TEST(FrameFiles, HashPatternAndDirectoryAgree) {

@@ -552,8 +552,14 @@ def test_channels_and_velocity_units_are_for_vdb_caches(frames, tmp_path):
 
 def test_export_frames_writes_one_engine_file_per_frame(field, tmp_path):
     """Unity .vf on the field's grid holds each frame's values exactly; Unreal .fga resampled has
-    the size asked for; the paths come back in frame order."""
+    the size asked for; the paths come back in frame order; an earlier, longer export's frames
+    past them are removed, other files kept."""
+    (tmp_path / "vf").mkdir()
+    stale, kept = tmp_path / "vf" / ("plume.%04d.vf" % (field.frame_count + 3)), tmp_path / "vf" / "plume.notes.vf"
+    stale.write_bytes(b"old")
+    kept.write_bytes(b"mine")
     paths = field.export_frames("vf", tmp_path / "vf", name="plume")
+    assert not stale.exists() and kept.exists()
     assert [os.path.basename(p) for p in paths] == ["plume.%04d.vf" % k for k in range(field.frame_count)]
     for k in (0, field.frame_count - 1):
         frames, _ = loopfield.load_frames(paths[k])

@@ -1,9 +1,7 @@
 // A looped VDB sequence in a directory, written all or nothing.
 #include "loopfield/io/vdb.hpp"
 
-#include <algorithm>
 #include <filesystem>
-#include <regex>
 #include <system_error>
 
 #include "loopfield/error.hpp"
@@ -73,19 +71,7 @@ std::vector<std::string> VdbSequenceWriter::commit() {
         paths.push_back(to.string());
     }
     committed_ = true;
-    // Then an earlier, longer loop's frames of the same stem, past the new ones.
-    const std::regex earlier(std::regex_replace(stem_, std::regex(R"([.^$|()\[\]{}*+?\\])"), R"(\$&)") + R"(\.\d+\.vdb)");
-    std::vector<fs::path> stale;
-    for (const auto& entry : fs::directory_iterator(directory_, ec)) {
-        const std::string name = entry.path().filename().string();
-        if (entry.is_regular_file() && std::regex_match(name, earlier) &&
-            std::find(names_.begin(), names_.end(), name) == names_.end())
-            stale.push_back(entry.path());
-    }
-    if (ec) throw Error(directory_ + ": cannot list the directory for an earlier loop's frames (" + ec.message() + ")");
-    for (const fs::path& path : stale)
-        if (!fs::remove(path, ec) || ec)
-            throw Error(path.string() + ": cannot remove this frame of an earlier, longer loop (" + ec.message() + ")");
+    remove_frames_from(directory_, stem_, "vdb", static_cast<long long>(names_.size()));  // an earlier, longer loop's
     return paths;
 }
 

@@ -64,4 +64,10 @@ inline constexpr long long kMaxMissingFrames = 1000000;
 /// Throws Error if `pattern` is not a frame pattern or `number` is negative.
 std::string frame_file_name(const std::string& pattern, long long number);
 
+/// Removes `directory/stem.N.extension` files (N digits) numbered `count` and up: what an earlier,
+/// longer sequence of the same name left past the frames just written. Other files stay. Throws
+/// Error naming a file that cannot be removed.
+void remove_frames_from(const std::string& directory, const std::string& stem, const std::string& extension,
+                        long long count);
+
 }  // namespace loopfield::io
