@@ -39,7 +39,8 @@ void bind_vdb(py::module_& m) {
             .c_str());
 
     const Signature channel_sig("load_channel", {required("path", "str | os.PathLike"), required("name", "str")},
-                                {optional("fill_gaps", "bool", false), optional("domain", "str", std::string("auto"))},
+                                {optional("grid", "str", std::string()), optional("fill_gaps", "bool", false),
+                                 optional("domain", "str", std::string("auto"))},
                                 "numpy.ndarray");
     m.def(
         "load_channel",
@@ -47,6 +48,7 @@ void bind_vdb(py::module_& m) {
             const Args a = channel_sig.bind(args, kwargs);
             io::InputOptions o;
             o.format = "vdb";
+            o.vdb_grid = a.s("grid");
             o.vdb_fill_gaps = a.b("fill_gaps");
             o.vdb_domain = a.s("domain");
             const std::string path = a.path("path"), name = a.s("name");

@@ -61,6 +61,14 @@ def measure(loopfield, field, plan):
         m[name]["min"] = float(looped.min())
         m[name]["input_min"] = float(cached.min())
         m[name]["frames"] = int(looped.shape[0])
+    # The velocity grid named, as load_frames takes it: the same frames; a grid not there is named.
+    named = loopfield.load_channel(ds_cache.data_dir, "density", grid="velocity")
+    m["grid_named_same"] = bool((named == loopfield.load_channel(ds_cache.data_dir, "density")).all())
+    try:
+        loopfield.load_channel(ds_cache.data_dir, "density", grid="speed")
+        m["grid_missing_error"] = None
+    except loopfield.Error as e:
+        m["grid_missing_error"] = str(e)
     return m
 
 

@@ -99,6 +99,7 @@ def test_the_velocity_and_every_looped_grid_meet_the_loops_targets(baked):
     for name in CHANNELS:
         assert m[name]["frames"] == K
         assert m[name]["input_min"] >= 0.0 and m[name]["min"] >= 0.0, (name, m[name])
+    assert m["grid_named_same"] and "speed" in m["grid_missing_error"], m
 
 
 def test_the_loop_plays_as_a_repeating_volume_and_renders_as_smoke_at_the_loop_point(baked):
