@@ -304,7 +304,9 @@ void run_bake(const BakeArgs& a) {
             d.plan = &plan;
             d.coverage = coverage;
             d.memory = estimate_bake_memory(plan, to_asset ? encode.frames_per_group : 0, int(channels.size()));
-            d.time = estimate_bake_time(*source, plan, d.memory, d.encode);
+            std::vector<ScalarSource*> timed_channels;
+            for (const auto& c : channels) timed_channels.push_back(c.get());
+            d.time = estimate_bake_time(*source, plan, d.memory, d.encode, timed_channels);
             if (a.json) std::printf("%s\n", dry_run_json(d).dump(2).c_str());
             else print_dry_run(d);
             return;

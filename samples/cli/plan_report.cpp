@@ -67,7 +67,7 @@ std::string bytes_text(std::size_t bytes) {
 
 
 TimeEstimate estimate_bake_time(FrameSource& input, const BakePlan& plan, const BakeMemory& memory,
-                                const EncodeOptions* encode) {
+                                const EncodeOptions* encode, const std::vector<ScalarSource*>& channels) {
     TimeEstimate e;
     const int start = plan.schedule().options().start, K = plan.frame_count();
     const int group = encode ? std::min(encode->frames_per_group, K) : 4;
@@ -75,6 +75,8 @@ TimeEstimate estimate_bake_time(FrameSource& input, const BakePlan& plan, const 
     std::vector<std::shared_ptr<const Frame>> frames;
     auto t0 = Clock::now();
     for (int i = 0; i < e.frames_timed; ++i) frames.push_back(input.load(start + i));
+    for (ScalarSource* channel : channels)  // a frame's load reads its channels too
+        for (int i = 0; i < e.frames_timed; ++i) channel->load(start + i);
     e.read_per_frame = since(t0) / e.frames_timed;
     e.reads = memory.input_loads;
     e.read_seconds = e.read_per_frame * double(e.reads);
@@ -108,10 +110,13 @@ TimeEstimate estimate_bake_time(FrameSource& input, const BakePlan& plan, const 
         e.encode_seconds = e.encode_per_frame * K;
     }
     e.total_seconds = e.read_seconds + e.bake_seconds + e.encode_seconds;
-    e.basis = "reading: " + std::to_string(e.frames_timed) + " input frames timed from frame " + std::to_string(start) +
-              ", times the " + std::to_string(e.reads) + " loads the plan makes (a cold disk cache reads slower); " +
-              "blending: the first " + std::to_string(e.frames_baked) +
-              " output frames baked from those frames in memory; " +
+    std::string with_channels;
+    for (const ScalarSource* channel : channels) with_channels += (with_channels.empty() ? " with " : ", ") + channel->name();
+    e.basis = "reading: " + std::to_string(e.frames_timed) + " input frames" + with_channels + " timed from frame " +
+              std::to_string(start) + ", times the " + std::to_string(e.reads) +
+              " loads the plan makes (a cold disk cache reads slower); " + "blending: the first " +
+              std::to_string(e.frames_baked) + " output frames baked from those frames in memory" +
+              (channels.empty() ? "" : " (the velocity's; the channels' blending and the VDB sequence's writing are not timed)") + "; " +
               (encode ? "encoding: one group of " + std::to_string(e.frames_timed) + " frames encoded with the bake's codec"
                       : std::string("no encoding (.npy output; writing not timed)"));
     return e;

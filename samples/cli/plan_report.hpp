@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "loopfield/bake.hpp"
+#include "loopfield/channels.hpp"
 #include "loopfield/codec.hpp"
 #include "loopfield/coverage.hpp"
 
@@ -26,11 +27,11 @@ struct TimeEstimate {
     std::string basis;               // how, in words
 };
 
-/// Times reading a few input frames from the plan's start, baking the first output frames from them
-/// (held in memory, so only the blending is timed), and encoding one frame group when `encode` is
-/// given; scales each to the whole bake.
+/// Times reading a few input frames (and the same frames of each of `channels`) from the plan's
+/// start, baking the first output frames from them (held in memory, so only the velocity's blending
+/// is timed), and encoding one frame group when `encode` is given; scales each to the whole bake.
 TimeEstimate estimate_bake_time(FrameSource& input, const BakePlan& plan, const BakeMemory& memory,
-                                const EncodeOptions* encode);
+                                const EncodeOptions* encode, const std::vector<ScalarSource*>& channels = {});
 
 /// Everything a dry run found, for print_dry_run() and dry_run_json().
 struct DryRun {

@@ -256,6 +256,12 @@ TEST(CliBake, ChannelsLoopBesideTheVelocityIntoAVdbSequence) {
             ASSERT_EQ(d[v], v % 4 == 0 ? 0.0f : float(2 + t) + float(v) / 1000.0f) << "t " << t << " voxel " << v;
         EXPECT_EQ((*loop.load(t))[0], glm::vec3(float(2 + t), 1.0f, 0.0f));
     }
+    // The dry run counts the channels' memory and times their reading.
+    ASSERT_EQ(0, run_cli("bake " + cache + " --schedule simple --loop 4 --start 2 --channels density --out " + vdb_out +
+                             "/ --dry-run",
+                         &log))
+        << log;
+    EXPECT_NE(log.find("input frames with density timed from frame 2"), std::string::npos) << log;
 }
 
 TEST(CliBake, AChannelThatFailsMidBakeLeavesNoOutput) {
