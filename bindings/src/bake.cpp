@@ -52,6 +52,15 @@ std::vector<std::string> channel_names_argument(const py::handle& v) {
     return names;
 }
 
+/// `vdb_out`: the looped VDB sequence's directory, or None; `channels` need one.
+std::optional<std::string> vdb_out_argument(const Args& a) {
+    const std::optional<std::string> vdb_out =
+        a["vdb_out"].is_none() ? std::nullopt : std::optional<std::string>(a.path("vdb_out"));
+    if (!channel_names_argument(a["channels"]).empty() && !vdb_out)
+        throw Error("channels: they are written into the looped VDB sequence; give vdb_out, a directory");
+    return vdb_out;
+}
+
 /// The input, and for bake() and plan() its scalar channels.
 Input input_argument(const Args& a, bool with_channels) {
     Input in;
@@ -370,10 +379,7 @@ void bind_bake(py::module_& m) {
             const EncodeOptions e = encode_options(a);
             const Border b = parse_border(a.s("border"));
             const py::object progress = a.callback("progress");
-            const std::optional<std::string> vdb_out =
-                a["vdb_out"].is_none() ? std::nullopt : std::optional<std::string>(a.path("vdb_out"));
-            if (!channel_names_argument(a["channels"]).empty() && !vdb_out)
-                throw Error("channels: they are written into the looped VDB sequence; give vdb_out, a directory");
+            const std::optional<std::string> vdb_out = vdb_out_argument(a);
             Input in = input_argument(a, true);
 #ifndef LOOPFIELD_HAVE_OPENVDB
             if (vdb_out) throw Error("vdb_out: this loopfield was built without OpenVDB");
@@ -466,6 +472,7 @@ void bind_bake(py::module_& m) {
             const EncodeOptions e = encode_options(a);
             parse_border(a.s("border"));
             const py::object progress = a.callback("progress");
+            vdb_out_argument(a);  // refused as bake() refuses it
             Input in = input_argument(a, true);
             const Planned p = plan_and_warn(*in.source, o, progress);
             return plan_dict(in, p, e);

@@ -543,8 +543,11 @@ def test_channels_and_velocity_units_are_for_vdb_caches(frames, tmp_path):
         loopfield.bake(frames, velocity_unit="mantaflow", **args)
     npy = tmp_path / "frames.npy"
     np.save(npy, frames)
-    with pytest.raises(loopfield.Error, match="^channels: they are written into the looped VDB sequence; give vdb_out"):
-        loopfield.bake(npy, channels=["density"], **args)
+    for call in (loopfield.bake, loopfield.plan):  # plan refuses what bake refuses
+        with pytest.raises(loopfield.Error, match="^channels: they are written into the looped VDB sequence; give vdb_out"):
+            call(npy, channels=["density"], **args)
+    with pytest.raises(TypeError, match="vdb_out"):
+        loopfield.plan(npy, vdb_out=3, **args)
     with pytest.raises(loopfield.Error, match="frames.npy: this input carries no scalar grids to loop"):
         loopfield.bake(npy, channels=["density"], vdb_out=tmp_path / "loop", **args)
     assert not (tmp_path / "loop").exists() or not any((tmp_path / "loop").iterdir())

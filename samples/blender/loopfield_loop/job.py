@@ -66,7 +66,7 @@ def plan(request):
     between the plan's own reads of frames for the coverage (for the estimate)."""
     loopfield = import_loopfield()
     stamps = []
-    result = loopfield.plan(request.cache.data_dir, **request.keywords(),
+    result = loopfield.plan(request.cache.data_dir, **request.keywords(), vdb_out=request.vdb_dir,
                             progress=lambda done, total: stamps.append(time.monotonic()))
     per_frame = (stamps[-1] - stamps[0]) / (len(stamps) - 1) if len(stamps) > 1 else 0.0
     return result, per_frame
