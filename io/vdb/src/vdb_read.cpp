@@ -483,7 +483,7 @@ struct VdbFrameSource::Recent {
 class VdbFrameSource::ScalarChannel final : public ScalarSource {
 public:
     ScalarChannel(std::shared_ptr<const Plan> plan, std::string name) : plan_(std::move(plan)), name_(std::move(name)) {
-        read(0);  // a grid missing from the first file is named now, not at the bake's first frame
+        recent_.get(0, [this](int file) { return read(file); });  // a grid missing from the first file is named now (and the file kept)
     }
     const std::string& name() const override { return name_; }
     const Grid& grid() const override { return plan_->grid; }
