@@ -10,24 +10,15 @@ import json
 import os
 import sys
 
-import addon_utils
 import bpy
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import addon_setup  # noqa: E402
 
 config = json.load(open(sys.argv[sys.argv.index("--") + 1]))
 results = {}
-
-bpy.ops.preferences.addon_install(filepath=config["addon_zip"], overwrite=True)
-addon_utils.enable("loopfield_loop", default_set=True, handle_error=None)
-bpy.context.preferences.addons["loopfield_loop"].preferences.module_path = config["module_path"]
-import loopfield_loop.domain  # noqa: E402  (installed just now)
-
-domain_obj = bpy.data.objects["Fire Domain"]
-bpy.context.view_layer.objects.active = domain_obj
-settings = domain_obj.loopfield_loop
-settings.loop = config["loop"]
-settings.output_dir = config["out_dir"]
-settings.unity_vf = settings.unreal_fga = True
-ds = loopfield_loop.domain.fluid_domain(domain_obj)
+domain_obj, settings, ds = addon_setup.install(config)
+import loopfield_loop  # noqa: E402  (installed just now)
 
 
 def operator_error(call):

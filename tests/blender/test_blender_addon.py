@@ -1,7 +1,8 @@
 """The loopfield Loop add-on inside Blender, headless: Blender's own Mantaflow makes a small fire,
 the add-on (installed from its zip) bakes it, and the loop is checked as an artist would use it:
 the asset's and each looped grid's measures, the Volume that repeats, a Cycles render at the loop
-point; and the bake's refusals and cancelling. Skipped where Blender is not installed."""
+point; the bake's refusals and cancelling; and, in Blender's window on a virtual display, the modal
+bake that Esc cancels. Skipped where Blender (or Xvfb, for the window) is not installed."""
 import importlib.util
 import json
 import os
@@ -20,13 +21,16 @@ K = 20  # the loop baked from the 60-frame fire
 CHANNELS = ("density", "temperature", "flame")
 
 
-def run_blender(blend, script, args, home, timeout):
+def run_blender(blend, script, args, home, timeout, window=False):
     """Blender in the background on `blend` (or a new scene) running `script` with `args`, its user
-    folders in `home`, so the add-on installs there."""
+    folders in `home`, so the add-on installs there; with `window`, Blender with its window on a
+    virtual display (Xvfb), events simulated by the script."""
     env = dict(os.environ, BLENDER_USER_SCRIPTS=os.path.join(home, "scripts"),
                BLENDER_USER_CONFIG=os.path.join(home, "config"))
     env.pop("PYTHONPATH", None)  # Blender's Python finds loopfield only as an artist's would: the preferences
-    command = [BLENDER, "-b", "--factory-startup", "-noaudio", "--python-exit-code", "1"] + ([blend] if blend else [])
+    mode = (["xvfb-run", "-a", "-s", "-screen 0 1280x800x24", BLENDER, "--enable-event-simulate"] if window
+            else [BLENDER, "-b"])
+    command = mode + ["--factory-startup", "-noaudio", "--python-exit-code", "1"] + ([blend] if blend else [])
     done = subprocess.run(command + ["--python", os.path.join(HERE, script), "--"] + args, env=env,
                           capture_output=True, text=True, timeout=timeout)
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
@@ -62,14 +66,14 @@ def addon(work):
     return zip_path, str(modules)
 
 
-def drive(work, fire, addon, mode, **extra):
+def drive(work, fire, addon, mode, script="run_addon.py", window=False, **extra):
     blend, _ = fire
     out_dir = work / ("out_" + mode)
     config = dict(addon_zip=addon[0], module_path=addon[1], out_dir=str(out_dir), mode=mode, loop=K,
                   results=str(work / (mode + ".json")), **extra)
     path = work / (mode + "_config.json")
     path.write_text(json.dumps(config))
-    run_blender(blend, "run_addon.py", [str(path)], str(work / "home"), timeout=900)
+    run_blender(blend, script, [str(path)], str(work / "home"), timeout=900, window=window)
     return json.loads(open(config["results"]).read())
 
 
@@ -129,3 +133,18 @@ def test_bad_caches_and_a_cancelled_bake_are_reported_and_leave_nothing(work, fi
     assert "has a gap: frame 30 missing between 1 and 60" in r["gap_cache"], r["gap_cache"]
     for case in ("empty_cache", "gap_cache"):  # the panel shows the operator's words
         assert r[case + "_panel"] in r[case]
+
+
+@pytest.mark.skipif(shutil.which("xvfb-run") is None, reason="xvfb-run is not installed (Debian: apt-get install xvfb)")
+def test_in_blenders_window_esc_cancels_the_modal_bake_and_a_second_runs_to_its_end(work, fire, addon):
+    """Bake Loop invoked as from the panel runs modal, the bake in the background (the button greyed
+    meanwhile); Esc cancels it with nothing written; a second bake ends with the loop in the scene."""
+    r = drive(work, fire, addon, "modal", script="run_modal.py", window=True)
+    print(json.dumps({k: v for k, v in r.items() if k != "vdb_files"}, indent=1))
+    assert "error" not in r, r["error"]
+    assert r["first"] == ["RUNNING_MODAL"] and r["baking_while_running"] and not r["poll_while_running"]
+    assert r["cancel_ended"] and r["cancel_left"] is None  # no file, no folder
+    assert r["cancel_outcome"][0] == "WARNING" and "cancelled after" in r["cancel_outcome"][1], r["cancel_outcome"]
+    assert r["second"] == ["RUNNING_MODAL"] and r["finish_ended"]
+    assert r["finish_outcome"][0] == "INFO" and "Baked a loop of %d frames" % K in r["finish_outcome"][1]
+    assert r["vdb_files"] == ["loop.%04d.vdb" % k for k in range(K)] and r["asset"] and r["volume"]

@@ -31,6 +31,9 @@ def plan_lines(result, per_frame, channels):
 # Domains (by object name) with a bake running in the background: one bake at a time for each,
 # since two would write the same files.
 baking = set()
+# How each domain's last Bake Loop ended, as reported ({'INFO'}, {'WARNING'} or {'ERROR'}, and the
+# message): for scripts, since a modal operator's report reaches only the status bar and Info log.
+outcomes = {}
 
 
 class LoopOperator:
@@ -77,34 +80,39 @@ class LOOPFIELD_OT_bake_loop(LoopOperator, bpy.types.Operator):
         description="Stop after this many frames, as Esc does (for scripts)")
 
     def begin(self, context):
+        self._domain_name = context.object.name  # not the object: undo may replace it while the bake runs
         try:
             self._request = self.request(context)
             job.import_loopfield()
         except (CacheError, ImportError, OSError) as e:
-            self.report({'ERROR'}, str(e))
+            self.tell({'ERROR'}, str(e))
             return False
         self._job = job.BakeJob(self._request, self.cancel_after)
-        self._domain_name = context.object.name  # not the object: undo may replace it while the bake runs
         return True
+
+    def tell(self, level, message):
+        """report(), and the outcome kept for scripts (bpy resolves self.report to Blender's own first)."""
+        outcomes[self._domain_name] = (sorted(level)[0], message)
+        self.report(level, message)
 
     def finish(self, context):
         """Reports how the job ended; on success, puts the loop in the scene."""
         j, r = self._job, self._request
         if j.cancelled:
-            self.report({'WARNING'}, "Bake Loop cancelled after %d of %d frames; nothing was written" % (j.done, j.total))
+            self.tell({'WARNING'}, "Bake Loop cancelled after %d of %d frames; nothing was written" % (j.done, j.total))
             return {'CANCELLED'}
         if j.error:
-            self.report({'ERROR'}, bake_error(r, j.error))
+            self.tell({'ERROR'}, bake_error(r, j.error))
             return {'CANCELLED'}
         dom = bpy.data.objects.get(self._domain_name)
         ds = domain.fluid_domain(dom)
         if ds is None:
-            self.report({'WARNING'}, "Baked %s and %s; the domain %s is gone, so no Volume was added"
+            self.tell({'WARNING'}, "Baked %s and %s; the domain %s is gone, so no Volume was added"
                         % (r.asset_path, r.vdb_dir, self._domain_name))
             return {'FINISHED'}
         obj = volume.import_loop(context, dom, r.vdb_dir, r.loop, domain.cache_offset(dom, ds))
         also = "".join(", " + r.engine_dir(f) for f in r.engine_formats)
-        self.report({'INFO'}, "Baked a loop of %d frames in %.0f s: %s (%.1fx smaller than float32) and %s%s, shown as %s"
+        self.tell({'INFO'}, "Baked a loop of %d frames in %.0f s: %s (%.1fx smaller than float32) and %s%s, shown as %s"
                     % (r.loop, j.seconds, r.asset_path, j.field.compression_ratio, r.vdb_dir, also, obj.name))
         return {'FINISHED'}
 
