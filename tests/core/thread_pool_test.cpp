@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <numeric>
 #include <stdexcept>
 #include <thread>
@@ -39,9 +40,19 @@ TEST(ThreadPool, ForChunksCoverTheRangeInDisjointOrderedChunks) {
 TEST(ThreadPool, RethrowsTheFirstErrorAndStartsNoItemAfterIt) {
     ThreadPool pool(2);
     std::atomic<int> started{0};
+    std::atomic<bool> thrown{false};
+    // Items after 10 wait until it has thrown, then take 100 us each, so the loop must stop within
+    // 10 s of the error however the threads are scheduled (quick items could all be taken during
+    // the first throw of a process, which can take a millisecond).
     EXPECT_THROW(pool.for_each(100000, [&](std::size_t i) {
         ++started;
-        if (i == 10) throw std::runtime_error("item 10");
+        if (i == 10) {
+            thrown = true;
+            throw std::runtime_error("item 10");
+        }
+        if (i < 10) return;
+        while (!thrown) std::this_thread::yield();
+        std::this_thread::sleep_for(std::chrono::microseconds(100));
     }), std::runtime_error);
     EXPECT_LT(started.load(), 100000);
     // The pool still works after an error.
